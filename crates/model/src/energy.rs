@@ -1,0 +1,278 @@
+//! The energy whose minimiser is the equilibrium, its gradient and Hessian.
+//!
+//! ```text
+//! E(x) = sum_e 1/2 k_e max(0, |x_a - x_b| - L_e)^2        tension-only elements
+//!      + sum_c 1/2 kappa max(0, r_o - d_o(x_n))^2           penalty contact
+//!      + sum_m F_m (|x_m - o_m| - |x_ref - o_m|)            muscles pulling toward origins
+//! ```
+//!
+//! The load term is evaluated relative to a reference configuration in a form without
+//! cancellation, so that energy differences of 1e-12 N·mm are resolved (DESIGN.md).
+
+use nalgebra::{Matrix3, Point3, Vector3};
+
+use crate::geometry::{Penetration, Shape};
+use crate::scene::Scene;
+
+/// One end of an element: a free node (index into the unknowns) or a fixed point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum End {
+    /// Free node, by free index.
+    Free(usize),
+    /// Fixed node, by its position (mm).
+    Fixed(Point3<f64>),
+}
+
+/// An element of the compiled system.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Element {
+    /// First end.
+    pub a: End,
+    /// Second end.
+    pub b: End,
+    /// Rest length (mm).
+    pub rest_length: f64,
+    /// Stiffness (N/mm).
+    pub stiffness: f64,
+}
+
+/// A contact pair on a free node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    /// Free index of the node.
+    pub node: usize,
+    /// The obstacle's shape (global).
+    pub shape: Shape,
+}
+
+/// A muscle load on a free node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Load {
+    /// Free index of the node.
+    pub node: usize,
+    /// Force magnitude (N).
+    pub force: f64,
+    /// Origin (mm).
+    pub origin: Point3<f64>,
+}
+
+/// A scene compiled for evaluation: free unknowns, elements, contacts and loads.
+#[derive(Debug, Clone)]
+pub struct System {
+    /// Contact stiffness (N/mm).
+    pub kappa: f64,
+    /// Scene node index -> free index.
+    pub free_of_node: Vec<Option<usize>>,
+    /// Free index -> scene node index.
+    pub node_of_free: Vec<usize>,
+    /// Elements, in scene order (elements between two fixed nodes included; they are constant).
+    pub elements: Vec<Element>,
+    /// Contacts on free nodes.
+    pub contacts: Vec<Contact>,
+    /// Loads.
+    pub loads: Vec<Load>,
+}
+
+/// Free node positions (mm), one per unknown node.
+pub type Positions = Vec<Point3<f64>>;
+
+impl System {
+    /// Compiles a validated scene.
+    pub fn new(scene: &Scene) -> System {
+        let mut free_of_node = vec![None; scene.nodes.len()];
+        let mut node_of_free = Vec::new();
+        for (i, n) in scene.nodes.iter().enumerate() {
+            if !n.fixed {
+                free_of_node[i] = Some(node_of_free.len());
+                node_of_free.push(i);
+            }
+        }
+        let end = |i: usize| match free_of_node[i] {
+            Some(f) => End::Free(f),
+            None => End::Fixed(Point3::from(scene.nodes[i].position)),
+        };
+        let elements = scene
+            .elements
+            .iter()
+            .map(|e| Element {
+                a: end(e.a),
+                b: end(e.b),
+                rest_length: e.rest_length,
+                stiffness: e.stiffness,
+            })
+            .collect();
+        let contacts = scene
+            .contacts
+            .iter()
+            .filter_map(|&[n, o]| {
+                free_of_node[n].map(|f| Contact {
+                    node: f,
+                    shape: scene.obstacles[o].shape.clone(),
+                })
+            })
+            .collect();
+        let loads = scene
+            .loads
+            .iter()
+            .map(|l| Load {
+                node: free_of_node[l.node].expect("validated: loads are on free nodes"),
+                force: l.force,
+                origin: Point3::from(l.origin),
+            })
+            .collect();
+        System {
+            kappa: scene.kappa,
+            free_of_node,
+            node_of_free,
+            elements,
+            contacts,
+            loads,
+        }
+    }
+
+    /// Number of free nodes.
+    pub fn n_free(&self) -> usize {
+        self.node_of_free.len()
+    }
+
+    /// The free positions of a scene's nodes (its starting guess).
+    pub fn initial_positions(&self, scene: &Scene) -> Positions {
+        self.node_of_free
+            .iter()
+            .map(|&i| Point3::from(scene.nodes[i].position))
+            .collect()
+    }
+
+    fn pos(x: &[Point3<f64>], e: End) -> Point3<f64> {
+        match e {
+            End::Free(i) => x[i],
+            End::Fixed(p) => p,
+        }
+    }
+
+    /// Elongation vector, length and excess over rest length of an element.
+    #[inline]
+    pub fn stretch(&self, x: &[Point3<f64>], e: &Element) -> (Vector3<f64>, f64, f64) {
+        let d = Self::pos(x, e.a) - Self::pos(x, e.b);
+        let l = d.norm();
+        (d, l, l - e.rest_length)
+    }
+
+    /// E(x) - E(reference) for the load terms, plus the absolute element and contact terms
+    /// (N·mm). Differences of two calls with the same reference are free of cancellation
+    /// in the load term.
+    pub fn energy(&self, x: &[Point3<f64>], reference: &[Point3<f64>]) -> f64 {
+        let mut e = 0.0;
+        for el in &self.elements {
+            let (_, _, dl) = self.stretch(x, el);
+            if dl > 0.0 {
+                e += 0.5 * el.stiffness * dl * dl;
+            }
+        }
+        for c in &self.contacts {
+            if let Some(p) = c.shape.penetration(&x[c.node]) {
+                e += 0.5 * self.kappa * p.depth * p.depth;
+            }
+        }
+        for l in &self.loads {
+            let xm = x[l.node];
+            let x0 = reference[l.node];
+            let num = (xm - x0).dot(&(xm.coords + x0.coords - 2.0 * l.origin.coords));
+            let den = (xm - l.origin).norm() + (x0 - l.origin).norm();
+            if den > 0.0 {
+                e += l.force * num / den;
+            }
+        }
+        e
+    }
+
+    /// Gradient dE/dx per free node (N); the residual force on a node is its negative.
+    pub fn gradient(&self, x: &[Point3<f64>], g: &mut Vec<Vector3<f64>>) {
+        g.clear();
+        g.resize(self.n_free(), Vector3::zeros());
+        for el in &self.elements {
+            let (d, l, dl) = self.stretch(x, el);
+            if dl > 0.0 {
+                let f = d * (el.stiffness * dl / l);
+                if let End::Free(i) = el.a {
+                    g[i] += f;
+                }
+                if let End::Free(j) = el.b {
+                    g[j] -= f;
+                }
+            }
+        }
+        for c in &self.contacts {
+            if let Some(p) = c.shape.penetration(&x[c.node]) {
+                g[c.node] -= p.normal * (self.kappa * p.depth);
+            }
+        }
+        for l in &self.loads {
+            let v = x[l.node] - l.origin;
+            let n = v.norm();
+            if n > 0.0 {
+                g[l.node] += v * (l.force / n);
+            }
+        }
+    }
+
+    /// Visits the Hessian's 3x3 blocks: `sink.element(index, K)` for each taut element with
+    /// a free end (its contribution is K on the diagonal block of each free end and -K off
+    /// the diagonal), and `sink.diagonal(node, H)` for contact and load terms.
+    ///
+    /// `exact_contact = false` uses the positive semidefinite Gauss-Newton contact block.
+    pub fn hessian_blocks(
+        &self,
+        x: &[Point3<f64>],
+        exact_contact: bool,
+        sink: &mut impl HessianSink,
+    ) {
+        for (idx, el) in self.elements.iter().enumerate() {
+            if matches!((el.a, el.b), (End::Fixed(_), End::Fixed(_))) {
+                continue;
+            }
+            let (d, l, dl) = self.stretch(x, el);
+            if dl > 0.0 {
+                let u = d / l;
+                let uu = u * u.transpose();
+                let k = el.stiffness;
+                let block = uu * k + (Matrix3::identity() - uu) * (k * dl / l);
+                sink.element(idx, &block);
+            }
+        }
+        for c in &self.contacts {
+            if let Some(p) = c.shape.penetration(&x[c.node]) {
+                sink.diagonal(c.node, &p.hessian(self.kappa, exact_contact));
+            }
+        }
+        for l in &self.loads {
+            let v = x[l.node] - l.origin;
+            let n = v.norm();
+            if n > 0.0 {
+                let w = v / n;
+                sink.diagonal(
+                    l.node,
+                    &((Matrix3::identity() - w * w.transpose()) * (l.force / n)),
+                );
+            }
+        }
+    }
+
+    /// The contact penetration of every contact pair (for read-outs).
+    pub fn penetration(&self, c: &Contact, x: &[Point3<f64>]) -> Option<Penetration> {
+        c.shape.penetration(&x[c.node])
+    }
+
+    /// Largest Euclidean norm of a node's gradient (N): the residual force.
+    pub fn max_residual(g: &[Vector3<f64>]) -> f64 {
+        g.iter().map(|v| v.norm()).fold(0.0, f64::max)
+    }
+}
+
+/// Receives the Hessian's blocks from [`System::hessian_blocks`].
+pub trait HessianSink {
+    /// A taut element's 3x3 stiffness block K (N/mm).
+    fn element(&mut self, index: usize, k: &Matrix3<f64>);
+    /// A 3x3 block on a free node's diagonal (N/mm).
+    fn diagonal(&mut self, node: usize, h: &Matrix3<f64>);
+}

@@ -1,0 +1,111 @@
+//! Solving a scene: from its starting guess (or a warm start) to a checked equilibrium.
+
+use nalgebra::Point3;
+
+use crate::energy::System;
+use crate::error::ModelError;
+use crate::readout::Readout;
+use crate::scene::{Scene, SceneSolution};
+use crate::solver::{Lbfgs, Method, Minimum, Newton, NotConverged, SolverOptions};
+
+/// A converged equilibrium of a scene, with its read-outs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    /// Position of every node, in scene order (mm).
+    pub positions: Vec<Point3<f64>>,
+    /// Iterations, final residual and termination of the minimiser.
+    pub minimum: Minimum,
+    /// Tensions, strains, contact, attachment and body forces, torques.
+    pub readout: Readout,
+}
+
+impl Equilibrium {
+    /// The `solution` block of the scene format.
+    pub fn to_scene_solution(&self, scene: &Scene) -> SceneSolution {
+        self.readout
+            .to_scene_solution(scene, &self.positions, &self.minimum)
+    }
+}
+
+/// Solves scenes that share one topology, reusing the sparse analysis between solves.
+pub struct SceneSolver {
+    system: System,
+    newton: Newton,
+}
+
+impl SceneSolver {
+    /// Prepares a solver for `scene` (which must be valid).
+    pub fn new(scene: &Scene) -> SceneSolver {
+        let system = System::new(scene);
+        let newton = Newton::new(&system);
+        SceneSolver { system, newton }
+    }
+
+    /// The compiled system of the last scene.
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// The Newton solver (for its pattern statistics).
+    pub fn newton(&self) -> &Newton {
+        &self.newton
+    }
+
+    /// Solves `scene`, starting from `warm` (positions of every node, e.g. a previous
+    /// equilibrium of a nearby scene) or from the scene's own positions.
+    ///
+    /// `scene` must have the topology (nodes, which are fixed, elements) of the scene this
+    /// solver was made for; its parameters, loads, obstacles and fixed positions may differ.
+    /// Returns [`ModelError::NotConverged`] if the residual tolerance is not met.
+    pub fn solve(
+        &mut self,
+        scene: &Scene,
+        warm: Option<&[Point3<f64>]>,
+        opts: &SolverOptions,
+    ) -> Result<Equilibrium, ModelError> {
+        let system = System::new(scene);
+        if system.n_free() != self.system.n_free()
+            || system.elements.len() != self.system.elements.len()
+            || system.free_of_node != self.system.free_of_node
+        {
+            // Another topology: rebuild the pattern.
+            self.newton = Newton::new(&system);
+        }
+        self.system = system;
+        let x0: Vec<Point3<f64>> = match warm {
+            Some(all) if all.len() == scene.nodes.len() => {
+                self.system.node_of_free.iter().map(|&i| all[i]).collect()
+            }
+            _ => self.system.initial_positions(scene),
+        };
+        let minimum = match opts.method {
+            Method::Newton => self.newton.minimize(&self.system, x0, opts),
+            Method::Lbfgs => Lbfgs::default().minimize(&self.system, x0, opts),
+        };
+        if !minimum.converged() {
+            return Err(ModelError::NotConverged(Box::new(NotConverged {
+                last: minimum,
+                tolerance: opts.tolerance,
+            })));
+        }
+        let mut positions: Vec<Point3<f64>> = scene
+            .nodes
+            .iter()
+            .map(|n| Point3::from(n.position))
+            .collect();
+        for (f, &i) in self.system.node_of_free.iter().enumerate() {
+            positions[i] = minimum.x[f];
+        }
+        let readout = Readout::new(scene, &positions);
+        Ok(Equilibrium {
+            positions,
+            minimum,
+            readout,
+        })
+    }
+}
+
+/// Solves one scene from its own starting positions.
+pub fn solve(scene: &Scene, opts: &SolverOptions) -> Result<Equilibrium, ModelError> {
+    SceneSolver::new(scene).solve(scene, None, opts)
+}

@@ -1,0 +1,121 @@
+//! The errors of the model crate.
+
+use thiserror::Error;
+
+use crate::solver::NotConverged;
+
+/// Everything that can go wrong reading, assembling or solving a network.
+#[derive(Debug, Error)]
+pub enum ModelError {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file is not valid JSON, or does not have the expected keys and types.
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file (or `<scene>` for an in-memory document).
+        file: String,
+        /// Where (line and column, or the key path) and what is wrong.
+        message: String,
+    },
+    /// A file parses, but a value in it is not acceptable.
+    #[error("{file}: {location}: {message}")]
+    Invalid {
+        /// The file (or `<scene>` / `<model>` for an in-memory document).
+        file: String,
+        /// The key, string or node at fault, e.g. `elements[3].stiffness`.
+        location: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The equilibrium solver stopped before the residual tolerance was met.
+    #[error("{0}")]
+    NotConverged(Box<NotConverged>),
+}
+
+impl ModelError {
+    /// Shorthand for [`ModelError::Invalid`].
+    pub fn invalid(
+        file: impl Into<String>,
+        location: impl Into<String>,
+        message: impl Into<String>,
+    ) -> ModelError {
+        ModelError::Invalid {
+            file: file.into(),
+            location: location.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Reads a JSON file into `T`, with errors that name the file and the line or key path.
+pub(crate) fn read_json<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+) -> Result<(T, serde_json::Value), ModelError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    parse_json(&text, &path.display().to_string())
+}
+
+/// Parses JSON text into `T` (and the raw document), naming `file` in errors.
+pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &str,
+) -> Result<(T, serde_json::Value), ModelError> {
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| ModelError::Parse {
+        file: file.to_string(),
+        message: format!("not valid JSON: {e}"),
+    })?;
+    let typed = serde_path_to_error::deserialize(value.clone()).map_err(
+        |e: serde_path_to_error::Error<serde_json::Error>| {
+            let path = e.path().to_string();
+            ModelError::Parse {
+                file: file.to_string(),
+                message: if path == "." {
+                    e.into_inner().to_string()
+                } else {
+                    format!("key `{path}`: {}", e.into_inner())
+                },
+            }
+        },
+    )?;
+    Ok((typed, value))
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so
+/// that a failure never leaves a half-written file.
+pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), ModelError> {
+    use std::io::Write;
+    let io = |source| ModelError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir).map_err(io)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io)
+}

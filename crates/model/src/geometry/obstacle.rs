@@ -1,0 +1,167 @@
+use nalgebra::{Matrix3, Point3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// The geometric shape of an obstacle, in global coordinates (mm).
+///
+/// Serialised as in the `extensor-scene/1` format: `"shape": "sphere"` with `center` and
+/// `radius`, or `"shape": "cylinder"` with `start`, `end` and `radius`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "lowercase")]
+pub enum Shape {
+    /// A solid ball.
+    Sphere {
+        /// Centre (mm).
+        center: [f64; 3],
+        /// Radius (mm).
+        radius: f64,
+    },
+    /// A finite solid cylinder without caps: a node counts as inside only where its
+    /// projection on the axis falls strictly between `start` and `end`.
+    Cylinder {
+        /// Centre of one end face (mm).
+        start: [f64; 3],
+        /// Centre of the other end face (mm).
+        end: [f64; 3],
+        /// Radius (mm).
+        radius: f64,
+    },
+}
+
+/// How deep a point lies inside an obstacle, and which way is out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Penetration {
+    /// Depth r - d (mm), positive inside.
+    pub depth: f64,
+    /// Outward unit normal at the point.
+    pub normal: Vector3<f64>,
+    /// Distance d from the centre (sphere) or the axis (cylinder), mm.
+    pub distance: f64,
+    /// Unit axis of a cylinder; `None` for a sphere.
+    pub axis: Option<Vector3<f64>>,
+}
+
+impl Penetration {
+    /// Hessian of the penalty energy 1/2 kappa depth^2 with respect to the point (N/mm).
+    ///
+    /// `exact = false` drops the negative curvature term -kappa depth/d (I - n n^T - a a^T),
+    /// which keeps the block positive semidefinite (a Gauss-Newton model of the contact).
+    pub fn hessian(&self, kappa: f64, exact: bool) -> Matrix3<f64> {
+        let n = self.normal;
+        let mut h = n * n.transpose() * kappa;
+        if exact && self.distance > 0.0 {
+            let mut tangent = Matrix3::identity() - n * n.transpose();
+            if let Some(a) = self.axis {
+                tangent -= a * a.transpose();
+            }
+            h -= tangent * (kappa * self.depth / self.distance);
+        }
+        h
+    }
+}
+
+impl Shape {
+    /// Radius of the shape (mm).
+    pub fn radius(&self) -> f64 {
+        match self {
+            Shape::Sphere { radius, .. } | Shape::Cylinder { radius, .. } => *radius,
+        }
+    }
+
+    /// The penetration of point `x` into this shape, or `None` if it is outside.
+    pub fn penetration(&self, x: &Point3<f64>) -> Option<Penetration> {
+        match self {
+            Shape::Sphere { center, radius } => {
+                let v = x - Point3::from(*center);
+                let d = v.norm();
+                (d < *radius).then(|| Penetration {
+                    depth: radius - d,
+                    normal: unit_or(v, d, Vector3::y()),
+                    distance: d,
+                    axis: None,
+                })
+            }
+            Shape::Cylinder { start, end, radius } => {
+                let s = Point3::from(*start);
+                let axis_vec = Point3::from(*end) - s;
+                let len = axis_vec.norm();
+                let a = axis_vec / len;
+                let v = x - s;
+                let t = v.dot(&a);
+                if t <= 0.0 || t >= len {
+                    return None;
+                }
+                let w = v - a * t;
+                let d = w.norm();
+                (d < *radius).then(|| Penetration {
+                    depth: radius - d,
+                    normal: unit_or(w, d, any_perpendicular(&a)),
+                    distance: d,
+                    axis: Some(a),
+                })
+            }
+        }
+    }
+
+    /// The shape moved by a rigid transformation.
+    pub fn transformed(&self, iso: &nalgebra::Isometry3<f64>) -> Shape {
+        let p = |q: &[f64; 3]| {
+            let r = iso * Point3::from(*q);
+            [r.x, r.y, r.z]
+        };
+        match self {
+            Shape::Sphere { center, radius } => Shape::Sphere {
+                center: p(center),
+                radius: *radius,
+            },
+            Shape::Cylinder { start, end, radius } => Shape::Cylinder {
+                start: p(start),
+                end: p(end),
+                radius: *radius,
+            },
+        }
+    }
+}
+
+fn unit_or(v: Vector3<f64>, norm: f64, fallback: Vector3<f64>) -> Vector3<f64> {
+    if norm > 1e-12 { v / norm } else { fallback }
+}
+
+fn any_perpendicular(a: &Vector3<f64>) -> Vector3<f64> {
+    let trial = if a.y.abs() < 0.9 {
+        Vector3::y()
+    } else {
+        Vector3::x()
+    };
+    (trial - a * trial.dot(a)).normalize()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cylinder_counts_only_between_its_ends() {
+        let c = Shape::Cylinder {
+            start: [0.0, 0.0, 0.0],
+            end: [10.0, 0.0, 0.0],
+            radius: 2.0,
+        };
+        let p = c.penetration(&Point3::new(5.0, 0.5, 0.0)).unwrap();
+        assert!((p.depth - 1.5).abs() < 1e-15);
+        assert!((p.normal - Vector3::y()).norm() < 1e-15);
+        assert!(c.penetration(&Point3::new(-0.1, 0.5, 0.0)).is_none());
+        assert!(c.penetration(&Point3::new(10.1, 0.5, 0.0)).is_none());
+        assert!(c.penetration(&Point3::new(5.0, 2.5, 0.0)).is_none());
+    }
+
+    #[test]
+    fn sphere_normal_points_out() {
+        let s = Shape::Sphere {
+            center: [1.0, 1.0, 1.0],
+            radius: 3.0,
+        };
+        let p = s.penetration(&Point3::new(1.0, 1.0, 3.0)).unwrap();
+        assert!((p.depth - 1.0).abs() < 1e-15);
+        assert!((p.normal - Vector3::z()).norm() < 1e-15);
+    }
+}

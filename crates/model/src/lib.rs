@@ -1,0 +1,56 @@
+//! The extensor mechanism of a finger as a network of tension-only elastic strings draped
+//! over the bones: skeleton and postures, string networks, the equilibrium solver, scene
+//! files and read-outs.
+//!
+//! # Units
+//!
+//! Millimetres, newtons, N/mm for stiffness, MPa (= N/mm²) for Young's moduli, N·mm for
+//! torques. Angles are degrees in files and on the command line, radians inside.
+//!
+//! # Frames
+//!
+//! One right-handed global frame, fixed to the metacarpal, with its origin at the centre of
+//! the MCP joint. It is drawn for a right hand, palm down:
+//!
+//! ```text
+//!        +y dorsal
+//!         |
+//!         |      metacarpal          P1             P2        P3
+//!   ======|====================(MCP)=========(PIP)=======(DIP)=====> +x distal
+//!         |                      origin
+//!        /
+//!      +z ulnar (toward the little finger; -z radial, toward the thumb)
+//! ```
+//!
+//! Every bone has a local frame with the same axes at zero posture. The metacarpal's frame
+//! is the global frame (the bone runs along -x from its base to the MCP centre). The
+//! proximal, middle and distal phalanges have their origin at their proximal joint centre
+//! and run along their local +x to the next joint centre (the distal phalanx to the
+//! fingertip).
+//!
+//! A posture is (MCP flexion, PIP, DIP, MCP ab/adduction) in degrees. Flexion is positive:
+//! it is a rotation about the local -z axis of the joint (right-hand rule), which turns the
+//! distal bones toward -y, the palm. MCP ab/adduction is a rotation about the metacarpal's +y
+//! axis applied before MCP flexion; positive turns the finger toward -z, the radial side. So
+//! P1 = Ry(abd) Rz(-mcp), P2 = P1 Rz(-pip), P3 = P2 Rz(-dip).
+//!
+//! Each joint's axis in a scene is the axis of positive flexion (positive rotation = flexion),
+//! so a positive joint torque flexes the joint and a negative one extends it; for
+//! `mcp_abduction` a positive torque deviates the finger radially.
+
+#![warn(missing_docs)]
+
+pub mod energy;
+pub mod equilibrium;
+pub mod error;
+pub mod geometry;
+pub mod network;
+pub mod readout;
+pub mod scene;
+pub mod skeleton;
+pub mod solver;
+
+pub use equilibrium::{Equilibrium, SceneSolver, solve};
+pub use error::ModelError;
+pub use scene::Scene;
+pub use solver::{Method, SolverOptions};

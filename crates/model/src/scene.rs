@@ -1,0 +1,348 @@
+//! The `extensor-scene/1` document: one network flattened to global coordinates.
+//!
+//! See DESIGN.md, "Equilibrium: the energy". A scene is everything a solver needs: nodes,
+//! elements, obstacles, the (node, obstacle) contact pairs, muscle loads, and for the
+//! read-outs the joints and the fingertip. Extra keys are kept when a scene is read and
+//! written back, and ignored otherwise.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ModelError, parse_json, read_json, write_atomically};
+use crate::geometry::Shape;
+
+/// A node of the network.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneNode {
+    /// Unique name, e.g. `edc.0`.
+    pub name: String,
+    /// Position (mm, global); for a free node, the starting guess.
+    pub position: [f64; 3],
+    /// Fixed nodes do not move: attachments to bones, ligament insertions.
+    pub fixed: bool,
+    /// For a fixed node, the bone it is attached to (`ground` for none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+}
+
+/// A tension-only linear elastic element between two nodes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneElement {
+    /// Anatomical structure, e.g. `extensor_medial_band`.
+    pub structure: String,
+    /// Index of the first node.
+    pub a: usize,
+    /// Index of the second node.
+    pub b: usize,
+    /// Rest length L (mm).
+    pub rest_length: f64,
+    /// Stiffness k = E A / L (N/mm).
+    pub stiffness: f64,
+    /// Fibre number within a bundle, where the element belongs to one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fiber: Option<u32>,
+    /// Name of the model string the element belongs to.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub string: Option<String>,
+}
+
+/// An obstacle: a bone shaft, a joint head or a pulley, in global coordinates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneObstacle {
+    /// Unique name, e.g. `pip_head`.
+    pub name: String,
+    /// The bone it belongs to (`ground` for none).
+    pub body: String,
+    /// Its shape.
+    #[serde(flatten)]
+    pub shape: Shape,
+}
+
+/// A muscle pulling a node toward its origin with a constant force.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneLoad {
+    /// Muscle name, e.g. `EDC`.
+    pub muscle: String,
+    /// Index of the loaded (free) node.
+    pub node: usize,
+    /// Force magnitude (N), at least 0.
+    pub force: f64,
+    /// The point the muscle pulls toward (mm, global).
+    pub origin: [f64; 3],
+}
+
+/// A joint, for the torque read-out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneJoint {
+    /// `mcp_flexion`, `mcp_abduction`, `pip_flexion` or `dip_flexion` (or any name).
+    pub name: String,
+    /// Joint centre (mm, global).
+    pub center: [f64; 3],
+    /// Axis; the torque is the moment about it (right-hand rule). Need not be unit.
+    pub axis: [f64; 3],
+    /// The bodies whose forces count toward this joint's torque.
+    pub distal_bodies: Vec<String>,
+}
+
+/// The fingertip, for the fingertip-force read-out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneFingertip {
+    /// Position (mm, global).
+    pub point: [f64; 3],
+    /// The body it belongs to (normally `distal`).
+    pub body: String,
+}
+
+/// The solution block written after a solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneSolution {
+    /// Equilibrium position of every node, in node order (fixed nodes unchanged), mm.
+    pub positions: Vec<[f64; 3]>,
+    /// Tension of every element (N).
+    pub tensions: Vec<f64>,
+    /// Strain max(0, l - L)/L of every element.
+    #[serde(default)]
+    pub strains: Vec<f64>,
+    /// Force of every contact pair on its node, kappa x penetration along the outward normal (N).
+    pub contact_forces: Vec<[f64; 3]>,
+    /// Force the network puts on each fixed node's body, by node name (N).
+    #[serde(default)]
+    pub attachment_forces: BTreeMap<String, [f64; 3]>,
+    /// Largest free-node residual force (N).
+    pub max_residual: f64,
+    /// Minimiser iterations.
+    pub iterations: usize,
+    /// Whether `max_residual` is below the tolerance.
+    pub converged: bool,
+    /// Which minimiser produced the solution.
+    #[serde(default)]
+    pub method: String,
+    /// Torque of the network about each joint axis (N·mm), by joint name.
+    #[serde(default)]
+    pub joint_torques: BTreeMap<String, f64>,
+    /// Force the fingertip exerts on the world (N), where the scene has a fingertip.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fingertip_force: Option<[f64; 3]>,
+}
+
+/// One network, flattened to global coordinates (the `extensor-scene/1` format).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    /// `extensor-scene/1`.
+    pub schema: String,
+    /// Contact penalty stiffness kappa (N/mm).
+    pub kappa: f64,
+    /// Nodes.
+    pub nodes: Vec<SceneNode>,
+    /// Elements.
+    pub elements: Vec<SceneElement>,
+    /// Obstacles.
+    pub obstacles: Vec<SceneObstacle>,
+    /// `[node, obstacle]` pairs the contact penalty sums over.
+    pub contacts: Vec<[usize; 2]>,
+    /// Muscle loads.
+    pub loads: Vec<SceneLoad>,
+    /// Joints, for torques.
+    #[serde(default)]
+    pub joints: Vec<SceneJoint>,
+    /// Fingertip, for the fingertip force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fingertip: Option<SceneFingertip>,
+    /// The solution, after a solve.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solution: Option<SceneSolution>,
+}
+
+impl Scene {
+    /// The schema name this crate reads and writes.
+    pub const SCHEMA: &'static str = "extensor-scene/1";
+
+    /// Reads and validates a scene file. Returns the scene and the raw document (so that
+    /// extra keys can be written back).
+    pub fn read(path: &Path) -> Result<(Scene, serde_json::Value), ModelError> {
+        let (scene, raw): (Scene, _) = read_json(path)?;
+        scene.validate(&path.display().to_string())?;
+        Ok((scene, raw))
+    }
+
+    /// Parses and validates a scene from JSON text.
+    pub fn from_json(text: &str) -> Result<Scene, ModelError> {
+        let (scene, _): (Scene, _) = parse_json(text, "<scene>")?;
+        scene.validate("<scene>")?;
+        Ok(scene)
+    }
+
+    /// The scene as pretty JSON, keeping the extra keys of `raw` (if given).
+    pub fn to_json(&self, raw: Option<&serde_json::Value>) -> String {
+        let mut value = serde_json::to_value(self).expect("a scene serialises");
+        if let (Some(serde_json::Value::Object(orig)), serde_json::Value::Object(new)) =
+            (raw, &mut value)
+        {
+            for (k, v) in orig {
+                if !new.contains_key(k) && k != "solution" {
+                    new.insert(k.clone(), v.clone());
+                }
+            }
+        }
+        let mut text = serde_json::to_string_pretty(&value).expect("JSON");
+        text.push('\n');
+        text
+    }
+
+    /// Writes the scene to `path` atomically.
+    pub fn write(&self, path: &Path, raw: Option<&serde_json::Value>) -> Result<(), ModelError> {
+        write_atomically(path, self.to_json(raw).as_bytes())
+    }
+
+    /// Checks every value a solver relies on; errors name the key.
+    pub fn validate(&self, file: &str) -> Result<(), ModelError> {
+        let bad = |loc: String, msg: String| Err(ModelError::invalid(file, loc, msg));
+        if self.schema != Self::SCHEMA {
+            return bad(
+                "schema".into(),
+                format!("is {:?}; expected {:?}", self.schema, Self::SCHEMA),
+            );
+        }
+        if !(self.kappa.is_finite() && self.kappa > 0.0) {
+            return bad(
+                "kappa".into(),
+                format!("must be finite and > 0, is {}", self.kappa),
+            );
+        }
+        let n = self.nodes.len();
+        let mut names = std::collections::HashMap::new();
+        for (i, node) in self.nodes.iter().enumerate() {
+            if node.position.iter().any(|v| !v.is_finite()) {
+                return bad(format!("nodes[{i}].position"), "is not finite".into());
+            }
+            if let Some(prev) = names.insert(node.name.as_str(), i) {
+                return bad(
+                    format!("nodes[{i}].name"),
+                    format!("{:?} is also the name of nodes[{prev}]", node.name),
+                );
+            }
+        }
+        let mut reached = vec![false; n];
+        for (i, e) in self.elements.iter().enumerate() {
+            for (key, idx) in [("a", e.a), ("b", e.b)] {
+                if idx >= n {
+                    return bad(
+                        format!("elements[{i}].{key}"),
+                        format!("node {idx} does not exist (the scene has {n} nodes)"),
+                    );
+                }
+                reached[idx] = true;
+            }
+            if e.a == e.b {
+                return bad(
+                    format!("elements[{i}]"),
+                    format!("joins node {} to itself", e.a),
+                );
+            }
+            if !(e.rest_length.is_finite() && e.rest_length > 0.0) {
+                return bad(
+                    format!("elements[{i}].rest_length"),
+                    format!("must be finite and > 0, is {}", e.rest_length),
+                );
+            }
+            if !(e.stiffness.is_finite() && e.stiffness > 0.0) {
+                return bad(
+                    format!("elements[{i}].stiffness"),
+                    format!("must be finite and > 0, is {}", e.stiffness),
+                );
+            }
+        }
+        if let Some(i) = (0..n).find(|&i| !self.nodes[i].fixed && !reached[i]) {
+            return bad(
+                format!("nodes[{i}]"),
+                format!(
+                    "free node {:?} is reached by no element",
+                    self.nodes[i].name
+                ),
+            );
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
+            let r = o.shape.radius();
+            if !(r.is_finite() && r > 0.0) {
+                return bad(
+                    format!("obstacles[{i}].radius"),
+                    format!("must be finite and > 0, is {r}"),
+                );
+            }
+            match &o.shape {
+                Shape::Sphere { center, .. } if !finite(center) => {
+                    return bad(format!("obstacles[{i}].center"), "is not finite".into());
+                }
+                Shape::Cylinder { start, end, .. } => {
+                    if !finite(start) || !finite(end) {
+                        return bad(
+                            format!("obstacles[{i}]"),
+                            "start or end is not finite".into(),
+                        );
+                    }
+                    let len = (0..3)
+                        .map(|k| (end[k] - start[k]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    if len < 1e-9 {
+                        return bad(format!("obstacles[{i}]"), "start and end coincide".into());
+                    }
+                }
+                _ => {}
+            }
+        }
+        for (i, [node, obs]) in self.contacts.iter().enumerate() {
+            if *node >= n {
+                return bad(
+                    format!("contacts[{i}][0]"),
+                    format!("node {node} does not exist"),
+                );
+            }
+            if *obs >= self.obstacles.len() {
+                return bad(
+                    format!("contacts[{i}][1]"),
+                    format!("obstacle {obs} does not exist"),
+                );
+            }
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            if l.node >= n {
+                return bad(
+                    format!("loads[{i}].node"),
+                    format!("node {} does not exist", l.node),
+                );
+            }
+            if self.nodes[l.node].fixed {
+                return bad(
+                    format!("loads[{i}].node"),
+                    format!(
+                        "node {:?} is fixed; a muscle must pull a free node",
+                        self.nodes[l.node].name
+                    ),
+                );
+            }
+            if !(l.force.is_finite() && l.force >= 0.0) {
+                return bad(
+                    format!("loads[{i}].force"),
+                    format!("must be finite and >= 0, is {}", l.force),
+                );
+            }
+            if l.origin.iter().any(|v| !v.is_finite()) {
+                return bad(format!("loads[{i}].origin"), "is not finite".into());
+            }
+        }
+        for (i, j) in self.joints.iter().enumerate() {
+            let norm = j.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) || j.center.iter().any(|v| !v.is_finite()) {
+                return bad(
+                    format!("joints[{i}]"),
+                    "center must be finite and axis finite and non-zero".into(),
+                );
+            }
+        }
+        Ok(())
+    }
+}

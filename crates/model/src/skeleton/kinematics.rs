@@ -1,0 +1,115 @@
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+use super::{Body, Posture, SkeletonSpec};
+
+/// The pose of one body: local frame to global frame.
+pub type Pose = Isometry3<f64>;
+
+/// A joint at a posture: centre and axis in global coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointFrame {
+    /// `mcp_flexion`, `mcp_abduction`, `pip_flexion` or `dip_flexion`.
+    pub name: &'static str,
+    /// Joint centre (mm, global).
+    pub center: Point3<f64>,
+    /// Unit axis: a positive rotation about it (right-hand rule) flexes the joint, or for
+    /// `mcp_abduction` deviates the finger radially.
+    pub axis: Vector3<f64>,
+    /// The bodies distal to the joint.
+    pub distal_bodies: Vec<Body>,
+}
+
+/// The poses of all bones at a posture.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkeletonPose {
+    /// The posture these poses belong to.
+    pub posture: Posture,
+    poses: [Pose; 4],
+    dims: [f64; 4],
+}
+
+impl SkeletonPose {
+    /// Forward kinematics: every bone's pose at `posture`.
+    pub fn new(skeleton: &SkeletonSpec, posture: Posture) -> SkeletonPose {
+        let flex =
+            |deg: f64| UnitQuaternion::from_axis_angle(&-Vector3::z_axis(), deg.to_radians());
+        let abd = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), posture.abd.to_radians());
+        let mc = Pose::identity();
+        let p1_rot = abd * flex(posture.mcp);
+        let p1 = Pose::from_parts(Translation3::identity(), p1_rot);
+        let p2 = chain(&p1, skeleton.proximal.length, flex(posture.pip));
+        let p3 = chain(&p2, skeleton.middle.length, flex(posture.dip));
+        SkeletonPose {
+            posture,
+            poses: [mc, p1, p2, p3],
+            dims: [
+                skeleton.metacarpal.length,
+                skeleton.proximal.length,
+                skeleton.middle.length,
+                skeleton.distal.length,
+            ],
+        }
+    }
+
+    /// The pose of a body (the ground shares the metacarpal's frame).
+    pub fn pose(&self, body: Body) -> &Pose {
+        match body {
+            Body::Ground | Body::Metacarpal => &self.poses[0],
+            Body::Proximal => &self.poses[1],
+            Body::Middle => &self.poses[2],
+            Body::Distal => &self.poses[3],
+        }
+    }
+
+    /// A point given in a body's local frame, in global coordinates (mm).
+    pub fn to_global(&self, body: Body, local: &[f64; 3]) -> Point3<f64> {
+        self.pose(body) * Point3::from(*local)
+    }
+
+    /// The fingertip: the distal end of the distal phalanx (mm, global).
+    pub fn fingertip(&self) -> Point3<f64> {
+        self.to_global(Body::Distal, &[self.dims[3], 0.0, 0.0])
+    }
+
+    /// The fingertip in the distal phalanx's local frame (mm).
+    pub fn fingertip_local(&self) -> [f64; 3] {
+        [self.dims[3], 0.0, 0.0]
+    }
+
+    /// The four joints at this posture, in the order MCP flexion, MCP ab/adduction, PIP, DIP.
+    pub fn joints(&self) -> Vec<JointFrame> {
+        let axis_of = |body: Body| self.pose(body).rotation * -Vector3::z();
+        let origin = |body: Body| self.pose(body) * Point3::origin();
+        vec![
+            JointFrame {
+                name: "mcp_flexion",
+                center: origin(Body::Proximal),
+                axis: axis_of(Body::Proximal),
+                distal_bodies: vec![Body::Proximal, Body::Middle, Body::Distal],
+            },
+            JointFrame {
+                name: "mcp_abduction",
+                center: origin(Body::Proximal),
+                axis: Vector3::y(),
+                distal_bodies: vec![Body::Proximal, Body::Middle, Body::Distal],
+            },
+            JointFrame {
+                name: "pip_flexion",
+                center: origin(Body::Middle),
+                axis: axis_of(Body::Middle),
+                distal_bodies: vec![Body::Middle, Body::Distal],
+            },
+            JointFrame {
+                name: "dip_flexion",
+                center: origin(Body::Distal),
+                axis: axis_of(Body::Distal),
+                distal_bodies: vec![Body::Distal],
+            },
+        ]
+    }
+}
+
+fn chain(parent: &Pose, parent_length: f64, rot: UnitQuaternion<f64>) -> Pose {
+    let origin = parent * Point3::new(parent_length, 0.0, 0.0);
+    Pose::from_parts(Translation3::from(origin.coords), parent.rotation * rot)
+}

@@ -1,0 +1,73 @@
+//! Backtracking line search with an Armijo test that stays meaningful at round-off level.
+//!
+//! Near convergence the energy changes by less than its rounding error (a 1e-6 N residual
+//! moves it by ~1e-12 N·mm), so a step whose energy change is lost in rounding is accepted
+//! when it lowers the residual instead.
+
+use nalgebra::{Point3, Vector3};
+
+use crate::energy::System;
+
+/// Result of a line search.
+pub struct Step {
+    /// The accepted step length (fraction of the direction).
+    pub alpha: f64,
+    /// The new positions.
+    pub x: Vec<Point3<f64>>,
+}
+
+/// Searches along `dir` from `x` (where the gradient is `g`), starting at `alpha0`.
+/// Returns `None` if no acceptable step was found.
+pub fn backtrack(
+    system: &System,
+    x: &[Point3<f64>],
+    g: &[Vector3<f64>],
+    dir: &[Vector3<f64>],
+    alpha0: f64,
+    grad_buf: &mut Vec<Vector3<f64>>,
+) -> Option<Step> {
+    const ARMIJO: f64 = 1e-4;
+    let slope: f64 = g.iter().zip(dir).map(|(a, b)| a.dot(b)).sum();
+    if !(slope < 0.0) {
+        return None;
+    }
+    let e0 = system.energy(x, x);
+    let res0 = System::max_residual(g);
+    // Loads are measured relative to x, so e0 holds only the elastic and contact terms:
+    // their rounding error bounds what an energy difference can resolve.
+    let scale = e0.abs() + 1.0;
+    let mut alpha = alpha0;
+    let mut trial: Vec<Point3<f64>> = x.to_vec();
+    for _ in 0..40 {
+        for ((t, xi), d) in trial.iter_mut().zip(x).zip(dir) {
+            *t = xi + d * alpha;
+        }
+        let e1 = system.energy(&trial, x);
+        if !e1.is_finite() {
+            alpha *= 0.25;
+            continue;
+        }
+        let de = e1 - e0;
+        if de <= ARMIJO * alpha * slope {
+            return Some(Step { alpha, x: trial });
+        }
+        // The decrease predicted by the slope is below what rounding can resolve:
+        // judge the step by the residual instead.
+        if (alpha * slope).abs() < 1e-12 * scale && de.abs() < 1e-12 * scale {
+            system.gradient(&trial, grad_buf);
+            if System::max_residual(grad_buf) < res0 {
+                return Some(Step { alpha, x: trial });
+            }
+        }
+        // Quadratic interpolation of the energy along the line, safeguarded.
+        let denom = 2.0 * (de - slope * alpha);
+        let mut next = if denom > 0.0 {
+            -slope * alpha * alpha / denom
+        } else {
+            0.5 * alpha
+        };
+        next = next.clamp(0.1 * alpha, 0.5 * alpha);
+        alpha = next;
+    }
+    None
+}

@@ -1,0 +1,135 @@
+//! Minimisers of the network energy: damped Newton (the default) and L-BFGS (a cross-check).
+
+mod lbfgs;
+mod line_search;
+mod newton;
+mod sparse;
+
+use std::fmt;
+
+pub use lbfgs::Lbfgs;
+pub use newton::Newton;
+pub use sparse::SparseHessian;
+
+use nalgebra::Point3;
+
+/// Which minimiser to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Damped Newton with the analytic sparse Hessian (faer LDL^T) and a backtracking line search.
+    #[default]
+    Newton,
+    /// Limited-memory BFGS with a backtracking line search (slow; a cross-check).
+    Lbfgs,
+}
+
+impl Method {
+    /// Name used in results.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Newton => "newton",
+            Method::Lbfgs => "lbfgs",
+        }
+    }
+}
+
+/// Settings of a solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Minimiser.
+    pub method: Method,
+    /// Converged when the largest free-node residual force is below this (N).
+    pub tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// Largest displacement of any node in one step (mm).
+    pub max_step: f64,
+    /// Relative diagonal regularisation of the Newton system: the shift is this times the
+    /// largest diagonal entry. It fixes the position of slack nodes, which the energy
+    /// leaves undetermined, without moving determined ones measurably.
+    pub regularization: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            method: Method::Newton,
+            tolerance: 1e-6,
+            max_iterations: 500,
+            max_step: 3.0,
+            regularization: 1e-10,
+        }
+    }
+}
+
+/// Why a minimiser stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Termination {
+    /// The residual fell below the tolerance.
+    Converged,
+    /// The iteration limit was reached.
+    MaxIterations,
+    /// The line search found no decrease along the search direction.
+    LineSearchFailed,
+    /// The linear system could not be factorised.
+    FactorizationFailed,
+    /// The energy or a gradient became non-finite.
+    NonFinite,
+}
+
+impl fmt::Display for Termination {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Termination::Converged => "converged",
+            Termination::MaxIterations => "iteration limit reached",
+            Termination::LineSearchFailed => "line search found no decrease",
+            Termination::FactorizationFailed => "Newton system could not be factorised",
+            Termination::NonFinite => "energy became non-finite",
+        })
+    }
+}
+
+/// The result of a minimisation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Minimum {
+    /// Free node positions (mm).
+    pub x: Vec<Point3<f64>>,
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Largest free-node residual force at `x` (N).
+    pub max_residual: f64,
+    /// Why the minimiser stopped.
+    pub termination: Termination,
+    /// Which minimiser.
+    pub method: Method,
+}
+
+impl Minimum {
+    /// Whether the tolerance was met.
+    pub fn converged(&self) -> bool {
+        self.termination == Termination::Converged
+    }
+}
+
+/// A solve that stopped before meeting the tolerance: what it reached, and why it stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NotConverged {
+    /// The minimiser's last state.
+    pub last: Minimum,
+    /// The tolerance that was asked for (N).
+    pub tolerance: f64,
+}
+
+impl fmt::Display for NotConverged {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "equilibrium not found: {} stopped after {} iterations ({}) with a residual force of {:.3e} N, above the tolerance of {:.1e} N",
+            self.last.method.name(),
+            self.last.iterations,
+            self.last.termination,
+            self.last.max_residual,
+            self.tolerance
+        )
+    }
+}

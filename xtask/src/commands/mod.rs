@@ -1,0 +1,9 @@
+//! One module per `cargo xtask` command.
+
+pub mod draw;
+pub mod reproduce;
+pub mod scene;
+pub mod solve;
+
+/// What a command returns: an exit code, or an error to print.
+pub type CmdResult = Result<std::process::ExitCode, Box<dyn std::error::Error>>;

@@ -1,0 +1,52 @@
+//! `cargo xtask solve`: solve a scene file, write it back with its solution.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args;
+use extensor_model::{Scene, SolverOptions, solve};
+
+use super::CmdResult;
+
+/// Arguments of `cargo xtask solve`.
+#[derive(Args)]
+pub struct SolveArgs {
+    /// The scene file (extensor-scene/1).
+    pub scene: PathBuf,
+    /// Where to write the solved scene (default: back in place).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Use L-BFGS instead of Newton.
+    #[arg(long)]
+    pub lbfgs: bool,
+}
+
+/// Runs the command.
+pub fn run(a: SolveArgs) -> CmdResult {
+    let (mut scene, raw) = Scene::read(&a.scene)?;
+    let opts = SolverOptions {
+        method: if a.lbfgs {
+            extensor_model::Method::Lbfgs
+        } else {
+            extensor_model::Method::Newton
+        },
+        max_iterations: if a.lbfgs { 100_000 } else { 500 },
+        ..SolverOptions::default()
+    };
+    let start = Instant::now();
+    let eq = solve(&scene, &opts).map_err(|e| format!("{}: {e}", a.scene.display()))?;
+    let elapsed = start.elapsed();
+    scene.solution = Some(eq.to_scene_solution(&scene));
+    let out = a.out.unwrap_or_else(|| a.scene.clone());
+    scene.write(&out, Some(&raw))?;
+    eprintln!(
+        "{}: converged in {} iterations ({:.1} ms), max residual {:.2e} N; wrote {}",
+        a.scene.display(),
+        eq.minimum.iterations,
+        elapsed.as_secs_f64() * 1e3,
+        eq.minimum.max_residual,
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,48 @@
+//! `cargo xtask <command>`: the extensor pipeline runner.
+//!
+//! It parses arguments, calls the library crates and reads and writes files; the numerics
+//! live in the libraries.
+
+mod commands;
+mod paths;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// The extensor pipeline.
+#[derive(Parser)]
+#[command(name = "cargo xtask", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write the scene of a model at a posture under muscle loads.
+    Scene(commands::scene::SceneArgs),
+    /// Solve a scene file and write it back with its solution.
+    Solve(commands::solve::SolveArgs),
+    /// Draw a model at equilibrium (dorsal and lateral views, SVG and PNG).
+    Draw(commands::draw::DrawArgs),
+    /// Rerun the study end to end.
+    ReproducePaper(commands::reproduce::ReproduceArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Scene(a) => commands::scene::run(a),
+        Command::Solve(a) => commands::solve::run(a),
+        Command::Draw(a) => commands::draw::run(a),
+        Command::ReproducePaper(a) => commands::reproduce::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,28 @@
+//! Where the repository's data files are, and how names on the command line map to them.
+
+use std::path::{Path, PathBuf};
+
+/// The repository root (the workspace that holds `data/`).
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask sits in the workspace")
+        .to_path_buf()
+}
+
+/// A model given by name (`full` -> data/models/full.json) or by path.
+pub fn model(name_or_path: &str) -> PathBuf {
+    let p = PathBuf::from(name_or_path);
+    if p.exists() || name_or_path.ends_with(".json") || name_or_path.contains('/') {
+        p
+    } else {
+        root()
+            .join("data/models")
+            .join(format!("{name_or_path}.json"))
+    }
+}
+
+/// The file of named postures.
+pub fn postures() -> PathBuf {
+    root().join("data/postures.json")
+}
