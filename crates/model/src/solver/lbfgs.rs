@@ -51,6 +51,7 @@ impl Lbfgs {
                 max_residual: res,
                 termination: t,
                 method: Method::Lbfgs,
+                residual_history: Vec::new(),
             };
             if !res.is_finite() {
                 return finish(x, Termination::NonFinite);

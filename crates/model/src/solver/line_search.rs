@@ -10,8 +10,6 @@ use crate::energy::System;
 
 /// Result of a line search.
 pub struct Step {
-    /// The accepted step length (fraction of the direction).
-    pub alpha: f64,
     /// The new positions.
     pub x: Vec<Point3<f64>>,
 }
@@ -49,14 +47,14 @@ pub fn backtrack(
         }
         let de = e1 - e0;
         if de <= ARMIJO * alpha * slope {
-            return Some(Step { alpha, x: trial });
+            return Some(Step { x: trial });
         }
         // The decrease predicted by the slope is below what rounding can resolve:
         // judge the step by the residual instead.
         if (alpha * slope).abs() < 1e-12 * scale && de.abs() < 1e-12 * scale {
             system.gradient(&trial, grad_buf);
             if System::max_residual(grad_buf) < res0 {
-                return Some(Step { alpha, x: trial });
+                return Some(Step { x: trial });
             }
         }
         // Quadratic interpolation of the energy along the line, safeguarded.

@@ -102,6 +102,8 @@ pub struct Minimum {
     pub termination: Termination,
     /// Which minimiser.
     pub method: Method,
+    /// Largest residual force at the start of each iteration (N).
+    pub residual_history: Vec<f64>,
 }
 
 impl Minimum {

@@ -56,33 +56,38 @@ impl Newton {
         let mut g = Vec::new();
         let mut g_trial = Vec::new();
         let mut dir = vec![Vector3::zeros(); self.n_free];
-        let finish = |x: Vec<Point3<f64>>, it: usize, res: f64, t: Termination| Minimum {
+        let mut history = Vec::new();
+        let finish = |x: Vec<Point3<f64>>, it: usize, res: f64, t: Termination, history| Minimum {
             x,
             iterations: it,
             max_residual: res,
             termination: t,
             method: Method::Newton,
+            residual_history: history,
         };
+        // Levenberg-Marquardt damping carried over from the last iteration (N/mm).
+        let mut damping = 0.0;
         for it in 0..=opts.max_iterations {
             system.gradient(&x, &mut g);
             let res = System::max_residual(&g);
+            history.push(res);
             if !res.is_finite() {
-                return finish(x, it, res, Termination::NonFinite);
+                return finish(x, it, res, Termination::NonFinite, history);
             }
             if res < opts.tolerance {
-                return finish(x, it, res, Termination::Converged);
+                return finish(x, it, res, Termination::Converged, history);
             }
             if it == opts.max_iterations {
-                return finish(x, it, res, Termination::MaxIterations);
+                return finish(x, it, res, Termination::MaxIterations, history);
             }
             // Exact Hessian first (near-quadratic convergence); the Gauss-Newton contact
             // model (positive semidefinite) if the exact one gives no usable direction.
             let mut step = None;
-            let mut shift = 0.0;
             for exact in [true, false] {
                 self.hessian.assemble(system, &x, exact);
                 let scale = self.hessian.max_diagonal().max(1e-12);
-                shift = opts.regularization * scale;
+                damping *= 0.1;
+                let mut shift = opts.regularization * scale + damping;
                 self.hessian.add_to_diagonal(shift);
                 for _attempt in 0..12 {
                     // Pivots below epsilon (negative curvature) are replaced by a stiff
@@ -96,6 +101,7 @@ impl Newton {
                         if longest.is_finite() && longest <= opts.max_step {
                             step = backtrack(system, &x, &g, &dir, 1.0, &mut g_trial);
                             if step.is_some() {
+                                damping = shift - opts.regularization * scale;
                                 break;
                             }
                         }
@@ -117,15 +123,9 @@ impl Newton {
                     break;
                 }
             }
-            if std::env::var_os("EXTENSOR_TRACE").is_some() {
-                eprintln!(
-                    "it {it} res {res:.3e} shift {shift:.1e} alpha {:?}",
-                    step.as_ref().map(|s| s.alpha)
-                );
-            }
             match step {
                 Some(s) => x = s.x,
-                None => return finish(x, it, res, Termination::LineSearchFailed),
+                None => return finish(x, it, res, Termination::LineSearchFailed, history),
             }
         }
         unreachable!("the loop returns at max_iterations")

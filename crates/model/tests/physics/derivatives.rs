@@ -1,0 +1,184 @@
+//! The analytic gradient and Hessian of the energy against central finite differences, on a
+//! random taut network with contacts and loads. Everything the Newton solver does rests on
+//! these two derivatives being right.
+
+use extensor_model::energy::{HessianSink, System};
+use extensor_model::geometry::Shape;
+use nalgebra::{DMatrix, Matrix3, Point3, Vector3};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+
+use crate::common::Builder;
+
+struct Dense<'a> {
+    h: DMatrix<f64>,
+    system: &'a System,
+}
+
+impl HessianSink for Dense<'_> {
+    fn element(&mut self, idx: usize, k: &Matrix3<f64>) {
+        use extensor_model::energy::End;
+        let el = &self.system.elements[idx];
+        let ends = [el.a, el.b];
+        for (si, ei) in ends.iter().enumerate() {
+            for (sj, ej) in ends.iter().enumerate() {
+                if let (End::Free(i), End::Free(j)) = (ei, ej) {
+                    let sign = if si == sj { 1.0 } else { -1.0 };
+                    for p in 0..3 {
+                        for q in 0..3 {
+                            self.h[(3 * i + p, 3 * j + q)] += sign * k[(p, q)];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    fn diagonal(&mut self, node: usize, h: &Matrix3<f64>) {
+        for p in 0..3 {
+            for q in 0..3 {
+                self.h[(3 * node + p, 3 * node + q)] += h[(p, q)];
+            }
+        }
+    }
+}
+
+fn random_network(seed: u64) -> (extensor_model::Scene, Vec<Point3<f64>>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut b = Builder::new(800.0);
+    let mut ids = Vec::new();
+    for i in 0..4 {
+        ids.push(b.node([20.0 * i as f64, 12.0, 0.0], true));
+    }
+    for _ in 0..12 {
+        let p = [
+            rng.random_range(-5.0..65.0),
+            rng.random_range(-8.0..8.0),
+            rng.random_range(-8.0..8.0),
+        ];
+        ids.push(b.node(p, false));
+    }
+    // Every free node joined to two random others; rest lengths 90 % of the drape so that
+    // every element is taut (the energy is smooth there).
+    for i in 4..ids.len() {
+        for _ in 0..2 {
+            let mut j = rng.random_range(0..ids.len());
+            if j == i {
+                j = (j + 1) % ids.len();
+            }
+            let d = (p3(&b.scene.nodes[i].position) - p3(&b.scene.nodes[j].position)).norm();
+            b.element(i, j, 0.9 * d, rng.random_range(5.0..50.0));
+        }
+    }
+    let s = b.obstacle(
+        "ball",
+        "ground",
+        Shape::Sphere {
+            center: [30.0, 0.0, 0.0],
+            radius: 9.0,
+        },
+    );
+    let c = b.obstacle(
+        "rod",
+        "ground",
+        Shape::Cylinder {
+            start: [-10.0, -3.0, 0.0],
+            end: [70.0, -3.0, 1.0],
+            radius: 6.0,
+        },
+    );
+    b.contact_all(s);
+    b.contact_all(c);
+    b.load("M1", 6, 3.0, [-50.0, 10.0, 5.0]);
+    b.load("M2", 9, 1.5, [100.0, -20.0, 0.0]);
+    let system = System::new(&b.scene);
+    let x = system.initial_positions(&b.scene);
+    (b.scene, x)
+}
+
+fn p3(v: &[f64; 3]) -> Point3<f64> {
+    Point3::from(*v)
+}
+
+#[test]
+fn gradient_matches_central_differences() {
+    for seed in 0..5 {
+        let (scene, x) = random_network(seed);
+        let system = System::new(&scene);
+        let mut g = Vec::new();
+        system.gradient(&x, &mut g);
+        let h = 1e-5;
+        let mut worst: f64 = 0.0;
+        for i in 0..x.len() {
+            for k in 0..3 {
+                let mut xp = x.clone();
+                let mut xm = x.clone();
+                xp[i][k] += h;
+                xm[i][k] -= h;
+                let fd = (system.energy(&xp, &x) - system.energy(&xm, &x)) / (2.0 * h);
+                worst = worst.max((fd - g[i][k]).abs() / (1.0 + g[i][k].abs()));
+            }
+        }
+        assert!(
+            worst < 1e-6,
+            "seed {seed}: gradient off by {worst:e} (relative)"
+        );
+    }
+}
+
+#[test]
+fn hessian_matches_central_differences_of_the_gradient() {
+    for seed in 0..5 {
+        let (scene, x) = random_network(seed);
+        let system = System::new(&scene);
+        let n = x.len();
+        let mut sink = Dense {
+            h: DMatrix::zeros(3 * n, 3 * n),
+            system: &system,
+        };
+        system.hessian_blocks(&x, true, &mut sink);
+        let hmat = sink.h;
+        let h = 1e-6;
+        let (mut gp, mut gm) = (Vec::new(), Vec::new());
+        let mut worst: f64 = 0.0;
+        let scale = hmat.amax();
+        for i in 0..n {
+            for k in 0..3 {
+                let mut xp = x.clone();
+                let mut xm = x.clone();
+                xp[i][k] += h;
+                xm[i][k] -= h;
+                system.gradient(&xp, &mut gp);
+                system.gradient(&xm, &mut gm);
+                for j in 0..n {
+                    let col: Vector3<f64> = (gp[j] - gm[j]) / (2.0 * h);
+                    for q in 0..3 {
+                        worst = worst.max((col[q] - hmat[(3 * j + q, 3 * i + k)]).abs() / scale);
+                    }
+                }
+            }
+        }
+        assert!(
+            worst < 1e-6,
+            "seed {seed}: Hessian off by {worst:e} of its largest entry"
+        );
+        // The assembled matrix is symmetric.
+        assert!((&hmat - hmat.transpose()).amax() < 1e-12 * scale);
+    }
+}
+
+#[test]
+fn contact_curvature_is_the_only_indefinite_part() {
+    // Dropping the contact curvature (the Gauss-Newton model the solver can fall back on)
+    // must leave a positive semidefinite matrix.
+    let (scene, x) = random_network(3);
+    let system = System::new(&scene);
+    let n = x.len();
+    let mut sink = Dense {
+        h: DMatrix::zeros(3 * n, 3 * n),
+        system: &system,
+    };
+    system.hessian_blocks(&x, false, &mut sink);
+    let eig = sink.h.symmetric_eigenvalues();
+    let min = eig.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(min > -1e-9 * eig.amax(), "smallest eigenvalue {min}");
+}

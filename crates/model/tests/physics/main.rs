@@ -1,0 +1,7 @@
+//! The model crate's integration tests, linked into one binary (one link step).
+
+mod analytic_cases;
+mod bad_input;
+mod common;
+mod cross_check;
+mod derivatives;

@@ -1,0 +1,143 @@
+//! The command line: a scene written by `cargo xtask scene` solves with `cargo xtask solve`,
+//! and a bad scene makes `solve` exit non-zero, name the key at fault, and write nothing.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn xtask() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("extensor-cli-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn scene_then_solve_writes_a_converged_solution() {
+    let dir = temp_dir("ok");
+    let scene = dir.join("s.json");
+    let out = dir.join("solved.json");
+    let st = xtask()
+        .args([
+            "scene",
+            "--model",
+            "demo",
+            "--posture",
+            "extension",
+            "--load",
+            "2.9",
+            "--out",
+        ])
+        .arg(&scene)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let st = xtask()
+        .arg("solve")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let sol = &v["solution"];
+    assert_eq!(sol["converged"], true);
+    assert!(sol["max_residual"].as_f64().unwrap() < 1e-6);
+    assert!(sol["iterations"].as_u64().unwrap() > 0);
+    assert_eq!(
+        sol["positions"].as_array().unwrap().len(),
+        v["nodes"].as_array().unwrap().len()
+    );
+    // The input scene was left as it was.
+    let input: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    assert!(input.get("solution").is_none());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_scene_exits_non_zero_names_the_key_and_writes_nothing() {
+    let dir = temp_dir("bad");
+    let scene = dir.join("s.json");
+    let st = xtask()
+        .args([
+            "scene",
+            "--model",
+            "demo",
+            "--posture",
+            "10,20,30",
+            "--load",
+            "1",
+            "--out",
+        ])
+        .arg(&scene)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    v["elements"][4]["rest_length"] = (-2.0).into();
+    let text = serde_json::to_string(&v).unwrap();
+    std::fs::write(&scene, &text).unwrap();
+    let out = dir.join("never.json");
+    for target in [Some(&out), None] {
+        let mut cmd = xtask();
+        cmd.arg("solve").arg(&scene);
+        if let Some(o) = target {
+            cmd.arg("--out").arg(o);
+        }
+        let res = cmd.output().unwrap();
+        assert!(!res.status.success());
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert!(err.contains("elements[4].rest_length"), "stderr: {err}");
+        assert!(err.contains("s.json"), "stderr names the file: {err}");
+    }
+    assert!(!out.exists());
+    // Solving in place left the bad file untouched, and no temporary file behind.
+    assert_eq!(std::fs::read_to_string(&scene).unwrap(), text);
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn unknown_posture_and_muscle_are_named() {
+    let dir = temp_dir("args");
+    let res = xtask()
+        .args([
+            "scene",
+            "--model",
+            "demo",
+            "--posture",
+            "fist",
+            "--load",
+            "1",
+            "--out",
+        ])
+        .arg(dir.join("a.json"))
+        .output()
+        .unwrap();
+    assert!(!res.status.success());
+    assert!(String::from_utf8_lossy(&res.stderr).contains("unknown posture \"fist\""));
+    let res = xtask()
+        .args([
+            "scene",
+            "--model",
+            "demo",
+            "--posture",
+            "extension",
+            "--muscles",
+            "XYZ=2",
+            "--out",
+        ])
+        .arg(dir.join("b.json"))
+        .output()
+        .unwrap();
+    assert!(!res.status.success());
+    assert!(String::from_utf8_lossy(&res.stderr).contains("muscle \"XYZ\""));
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
