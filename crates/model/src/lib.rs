@@ -44,11 +44,13 @@ pub mod energy;
 pub mod equilibrium;
 pub mod error;
 pub mod geometry;
+pub mod moment_arm;
 pub mod network;
 pub mod readout;
 pub mod scene;
 pub mod skeleton;
 pub mod solver;
+pub mod wrench;
 
 pub use equilibrium::{Equilibrium, SceneSolver, solve};
 pub use error::ModelError;

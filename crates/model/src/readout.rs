@@ -45,6 +45,9 @@ pub struct Readout {
     pub joint_torques: BTreeMap<String, f64>,
     /// Muscle pulls on their nodes (N), one per load.
     pub muscle_forces: Vec<Vector3<f64>>,
+    /// The force the fingertip exerts on the world when it balances the joint torques,
+    /// where the scene has joints and a fingertip.
+    pub fingertip: Option<crate::wrench::FingertipForce>,
 }
 
 impl Readout {
@@ -129,7 +132,9 @@ impl Readout {
                 }
             })
             .collect();
+        let fingertip = crate::wrench::fingertip_force(scene, &joint_torques);
         Readout {
+            fingertip,
             tensions,
             strains,
             contact_forces,
@@ -166,7 +171,10 @@ impl Readout {
             converged: m.converged(),
             method: m.method.name().to_string(),
             joint_torques: self.joint_torques.clone(),
-            fingertip_force: None,
+            fingertip_force: self
+                .fingertip
+                .as_ref()
+                .map(|f| [f.force.x, f.force.y, f.force.z]),
         }
     }
 }

@@ -5,3 +5,4 @@ mod bad_input;
 mod common;
 mod cross_check;
 mod derivatives;
+mod torques;
