@@ -5,6 +5,8 @@
 
 mod commands;
 mod paths;
+mod provenance;
+mod tables;
 
 use std::process::ExitCode;
 
@@ -26,6 +28,8 @@ enum Command {
     Solve(commands::solve::SolveArgs),
     /// Draw a model at equilibrium (dorsal and lateral views, SVG and PNG).
     Draw(commands::draw::DrawArgs),
+    /// Moment arms of each muscle over a range of postures (Parquet, JSON, SVG).
+    MomentArms(commands::moment_arms::MomentArmArgs),
     /// Rerun the study end to end.
     ReproducePaper(commands::reproduce::ReproduceArgs),
 }
@@ -36,6 +40,7 @@ fn main() -> ExitCode {
         Command::Scene(a) => commands::scene::run(a),
         Command::Solve(a) => commands::solve::run(a),
         Command::Draw(a) => commands::draw::run(a),
+        Command::MomentArms(a) => commands::moment_arms::run(a),
         Command::ReproducePaper(a) => commands::reproduce::run(a),
     };
     match result {

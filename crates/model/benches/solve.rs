@@ -1,1 +1,52 @@
-fn main() {}
+//! One equilibrium of a finger-sized network: cold from the drape, and warm after a 5 %
+//! change of the loads. Run with `cargo bench -p extensor-model --bench solve`.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use extensor_model::network::{Loads, Model, assemble};
+use extensor_model::skeleton::Posture;
+use extensor_model::{SceneSolver, SolverOptions};
+
+fn model() -> Model {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/models");
+    Model::load(&dir.join("full.json")).expect("data/models/full.json")
+}
+
+fn loads(n: f64) -> Loads {
+    ["EDC", "UI", "RI", "LU"]
+        .iter()
+        .map(|m| (m.to_string(), n))
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let model = model();
+    let opts = SolverOptions::default();
+    for (name, posture) in [
+        ("extension", Posture::new(10.0, 10.0, 10.0)),
+        ("mid-flexion", Posture::new(45.0, 45.0, 10.0)),
+        ("flexion", Posture::new(90.0, 90.0, 80.0)),
+    ] {
+        let scene = assemble(&model, posture, &loads(2.9)).unwrap();
+        let nearby = assemble(&model, posture, &loads(2.9 * 1.05)).unwrap();
+        let mut solver = SceneSolver::new(&scene);
+        let eq = solver.solve(&scene, None, &opts).unwrap();
+        let mut group = c.benchmark_group(format!("full/{name}"));
+        group.sample_size(20);
+        group.bench_function("cold (analysis reused)", |b| {
+            b.iter(|| black_box(solver.solve(&scene, None, &opts).unwrap()))
+        });
+        group.bench_function("cold (with sparse analysis)", |b| {
+            b.iter(|| black_box(SceneSolver::new(&scene).solve(&scene, None, &opts).unwrap()))
+        });
+        group.bench_function("warm (+5 % load)", |b| {
+            b.iter(|| black_box(solver.solve(&nearby, Some(&eq.positions), &opts).unwrap()))
+        });
+        group.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -38,6 +38,10 @@ pub struct Readout {
     pub contact_forces: Vec<Vector3<f64>>,
     /// Force the network puts on each fixed node (and so on its body), by node index (N).
     pub attachment_forces: BTreeMap<usize, Vector3<f64>>,
+    /// Force each structure puts on the bones through its attachments (fixed nodes), by
+    /// structure name (N): e.g. the medial tendon on the middle phalanx, the terminal tendon
+    /// on the distal phalanx.
+    pub structure_attachment_forces: BTreeMap<String, Vector3<f64>>,
     /// Forces the network puts on each body (attachment reactions and contact reactions),
     /// by body name.
     pub body_loads: BTreeMap<String, BodyLoad>,
@@ -56,6 +60,7 @@ impl Readout {
         let mut tensions = Vec::with_capacity(scene.elements.len());
         let mut strains = Vec::with_capacity(scene.elements.len());
         let mut attachment_forces: BTreeMap<usize, Vector3<f64>> = BTreeMap::new();
+        let mut structure_attachment_forces: BTreeMap<String, Vector3<f64>> = BTreeMap::new();
         for e in &scene.elements {
             let d = positions[e.b] - positions[e.a];
             let l = d.norm();
@@ -66,11 +71,17 @@ impl Readout {
             if t > 0.0 {
                 let u = d / l;
                 // A taut element pulls each end toward the other.
+                let mut on_fixed = |node: usize, f: Vector3<f64>| {
+                    *attachment_forces.entry(node).or_default() += f;
+                    *structure_attachment_forces
+                        .entry(e.structure.clone())
+                        .or_default() += f;
+                };
                 if scene.nodes[e.a].fixed {
-                    *attachment_forces.entry(e.a).or_default() += u * t;
+                    on_fixed(e.a, u * t);
                 }
                 if scene.nodes[e.b].fixed {
-                    *attachment_forces.entry(e.b).or_default() -= u * t;
+                    on_fixed(e.b, -u * t);
                 }
             }
         }
@@ -134,6 +145,7 @@ impl Readout {
             .collect();
         let fingertip = crate::wrench::fingertip_force(scene, &joint_torques);
         Readout {
+            structure_attachment_forces,
             fingertip,
             tensions,
             strains,

@@ -1,6 +1,7 @@
 //! One module per `cargo xtask` command.
 
 pub mod draw;
+pub mod moment_arms;
 pub mod reproduce;
 pub mod scene;
 pub mod solve;

@@ -20,6 +20,9 @@ pub struct SolveArgs {
     /// Use L-BFGS instead of Newton.
     #[arg(long)]
     pub lbfgs: bool,
+    /// Print the largest residual force of every iteration.
+    #[arg(long)]
+    pub trace: bool,
 }
 
 /// Runs the command.
@@ -35,7 +38,18 @@ pub fn run(a: SolveArgs) -> CmdResult {
         ..SolverOptions::default()
     };
     let start = Instant::now();
-    let eq = solve(&scene, &opts).map_err(|e| format!("{}: {e}", a.scene.display()))?;
+    let result = solve(&scene, &opts);
+    if a.trace {
+        let history = match &result {
+            Ok(eq) => &eq.minimum.residual_history,
+            Err(extensor_model::ModelError::NotConverged(nc)) => &nc.last.residual_history,
+            Err(_) => &Vec::new(),
+        };
+        for (i, r) in history.iter().enumerate() {
+            eprintln!("iteration {i:4}  max residual {r:.3e} N");
+        }
+    }
+    let eq = result.map_err(|e| format!("{}: {e}", a.scene.display()))?;
     let elapsed = start.elapsed();
     scene.solution = Some(eq.to_scene_solution(&scene));
     let out = a.out.unwrap_or_else(|| a.scene.clone());

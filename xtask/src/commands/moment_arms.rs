@@ -1,0 +1,230 @@
+//! `cargo xtask moment-arms`: each muscle's moment arm about MCP, PIP and DIP over a range
+//! of postures, by torque over force and by tendon excursion (virtual work).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use extensor_model::SolverOptions;
+use extensor_model::moment_arm::{MomentArm, moment_arms};
+use extensor_model::skeleton::Posture;
+use plotters::prelude::*;
+use rayon::prelude::*;
+
+use super::CmdResult;
+use super::scene::{load_model, resolve_posture};
+use crate::provenance::Provenance;
+use crate::tables::Table;
+
+/// Arguments of `cargo xtask moment-arms`.
+#[derive(Args)]
+pub struct MomentArmArgs {
+    /// Model name or path.
+    #[arg(long)]
+    pub model: String,
+    /// Muscles, comma-separated (default: every muscle of the model).
+    #[arg(long)]
+    pub muscles: Option<String>,
+    /// Force of the muscle, pulling alone (N).
+    #[arg(long, default_value_t = 2.9)]
+    pub force: f64,
+    /// Posture of the joints that are not swept (name or MCP,PIP,DIP[,ABD]).
+    #[arg(long, default_value = "extension", allow_hyphen_values = true)]
+    pub base: String,
+    /// Spacing of the swept joint angles (deg).
+    #[arg(long, default_value_t = 10.0)]
+    pub step: f64,
+    /// Central-difference step for the excursion (deg).
+    #[arg(long, default_value_t = 0.5)]
+    pub h: f64,
+    /// Parameter overrides.
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "results/moment_arms")]
+    pub out: PathBuf,
+}
+
+/// The swept joints and their ranges (deg).
+const SWEEPS: [(&str, f64); 3] = [
+    ("mcp_flexion", 90.0),
+    ("pip_flexion", 90.0),
+    ("dip_flexion", 80.0),
+];
+
+fn with_angle(base: Posture, joint: &str, deg: f64) -> Posture {
+    let mut p = base;
+    match joint {
+        "mcp_flexion" => p.mcp = deg,
+        "pip_flexion" => p.pip = deg,
+        _ => p.dip = deg,
+    }
+    p
+}
+
+/// Runs the command.
+pub fn run(a: MomentArmArgs) -> CmdResult {
+    if !(a.step > 0.0 && a.h > 0.0 && a.force > 0.0) {
+        return Err("--step, --h and --force must be > 0".into());
+    }
+    let model = load_model(&a.model, a.params.as_ref())?;
+    let base = resolve_posture(&a.base)?;
+    let muscles: Vec<String> = match &a.muscles {
+        Some(list) => list.split(',').map(|s| s.trim().to_string()).collect(),
+        None => model.file.muscles.iter().map(|m| m.name.clone()).collect(),
+    };
+    for m in &muscles {
+        if !model.file.muscles.iter().any(|x| &x.name == m) {
+            return Err(format!("--muscles: the model has no muscle {m:?}").into());
+        }
+    }
+    let mut tasks = Vec::new();
+    for m in &muscles {
+        for (joint, max) in SWEEPS {
+            let n = (max / a.step).floor() as usize;
+            for k in 0..=n {
+                tasks.push((m.clone(), joint, k as f64 * a.step));
+            }
+        }
+    }
+    let opts = SolverOptions::default();
+    let results: Vec<Result<MomentArm, String>> = tasks
+        .par_iter()
+        .map(|(m, joint, deg)| {
+            let posture = with_angle(base, joint, *deg);
+            moment_arms(&model, posture, m, a.force, &[joint], a.h, &opts)
+                .map(|mut v| v.remove(0))
+                .map_err(|e| format!("{m} at {joint} = {deg} deg: {e}"))
+        })
+        .collect();
+    let mut rows = Vec::new();
+    for r in results {
+        rows.push(r?);
+    }
+    let angle = |r: &MomentArm| match r.joint.as_str() {
+        "mcp_flexion" => r.posture.mcp,
+        "pip_flexion" => r.posture.pip,
+        _ => r.posture.dip,
+    };
+    std::fs::create_dir_all(&a.out)?;
+    let table = Table::new()
+        .str(
+            "model",
+            rows.iter().map(|_| model.file.name.clone()).collect(),
+        )
+        .str("muscle", rows.iter().map(|r| r.muscle.clone()).collect())
+        .str("joint", rows.iter().map(|r| r.joint.clone()).collect())
+        .f64("angle_deg", rows.iter().map(angle).collect())
+        .f64("mcp_deg", rows.iter().map(|r| r.posture.mcp).collect())
+        .f64("pip_deg", rows.iter().map(|r| r.posture.pip).collect())
+        .f64("dip_deg", rows.iter().map(|r| r.posture.dip).collect())
+        .f64("abd_deg", rows.iter().map(|r| r.posture.abd).collect())
+        .f64(
+            "moment_arm_torque_mm",
+            rows.iter().map(|r| r.by_torque_mm).collect(),
+        )
+        .f64(
+            "moment_arm_excursion_mm",
+            rows.iter().map(|r| r.by_excursion_mm).collect(),
+        )
+        .f64(
+            "moment_arm_energy_mm",
+            rows.iter().map(|r| r.by_energy_mm).collect(),
+        );
+    let parquet = a
+        .out
+        .join(format!("{}_moment_arms.parquet", model.file.name));
+    table.write_parquet(&parquet)?;
+    let summary = serde_json::json!({
+        "model": model.file.name,
+        "force_n": a.force,
+        "base_posture": base,
+        "step_deg": a.step,
+        "difference_step_deg": a.h,
+        "solver_tolerance_n": opts.tolerance,
+        "rows": rows.len(),
+        "max_abs_difference_torque_vs_excursion_mm": rows.iter().map(|r| (r.by_torque_mm - r.by_excursion_mm).abs()).fold(0.0, f64::max),
+        "provenance": Provenance::now(),
+    });
+    extensor_model::error::write_atomically(
+        &a.out.join(format!("{}_moment_arms.json", model.file.name)),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    let svg = a.out.join(format!("{}_moment_arms.svg", model.file.name));
+    plot(&rows, &muscles, &model.file.name, &svg, angle)?;
+    eprintln!(
+        "wrote {}, {} and {}",
+        parquet.display(),
+        svg.display(),
+        a.out
+            .join(format!("{}_moment_arms.json", model.file.name))
+            .display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn plot(
+    rows: &[MomentArm],
+    muscles: &[String],
+    model: &str,
+    path: &std::path::Path,
+    angle: impl Fn(&MomentArm) -> f64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let tmp = path.with_extension("svg.tmp");
+    {
+        let root = SVGBackend::new(&tmp, (1500, 520)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let panels = root.split_evenly((1, 3));
+        let lo = rows
+            .iter()
+            .map(|r| r.by_torque_mm.min(r.by_excursion_mm))
+            .fold(0.0, f64::min)
+            - 1.0;
+        let hi = rows
+            .iter()
+            .map(|r| r.by_torque_mm.max(r.by_excursion_mm))
+            .fold(0.0, f64::max)
+            + 1.0;
+        for ((joint, max), panel) in SWEEPS.iter().zip(panels.iter()) {
+            let mut chart = ChartBuilder::on(panel)
+                .caption(format!("{model}: {joint}"), ("sans-serif", 20))
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(0.0..*max, lo..hi)?;
+            chart
+                .configure_mesh()
+                .x_desc(format!("{joint} angle (deg)"))
+                .y_desc("moment arm (mm, + flexes)")
+                .draw()?;
+            for (i, m) in muscles.iter().enumerate() {
+                let color = Palette99::pick(i).to_rgba();
+                let mut pts: Vec<&MomentArm> = rows
+                    .iter()
+                    .filter(|r| &r.muscle == m && r.joint == *joint)
+                    .collect();
+                pts.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
+                chart
+                    .draw_series(LineSeries::new(
+                        pts.iter().map(|r| (angle(r), r.by_torque_mm)),
+                        color.stroke_width(2),
+                    ))?
+                    .label(format!("{m} (torque/force)"))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+                chart.draw_series(pts.iter().map(|r| {
+                    Cross::new((angle(r), r.by_excursion_mm), 4, color.stroke_width(1))
+                }))?;
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()?;
+        }
+        root.present()?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}

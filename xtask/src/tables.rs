@@ -1,0 +1,61 @@
+//! Tidy tables written as Parquet through polars (the only crate that needs polars).
+
+use std::path::Path;
+
+use polars::prelude::*;
+
+/// A table under construction: named columns of equal length.
+#[derive(Default)]
+pub struct Table {
+    columns: Vec<Column>,
+}
+
+impl Table {
+    /// An empty table.
+    pub fn new() -> Table {
+        Table::default()
+    }
+
+    /// Adds a column of floats.
+    pub fn f64(mut self, name: &str, values: Vec<f64>) -> Table {
+        self.columns.push(Column::new(name.into(), values));
+        self
+    }
+
+    /// Adds a column of strings.
+    pub fn str(mut self, name: &str, values: Vec<String>) -> Table {
+        self.columns.push(Column::new(name.into(), values));
+        self
+    }
+
+    /// Adds a column of unsigned integers.
+    pub fn u64(mut self, name: &str, values: Vec<u64>) -> Table {
+        self.columns.push(Column::new(name.into(), values));
+        self
+    }
+
+    /// Writes the table to `path` as Parquet, through a temporary file and a rename.
+    pub fn write_parquet(self, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+        let mut df = DataFrame::new_infer_height(self.columns)?;
+        let dir = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir)?;
+        let tmp = dir.join(format!(
+            ".{}.{}.tmp",
+            path.file_name().unwrap_or_default().to_string_lossy(),
+            std::process::id()
+        ));
+        let result = (|| -> Result<(), Box<dyn std::error::Error>> {
+            let file = std::fs::File::create(&tmp)?;
+            ParquetWriter::new(file).finish(&mut df)?;
+            std::fs::rename(&tmp, path)?;
+            Ok(())
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result.map_err(|e| format!("{}: {e}", path.display()).into())
+    }
+}
