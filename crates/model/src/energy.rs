@@ -220,11 +220,15 @@ impl System {
     /// a free end (its contribution is K on the diagonal block of each free end and -K off
     /// the diagonal), and `sink.diagonal(node, H)` for contact and load terms.
     ///
-    /// `exact_contact = false` uses the positive semidefinite Gauss-Newton contact block.
+    /// `contact` says what to do with the negative curvature of the contact terms.
+    /// `slack_coupling > 0` gives each slack element the axial stiffness
+    /// `slack_coupling * k` in the matrix (not in the energy): a model of the string's
+    /// inextensibility that makes a slack chain follow its loaded end in a Newton step.
     pub fn hessian_blocks(
         &self,
         x: &[Point3<f64>],
-        exact_contact: bool,
+        contact: ContactCurvature,
+        slack_coupling: f64,
         sink: &mut impl HessianSink,
     ) {
         for (idx, el) in self.elements.iter().enumerate() {
@@ -238,11 +242,76 @@ impl System {
                 let k = el.stiffness;
                 let block = uu * k + (Matrix3::identity() - uu) * (k * dl / l);
                 sink.element(idx, &block);
+            } else if slack_coupling > 0.0 && l > 0.0 {
+                let u = d / l;
+                sink.element(idx, &(u * u.transpose() * (slack_coupling * el.stiffness)));
             }
         }
-        for c in &self.contacts {
-            if let Some(p) = c.shape.penetration(&x[c.node]) {
-                sink.diagonal(c.node, &p.hessian(self.kappa, exact_contact));
+        match contact {
+            ContactCurvature::Exact | ContactCurvature::Dropped => {
+                let exact = contact == ContactCurvature::Exact;
+                for c in &self.contacts {
+                    if let Some(p) = c.shape.penetration(&x[c.node]) {
+                        sink.diagonal(c.node, &p.hessian(self.kappa, exact));
+                    }
+                }
+            }
+            ContactCurvature::Convexified => {
+                // Each node's own block (its elements, loads and the normal part of its
+                // contacts) is positive semidefinite; the negative curvature of its contacts
+                // is kept only as far as the block stays so, which leaves the exact Hessian
+                // near a stable equilibrium and a convex model deep inside a bone.
+                let mut own = vec![Matrix3::zeros(); self.n_free()];
+                for el in &self.elements {
+                    let (d, l, dl) = self.stretch(x, el);
+                    if dl > 0.0 {
+                        let u = d / l;
+                        let uu = u * u.transpose();
+                        let k = el.stiffness;
+                        let block = uu * k + (Matrix3::identity() - uu) * (k * dl / l);
+                        for e in [el.a, el.b] {
+                            if let End::Free(i) = e {
+                                own[i] += block;
+                            }
+                        }
+                    }
+                }
+                let mut curvature = vec![Matrix3::zeros(); self.n_free()];
+                for c in &self.contacts {
+                    if let Some(p) = c.shape.penetration(&x[c.node]) {
+                        let normal = p.hessian(self.kappa, false);
+                        own[c.node] += normal;
+                        curvature[c.node] += p.hessian(self.kappa, true) - normal;
+                        sink.diagonal(c.node, &normal);
+                    }
+                }
+                for (i, curv) in curvature.iter().enumerate() {
+                    if *curv == Matrix3::zeros() {
+                        continue;
+                    }
+                    let full = own[i] + curv;
+                    let min = full.symmetric_eigenvalues().min();
+                    // Largest fraction t in [0, 1] of the curvature that keeps own + t curv
+                    // positive semidefinite, found by bisection (the minimum eigenvalue is
+                    // concave in t).
+                    let t = if min >= 0.0 {
+                        1.0
+                    } else {
+                        let (mut lo, mut hi) = (0.0, 1.0);
+                        for _ in 0..20 {
+                            let mid = 0.5 * (lo + hi);
+                            if (own[i] + curv * mid).symmetric_eigenvalues().min() >= 0.0 {
+                                lo = mid;
+                            } else {
+                                hi = mid;
+                            }
+                        }
+                        lo
+                    };
+                    if t > 0.0 {
+                        sink.diagonal(i, &(curv * t));
+                    }
+                }
             }
         }
         for l in &self.loads {
@@ -275,4 +344,16 @@ pub trait HessianSink {
     fn element(&mut self, index: usize, k: &Matrix3<f64>);
     /// A 3x3 block on a free node's diagonal (N/mm).
     fn diagonal(&mut self, node: usize, h: &Matrix3<f64>);
+}
+
+/// How the Hessian treats the curvature term -kappa depth/d (I - n n^T - a a^T) of a contact,
+/// which is negative (the surface curves away from a node pushed out along its normal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactCurvature {
+    /// Keep it: the exact Hessian.
+    Exact,
+    /// Drop it: a positive semidefinite Gauss-Newton model.
+    Dropped,
+    /// Keep as much of it as leaves each node's own block positive semidefinite.
+    Convexified,
 }

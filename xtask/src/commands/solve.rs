@@ -34,7 +34,14 @@ pub fn run(a: SolveArgs) -> CmdResult {
         } else {
             extensor_model::Method::Newton
         },
-        max_iterations: if a.lbfgs { 100_000 } else { 500 },
+        max_iterations: if a.lbfgs {
+            100_000
+        } else {
+            std::env::var("EXTENSOR_MAX_IT")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(500)
+        },
         ..SolverOptions::default()
     };
     let start = Instant::now();

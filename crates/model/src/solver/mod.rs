@@ -48,6 +48,10 @@ pub struct SolverOptions {
     /// largest diagonal entry. It fixes the position of slack nodes, which the energy
     /// leaves undetermined, without moving determined ones measurably.
     pub regularization: f64,
+    /// Axial stiffness given to slack elements in the Newton matrix (not in the energy), as a
+    /// fraction of their own: it makes a slack chain follow its loaded end (see
+    /// [`crate::energy::System::hessian_blocks`]). 0 turns it off.
+    pub slack_coupling: f64,
 }
 
 impl Default for SolverOptions {
@@ -55,9 +59,10 @@ impl Default for SolverOptions {
         SolverOptions {
             method: Method::Newton,
             tolerance: 1e-6,
-            max_iterations: 500,
+            max_iterations: 5000,
             max_step: 3.0,
             regularization: 1e-10,
+            slack_coupling: 1e-2,
         }
     }
 }

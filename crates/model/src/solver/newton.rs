@@ -1,11 +1,14 @@
 //! Damped Newton's method with the analytic sparse Hessian.
 //!
-//! Each iteration solves (H + shift I) p = -g by a sparse LDL^T factorisation whose symbolic
-//! analysis is shared by all iterations (and all solves of the same network), caps the step
-//! so that no node moves more than `max_step`, and backtracks along p until the energy
-//! decreases enough. The contact blocks drop their negative curvature term (a Gauss-Newton
-//! model), which keeps H positive semidefinite; near the solution that term is of order
-//! (node spacing / radius)^2 of the string stiffness, so convergence stays near-quadratic.
+//! Each iteration solves (H + tau I) p = -g by a sparse Cholesky factorisation whose symbolic
+//! analysis is shared by all iterations (and all solves of the same network). tau is the
+//! smallest shift (times 10) that makes the matrix positive definite, remembered between
+//! iterations and relaxed each time (Hessian modification). Two changes to H keep the
+//! shift small far from the solution: each contact keeps only as much of its negative
+//! curvature as leaves its node's own block positive semidefinite (the exact Hessian near a
+//! stable equilibrium), and slack elements get a small axial stiffness so that a slack chain
+//! follows the muscle that pulls it. The step is cut so that no node moves more than
+//! `max_step`, then a backtracking line search on the cancellation-free energy accepts it.
 //!
 //! ## References
 //! J. Nocedal and S. J. Wright, *Numerical Optimization*, 2nd ed., Springer 2006,
@@ -16,7 +19,7 @@ use nalgebra::{Point3, Vector3};
 use super::line_search::backtrack;
 use super::sparse::SparseHessian;
 use super::{Method, Minimum, SolverOptions, Termination};
-use crate::energy::System;
+use crate::energy::{ContactCurvature, System};
 
 /// A Newton minimiser bound to one network topology (it keeps the Hessian's pattern and
 /// symbolic factorisation between solves).
@@ -65,8 +68,8 @@ impl Newton {
             method: Method::Newton,
             residual_history: history,
         };
-        // Levenberg-Marquardt damping carried over from the last iteration (N/mm).
-        let mut damping = 0.0;
+        // The diagonal shift of the last iteration (N/mm).
+        let mut tau_memory: f64 = 0.0;
         for it in 0..=opts.max_iterations {
             system.gradient(&x, &mut g);
             let res = System::max_residual(&g);
@@ -80,49 +83,47 @@ impl Newton {
             if it == opts.max_iterations {
                 return finish(x, it, res, Termination::MaxIterations, history);
             }
-            // Exact Hessian first (near-quadratic convergence); the Gauss-Newton contact
-            // model (positive semidefinite) if the exact one gives no usable direction.
+            // The exact Hessian (near-quadratic convergence), shifted by tau I until it is
+            // positive definite; tau is remembered between iterations and relaxed by 10 each
+            // time. A saddle (a band balanced on the crest of a bone) has a negative
+            // eigenvalue: the shift then just exceeds it and the step runs along that
+            // direction, cut to `max_step`, which is how the saddle is left.
+            self.hessian.assemble(
+                system,
+                &x,
+                ContactCurvature::Convexified,
+                opts.slack_coupling,
+            );
+            let scale = self.hessian.max_diagonal().max(1e-12);
+            let floor = opts.regularization * scale;
+            let mut tau = (tau_memory * 0.1).max(floor);
+            self.hessian.add_to_diagonal(tau);
             let mut step = None;
-            for exact in [true, false] {
-                self.hessian.assemble(system, &x, exact);
-                let scale = self.hessian.max_diagonal().max(1e-12);
-                damping *= 0.1;
-                let mut shift = opts.regularization * scale + damping;
-                self.hessian.add_to_diagonal(shift);
-                for _attempt in 0..12 {
-                    // Pivots below epsilon (negative curvature) are replaced by a stiff
-                    // positive value: no step is taken along such directions.
-                    if self.hessian.factorize(1e-12 * scale, 1e-2 * scale) {
-                        for (d, gi) in dir.iter_mut().zip(&g) {
-                            *d = -gi;
-                        }
-                        self.hessian.solve(&mut dir);
-                        let longest = dir.iter().map(|d| d.norm()).fold(0.0, f64::max);
-                        if longest.is_finite() && longest <= opts.max_step {
-                            step = backtrack(system, &x, &g, &dir, 1.0, &mut g_trial);
-                            if step.is_some() {
-                                damping = shift - opts.regularization * scale;
-                                break;
-                            }
-                        }
-                        if longest.is_finite() && longest > opts.max_step {
-                            // Levenberg-Marquardt damping: a node that nothing holds in some
-                            // direction (a muscle end on a slack string) would otherwise
-                            // take the whole step.
-                            let more = (shift * 9.0).max(res / opts.max_step);
-                            self.hessian.add_to_diagonal(more);
-                            shift += more;
-                            continue;
+            for _attempt in 0..40 {
+                if self.hessian.factorize() {
+                    for (d, gi) in dir.iter_mut().zip(&g) {
+                        *d = -gi;
+                    }
+                    self.hessian.solve(&mut dir);
+                    let longest = dir.iter().map(|d| d.norm()).fold(0.0, f64::max);
+                    if longest.is_finite() {
+                        let alpha0 = if longest > opts.max_step {
+                            opts.max_step / longest
+                        } else {
+                            1.0
+                        };
+                        step = backtrack(system, &x, &g, &dir, alpha0, &mut g_trial);
+                        if step.is_some() {
+                            break;
                         }
                     }
-                    let more = (shift * 99.0).max(1e-6 * scale);
-                    self.hessian.add_to_diagonal(more);
-                    shift += more;
                 }
-                if step.is_some() {
-                    break;
-                }
+                // Not positive definite, or no decrease along the direction: shift more.
+                let more = (tau * 9.0).max(1e-8 * scale);
+                self.hessian.add_to_diagonal(more);
+                tau += more;
             }
+            tau_memory = tau;
             match step {
                 Some(s) => x = s.x,
                 None => return finish(x, it, res, Termination::LineSearchFailed, history),

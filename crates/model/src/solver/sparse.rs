@@ -1,20 +1,20 @@
-//! The Hessian's sparsity pattern (3x3 blocks) and its sparse LDL^T factorisation (faer).
+//! The Hessian's sparsity pattern (3x3 blocks) and its sparse Cholesky factorisation (faer).
 //!
 //! The pattern depends only on the network's topology, so it and the symbolic analysis
 //! (the fill-reducing ordering) are computed once per network and reused by every Newton
 //! iteration and every warm-started solve.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymmetricOrdering,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use nalgebra::{Matrix3, Vector3};
 
-use crate::energy::{End, HessianSink, System};
+use crate::energy::{ContactCurvature, End, HessianSink, System};
 
 /// Upper-triangular block pattern of the Hessian and a reusable LDL^T factorisation.
 pub struct SparseHessian {
@@ -33,6 +33,7 @@ pub struct SparseHessian {
     factor_mem: MemBuffer,
     solve_mem: MemBuffer,
     flat: Vec<f64>,
+    factorized: bool,
 }
 
 impl SparseHessian {
@@ -97,7 +98,7 @@ impl SparseHessian {
         };
         let l_values = vec![0.0; symbolic.len_val()];
         let factor_mem = MemBuffer::new(
-            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
         );
         let solve_mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
         let nnz = row_idx.len();
@@ -113,6 +114,7 @@ impl SparseHessian {
             factor_mem,
             solve_mem,
             flat: Vec::with_capacity(3 * n),
+            factorized: false,
         }
     }
 
@@ -145,10 +147,16 @@ impl SparseHessian {
     }
 
     /// Assembles the Hessian of `system` at `x`.
-    pub fn assemble(&mut self, system: &System, x: &[nalgebra::Point3<f64>], exact_contact: bool) {
+    pub fn assemble(
+        &mut self,
+        system: &System,
+        x: &[nalgebra::Point3<f64>],
+        contact: ContactCurvature,
+        slack_coupling: f64,
+    ) {
         self.values.iter_mut().for_each(|v| *v = 0.0);
         let mut sink = Assembler { h: self, system };
-        system.hessian_blocks(x, exact_contact, &mut sink);
+        system.hessian_blocks(x, contact, slack_coupling, &mut sink);
     }
 
     /// Adds `shift` to every diagonal entry of the assembled matrix.
@@ -169,32 +177,30 @@ impl SparseHessian {
             .fold(0.0, f64::max)
     }
 
-    /// Factorises the assembled matrix (LDL^T). Pivots below `epsilon` are replaced by
-    /// `delta`, which yields the factorisation of a nearby positive definite matrix; returns
-    /// `false` if the factorisation failed outright.
-    pub fn factorize(&mut self, epsilon: f64, delta: f64) -> bool {
+    /// Factorises the assembled matrix by Cholesky (L L^T). Returns `false` if the matrix is
+    /// not positive definite (a pivot was not positive): the caller then shifts the diagonal
+    /// and tries again (Nocedal and Wright, Alg. 3.3). The failure is the test of
+    /// definiteness, which is why this is Cholesky and not LDL^T.
+    pub fn factorize(&mut self) -> bool {
         let dim = 3 * self.n;
         let mat = SparseColMatRef::new(
             SymbolicSparseColMatRef::new_checked(dim, dim, &self.col_ptr, None, &self.row_idx),
             &self.values,
         );
-        let signs = vec![1i8; dim];
-        let reg = LdltRegularization {
-            dynamic_regularization_signs: Some(&signs),
-            dynamic_regularization_delta: delta,
-            dynamic_regularization_epsilon: epsilon,
-        };
-        self.symbolic
-            .factorize_numeric_ldlt(
+        let ok = self
+            .symbolic
+            .factorize_numeric_llt(
                 &mut self.l_values,
                 mat,
                 Side::Upper,
-                reg,
+                LltRegularization::default(),
                 Par::Seq,
                 MemStack::new(&mut self.factor_mem),
                 Default::default(),
             )
-            .is_ok()
+            .is_ok();
+        self.factorized = ok;
+        ok
     }
 
     /// Solves H p = rhs in place with the last factorisation.
@@ -202,8 +208,9 @@ impl SparseHessian {
         self.flat.clear();
         self.flat.extend(rhs.iter().flat_map(|v| [v.x, v.y, v.z]));
         let dim = self.flat.len();
-        let ldlt = LdltRef::new(&self.symbolic, &self.l_values);
-        ldlt.solve_in_place_with_conj(
+        assert!(self.factorized, "solve after a successful factorisation");
+        let llt = LltRef::new(&self.symbolic, &self.l_values);
+        llt.solve_in_place_with_conj(
             Conj::No,
             MatMut::from_column_major_slice_mut(&mut self.flat, dim, 1),
             Par::Seq,

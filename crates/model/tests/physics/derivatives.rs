@@ -2,7 +2,7 @@
 //! random taut network with contacts and loads. Everything the Newton solver does rests on
 //! these two derivatives being right.
 
-use extensor_model::energy::{HessianSink, System};
+use extensor_model::energy::{ContactCurvature, HessianSink, System};
 use extensor_model::geometry::Shape;
 use nalgebra::{DMatrix, Matrix3, Point3, Vector3};
 use rand::rngs::ChaCha8Rng;
@@ -135,7 +135,7 @@ fn hessian_matches_central_differences_of_the_gradient() {
             h: DMatrix::zeros(3 * n, 3 * n),
             system: &system,
         };
-        system.hessian_blocks(&x, true, &mut sink);
+        system.hessian_blocks(&x, ContactCurvature::Exact, 0.0, &mut sink);
         let hmat = sink.h;
         let h = 1e-6;
         let (mut gp, mut gm) = (Vec::new(), Vec::new());
@@ -177,7 +177,7 @@ fn contact_curvature_is_the_only_indefinite_part() {
         h: DMatrix::zeros(3 * n, 3 * n),
         system: &system,
     };
-    system.hessian_blocks(&x, false, &mut sink);
+    system.hessian_blocks(&x, ContactCurvature::Dropped, 0.0, &mut sink);
     let eig = sink.h.symmetric_eigenvalues();
     let min = eig.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(min > -1e-9 * eig.amax(), "smallest eigenvalue {min}");
