@@ -37,10 +37,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         max_iterations: if a.lbfgs {
             100_000
         } else {
-            std::env::var("EXTENSOR_MAX_IT")
-                .ok()
-                .and_then(|s| s.parse().ok())
-                .unwrap_or(500)
+            SolverOptions::default().max_iterations
         },
         ..SolverOptions::default()
     };
