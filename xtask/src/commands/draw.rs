@@ -1,16 +1,603 @@
 //! `cargo xtask draw`: pictures of a model at equilibrium.
+//!
+//! Solves one (model, posture, loads) scene and writes one picture, as SVG and PNG, with two
+//! panels that share the x scale: the dorsal view on top (looking from +y onto the x-z
+//! plane, radial up) and the lateral view below (the x-y plane seen from the ulnar side,
+//! dorsal up), both at equal aspect. Bones are drawn as their outlines (cylinders as the hull
+//! of their projected end circles, heads as circles), the strings coloured by structure with
+//! a line width that grows with tension, fixed nodes as black squares, muscle ends as circles
+//! with an arrow toward the muscle's origin and the line of action dashed. A legend gives the
+//! structure colours (with each structure's largest tension), the tension scale and the
+//! loads; the title gives model, posture, loads and the solver's iterations and residual.
+//! Each view is painted far to near, with translucent bones, so that what lies behind a bone
+//! (the flexors from above, the radial structures from the ulnar side) shows faintly.
+//! Fixed nodes far outside the finger (anchors that some models use to hold strings
+//! sideways) are left out of a view's extent, and their strings are cut at the frame.
+//!
+//! Files: `{out}/{model}_{posture}.svg` and `.png` (out defaults to results/draw/), both drawn
+//! before either is written, then written through a temporary file and a rename.
 
+mod geometry;
+mod render;
+mod style;
+
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
+use extensor_model::geometry::Shape;
+use extensor_model::network::assemble;
+use extensor_model::{Scene, SolverOptions, solve};
+use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
 
+use self::geometry::{Bounds, P2, View, cylinder_outline, sphere_outline};
 use super::CmdResult;
+use super::scene::{load_model, parse_loads, resolve_posture};
+use crate::paths;
 
 /// Arguments of `cargo xtask draw`.
 #[derive(Args)]
-pub struct DrawArgs {}
+pub struct DrawArgs {
+    /// Model name (data/models/NAME.json) or path to a model file.
+    #[arg(long)]
+    pub model: String,
+    /// Posture name (extension, mid-flexion, flexion) or MCP,PIP,DIP[,ABD] in degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    pub posture: String,
+    /// Puts EDC, UI, RI and LU at this force (N).
+    #[arg(long)]
+    pub load: Option<f64>,
+    /// Muscle forces, e.g. EDC=2.9,UI=0 (N); these override --load.
+    #[arg(long)]
+    pub muscles: Option<String>,
+    /// Parameter overrides (extensor-params/1).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Output folder (default: results/draw/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// File name stem (default: MODEL_POSTURE).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Picture width in pixels (the height follows from the geometry).
+    #[arg(long, default_value_t = 1800)]
+    pub width: u32,
+}
+
+/// Something drawn in a panel, in depth order.
+#[derive(Debug, Clone)]
+pub enum Item {
+    /// A bone shaft, joint head or pulley outline.
+    Bone {
+        /// Closed outline (mm, picture plane).
+        outline: Vec<P2>,
+        /// Pulleys are drawn darker than bones.
+        pulley: bool,
+    },
+    /// One element of the network.
+    Segment {
+        /// Ends (mm, picture plane).
+        a: P2,
+        /// Ends (mm, picture plane).
+        b: P2,
+        /// Index into [`Picture::structures`].
+        structure: usize,
+        /// Tension (N).
+        tension: f64,
+    },
+}
+
+/// A muscle's end and origin in one view.
+#[derive(Debug, Clone)]
+pub struct MuscleMark {
+    /// Muscle name.
+    pub name: String,
+    /// Force (N).
+    pub force: f64,
+    /// The loaded node at equilibrium (mm, picture plane).
+    pub node: P2,
+    /// The origin it pulls toward (mm, picture plane).
+    pub origin: P2,
+}
+
+/// One view of the equilibrium.
+#[derive(Debug, Clone)]
+pub struct Panel {
+    /// Which view.
+    pub view: View,
+    /// Everything in it, farthest first.
+    pub items: Vec<Item>,
+    /// Fixed nodes (mm, picture plane).
+    pub fixed: Vec<P2>,
+    /// Muscle ends and their lines of action.
+    pub muscles: Vec<MuscleMark>,
+    /// Bone labels (text, where).
+    pub labels: Vec<(String, P2)>,
+    /// Box holding every bone, free node and near fixed node (mm, picture plane), with a
+    /// margin.
+    pub bounds: Bounds,
+    /// How many far anchors (fixed nodes far from the finger) are left out.
+    pub off_view: usize,
+}
+
+/// One structure of the network, for the legend.
+#[derive(Debug, Clone)]
+pub struct StructureInfo {
+    /// Structure name.
+    pub name: String,
+    /// How many elements it has.
+    pub elements: usize,
+    /// Its largest element tension (N).
+    pub max_tension: f64,
+}
+
+/// Everything the renderer needs.
+#[derive(Debug, Clone)]
+pub struct Picture {
+    /// Title lines: the first is the heading.
+    pub title: Vec<String>,
+    /// The dorsal and lateral panels.
+    pub panels: Vec<Panel>,
+    /// Structures in legend order.
+    pub structures: Vec<StructureInfo>,
+    /// The largest tension of any element (N).
+    pub max_tension: f64,
+    /// Muscle loads: name, force (N), origin (mm, global).
+    pub loads: Vec<(String, f64, [f64; 3])>,
+}
+
+/// Fixed nodes farther than this (mm) outside the box of the bones and free nodes are far
+/// anchors (see [`build_picture`]).
+pub const NEAR_MM: f64 = 30.0;
+
+/// Which nodes are far anchors: fixed, and more than [`NEAR_MM`] outside the 3-D box of the
+/// obstacles and the free nodes.
+fn far_anchors(scene: &Scene, pos: &[[f64; 3]]) -> Vec<bool> {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut grow = |p: [f64; 3], r: f64| {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k] - r);
+            hi[k] = hi[k].max(p[k] + r);
+        }
+    };
+    for o in &scene.obstacles {
+        match &o.shape {
+            Shape::Sphere { center, radius } => grow(*center, *radius),
+            Shape::Cylinder { start, end, radius } => {
+                grow(*start, *radius);
+                grow(*end, *radius);
+            }
+        }
+    }
+    for (n, p) in scene.nodes.iter().zip(pos) {
+        if !n.fixed {
+            grow(*p, 0.0);
+        }
+    }
+    if lo[0] > hi[0] {
+        return vec![false; pos.len()];
+    }
+    scene
+        .nodes
+        .iter()
+        .zip(pos)
+        .map(|(n, p)| n.fixed && (0..3).any(|k| p[k] < lo[k] - NEAR_MM || p[k] > hi[k] + NEAR_MM))
+        .collect()
+}
+
+/// Short labels for the obstacles the skeleton names.
+fn obstacle_label(name: &str) -> Option<String> {
+    let fixed = match name {
+        "mcp_head" => "MCP",
+        "pip_head" => "PIP",
+        "dip_head" => "DIP",
+        "metacarpal_shaft" => "MC",
+        "proximal_shaft" => "P1",
+        "middle_shaft" => "P2",
+        "distal_shaft" => "P3",
+        _ => "",
+    };
+    if !fixed.is_empty() {
+        return Some(fixed.to_string());
+    }
+    name.strip_prefix("pulley_").map(str::to_string)
+}
+
+/// Lays a scene out in both views with every node at `pos` and element tensions
+/// `tensions` (an equilibrium's).
+pub fn build_picture(
+    scene: &Scene,
+    pos: &[[f64; 3]],
+    tensions: &[f64],
+    title: Vec<String>,
+) -> Picture {
+    let max_tension = tensions.iter().copied().fold(0.0_f64, f64::max);
+
+    // Structures, in legend order.
+    let mut names: Vec<String> = scene.elements.iter().map(|e| e.structure.clone()).collect();
+    names.sort_by_key(|n| style::legend_rank(n));
+    names.dedup();
+    let mut structures: Vec<StructureInfo> = names
+        .iter()
+        .map(|n| StructureInfo {
+            name: n.clone(),
+            elements: 0,
+            max_tension: 0.0,
+        })
+        .collect();
+    let index_of = |n: &str| names.iter().position(|x| x == n).expect("listed");
+    let element_structure: Vec<usize> = scene
+        .elements
+        .iter()
+        .map(|e| index_of(&e.structure))
+        .collect();
+    for (i, &s) in element_structure.iter().enumerate() {
+        structures[s].elements += 1;
+        structures[s].max_tension = structures[s].max_tension.max(tensions[i]);
+    }
+
+    // Some models hold strings sideways with fixed anchors hundreds of mm away; they would
+    // shrink the finger to a dot. A fixed node farther than NEAR_MM (in 3-D) outside the box
+    // of the bones and free nodes is such an anchor: it is neither marked nor counted in a
+    // view's extent, and its strings are cut at the frame.
+    let far = far_anchors(scene, pos);
+    let off_view = far.iter().filter(|&&f| f).count();
+    let panels = View::ALL
+        .iter()
+        .map(|&view| {
+            // (depth, drawn-after-bones-at-equal-depth, item)
+            let mut items: Vec<(f64, u8, Item)> = Vec::new();
+            let mut bounds = Bounds::empty();
+            let mut labels = Vec::new();
+            for o in &scene.obstacles {
+                let (outline, center) = match &o.shape {
+                    Shape::Sphere { center, radius } => {
+                        (sphere_outline(view, *center, *radius), *center)
+                    }
+                    Shape::Cylinder { start, end, radius } => (
+                        cylinder_outline(view, *start, *end, *radius),
+                        [
+                            0.5 * (start[0] + end[0]),
+                            0.5 * (start[1] + end[1]),
+                            0.5 * (start[2] + end[2]),
+                        ],
+                    ),
+                };
+                outline.iter().for_each(|&p| bounds.include(p));
+                if let Some(l) = obstacle_label(&o.name) {
+                    labels.push((l, view.project(center)));
+                }
+                items.push((
+                    view.depth(center),
+                    0,
+                    Item::Bone {
+                        outline,
+                        pulley: o.name.starts_with("pulley"),
+                    },
+                ));
+            }
+            // Every free node, and the fixed nodes that are not far anchors.
+            for (i, p) in pos.iter().enumerate() {
+                if !far[i] {
+                    bounds.include(view.project(*p));
+                }
+            }
+            for (i, e) in scene.elements.iter().enumerate() {
+                let (pa, pb) = (pos[e.a], pos[e.b]);
+                let depth = 0.5 * (view.depth(pa) + view.depth(pb));
+                items.push((
+                    depth,
+                    1,
+                    Item::Segment {
+                        a: view.project(pa),
+                        b: view.project(pb),
+                        structure: element_structure[i],
+                        tension: tensions[i],
+                    },
+                ));
+            }
+            items.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            let fixed = scene
+                .nodes
+                .iter()
+                .zip(pos)
+                .zip(&far)
+                .filter(|((n, _), far)| n.fixed && !**far)
+                .map(|((_, p), _)| view.project(*p))
+                .collect();
+            let muscles = scene
+                .loads
+                .iter()
+                .map(|l| MuscleMark {
+                    name: l.muscle.clone(),
+                    force: l.force,
+                    node: view.project(pos[l.node]),
+                    origin: view.project(l.origin),
+                })
+                .collect();
+            Panel {
+                view,
+                items: items.into_iter().map(|(_, _, it)| it).collect(),
+                fixed,
+                muscles,
+                labels,
+                off_view,
+                bounds: if bounds.is_empty() {
+                    Bounds {
+                        x0: -10.0,
+                        x1: 10.0,
+                        y0: -10.0,
+                        y1: 10.0,
+                    }
+                } else {
+                    bounds.padded(6.0).with_min_height(30.0)
+                },
+            }
+        })
+        .collect();
+
+    Picture {
+        title,
+        panels,
+        structures,
+        max_tension,
+        loads: scene
+            .loads
+            .iter()
+            .map(|l| (l.muscle.clone(), l.force, l.origin))
+            .collect(),
+    }
+}
+
+/// A file-name-safe version of `text`.
+fn file_tag(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect()
+}
+
+/// Draws the PNG into a temporary file in the folder of `path` and returns its name.
+fn draw_png(path: &Path, pic: &Picture, layout: &render::Layout) -> Result<PathBuf, String> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out.png".into());
+    // The extension must stay .png: the encoder picks the format from it.
+    let tmp = dir.join(format!(".{name}.{}.tmp.png", std::process::id()));
+    let result = (|| {
+        let root = BitMapBackend::new(&tmp, layout.size).into_drawing_area();
+        render::render(&root, pic, layout)?;
+        root.present().map_err(|e| e.to_string())
+    })();
+    match result {
+        Ok(()) => Ok(tmp),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(format!("{}: {e}", path.display()))
+        }
+    }
+}
 
 /// Runs the command.
-pub fn run(_a: DrawArgs) -> CmdResult {
-    Err("draw: not written yet".into())
+pub fn run(a: DrawArgs) -> CmdResult {
+    if !(400..=10_000).contains(&a.width) {
+        return Err(format!("--width {}: must be 400 to 10000 px", a.width).into());
+    }
+    let model = load_model(&a.model, a.params.as_ref())?;
+    let posture = resolve_posture(&a.posture)?;
+    let loads = parse_loads(&model, a.load, a.muscles.as_deref())?;
+    let scene = assemble(&model, posture, &loads)?;
+    let opts = SolverOptions::default();
+    let eq = solve(&scene, &opts).map_err(|e| format!("{}: {e}", model.source))?;
+
+    let model_name = model.file.name.clone();
+    let mut active: Vec<String> = scene
+        .loads
+        .iter()
+        .filter(|l| l.force > 0.0)
+        .map(|l| format!("{} {}", l.muscle, style::format_force(l.force)))
+        .collect();
+    if active.is_empty() {
+        active.push("none".into());
+    }
+    let idle = scene.loads.iter().filter(|l| l.force == 0.0).count();
+    let mut loads_line = format!("Loads: {}", active.join(", "));
+    if idle > 0 && active[0] != "none" {
+        loads_line.push_str(&format!(" (the other {idle} muscles 0 N)"));
+    }
+    if let Some(p) = &a.params {
+        loads_line.push_str(&format!("; parameters: {}", p.display()));
+    }
+    let max_tension = eq.readout.tensions.iter().copied().fold(0.0_f64, f64::max);
+    let title = vec![
+        format!(
+            "{model_name} at {} (MCP {}°, PIP {}°, DIP {}°, MCP ab/adduction {}°)",
+            a.posture, posture.mcp, posture.pip, posture.dip, posture.abd
+        ),
+        loads_line,
+        format!(
+            "Equilibrium: {}, {} iterations, max residual {:.2e} N (tolerance {:.0e} N); \
+             {} nodes ({} fixed), {} elements; largest tension {}",
+            match eq.minimum.method {
+                extensor_model::Method::Newton => "Newton",
+                extensor_model::Method::Lbfgs => "L-BFGS",
+            },
+            eq.minimum.iterations,
+            eq.minimum.max_residual,
+            opts.tolerance,
+            scene.nodes.len(),
+            scene.nodes.iter().filter(|n| n.fixed).count(),
+            scene.elements.len(),
+            style::format_force(max_tension)
+        ),
+    ];
+    let positions: Vec<[f64; 3]> = eq.positions.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let pic = build_picture(&scene, &positions, &eq.readout.tensions, title);
+    let layout = render::Layout::new(&pic, a.width);
+
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| paths::root().join("results/draw"));
+    let stem = match &a.name {
+        Some(n) => file_tag(n),
+        None => format!("{}_{}", file_tag(&model_name), file_tag(&a.posture)),
+    };
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let svg_path = dir.join(format!("{stem}.svg"));
+    let png_path = dir.join(format!("{stem}.png"));
+
+    // Both pictures are drawn before either file appears: the SVG into memory, the PNG into
+    // a temporary file beside its final name. Then the SVG is written atomically and the
+    // PNG renamed into place, so a failure leaves no half-written picture.
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, layout.size).into_drawing_area();
+        render::render(&root, &pic, &layout)
+            .and_then(|()| root.present().map_err(|e| e.to_string()))
+            .map_err(|e| format!("{}: {e}", svg_path.display()))?;
+    }
+    let png_tmp = draw_png(&png_path, &pic, &layout)?;
+    let written = extensor_model::error::write_atomically(&svg_path, svg.as_bytes())
+        .map_err(|e| e.to_string())
+        .and_then(|()| {
+            std::fs::rename(&png_tmp, &png_path).map_err(|e| format!("{}: {e}", png_path.display()))
+        });
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&png_tmp);
+        return Err(e.into());
+    }
+    eprintln!(
+        "{model_name} at {}: {} iterations, max residual {:.2e} N; wrote {} and {} ({}x{} px)",
+        a.posture,
+        eq.minimum.iterations,
+        eq.minimum.max_residual,
+        svg_path.display(),
+        png_path.display(),
+        layout.size.0,
+        layout.size.1
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_tags_are_safe() {
+        assert_eq!(file_tag("mid-flexion"), "mid-flexion");
+        assert_eq!(file_tag("45,45,10"), "45-45-10");
+        assert_eq!(file_tag("a/b c"), "a-b-c");
+        assert_eq!(file_tag("my_model"), "my_model");
+    }
+
+    /// A joint head with one string over its dorsal side and one under its palmar side.
+    fn two_string_scene() -> Scene {
+        Scene::from_json(
+            r#"{"schema": "extensor-scene/1", "kappa": 1000.0,
+                "nodes": [
+                  {"name": "d0", "position": [-3, 6, 0], "fixed": true},
+                  {"name": "d1", "position": [3, 6, 0], "fixed": true},
+                  {"name": "p0", "position": [-3, -6, 1], "fixed": true},
+                  {"name": "p1", "position": [3, -6, 1], "fixed": true}],
+                "elements": [
+                  {"structure": "extensor_medial_band", "a": 0, "b": 1,
+                   "rest_length": 5.0, "stiffness": 1.0},
+                  {"structure": "fdp", "a": 2, "b": 3, "rest_length": 5.0, "stiffness": 1.0}],
+                "obstacles": [{"name": "mcp_head", "body": "metacarpal", "shape": "sphere",
+                               "center": [0, 0, 0], "radius": 5.0}],
+                "contacts": [], "loads": []}"#,
+        )
+        .expect("valid scene")
+    }
+
+    #[test]
+    fn views_are_painted_far_to_near() {
+        let scene = two_string_scene();
+        let pos: Vec<[f64; 3]> = scene.nodes.iter().map(|n| n.position).collect();
+        let pic = build_picture(&scene, &pos, &[1.0, 0.0], vec!["t".into()]);
+        assert_eq!(pic.max_tension, 1.0);
+        let kinds = |p: &Panel| -> Vec<&str> {
+            p.items
+                .iter()
+                .map(|it| match it {
+                    Item::Bone { .. } => "bone",
+                    Item::Segment { structure, .. } => &pic.structures[*structure].name,
+                })
+                .collect()
+        };
+        // From the dorsal side the flexor is behind the head and the band in front of it.
+        assert_eq!(pic.panels[0].view, View::Dorsal);
+        assert_eq!(
+            kinds(&pic.panels[0]),
+            ["fdp", "bone", "extensor_medial_band"]
+        );
+        // From the ulnar side the band (z = 0) ties with the head and is drawn after it;
+        // the flexor (z = 1) is nearer.
+        assert_eq!(
+            kinds(&pic.panels[1]),
+            ["bone", "extensor_medial_band", "fdp"]
+        );
+        // The lateral panel holds the head (radius 5) and the nodes at y = +-6, plus the
+        // 6 mm margin: x within +-11, y within +-12, grown about its centre to the 30 mm
+        // minimum height.
+        for panel in &pic.panels {
+            let b = panel.bounds;
+            assert!(
+                (b.x0 + 11.0).abs() < 1e-9 && (b.x1 - 11.0).abs() < 1e-9,
+                "{b:?}"
+            );
+            assert!(
+                (b.y0 + 15.0).abs() < 1e-9 && (b.y1 - 15.0).abs() < 1e-9,
+                "{b:?}"
+            );
+        }
+        // The structures are listed in legend order, with their largest tensions.
+        assert_eq!(pic.structures[0].name, "extensor_medial_band");
+        assert_eq!(pic.structures[1].max_tension, 0.0);
+    }
+
+    #[test]
+    fn far_anchors_do_not_stretch_the_view() {
+        let mut scene = two_string_scene();
+        // A restraint from the band's node to an anchor 400 mm to the ulnar side.
+        scene.nodes.push(extensor_model::scene::SceneNode {
+            name: "anchor".into(),
+            position: [0.0, 6.0, 400.0],
+            fixed: true,
+            body: Some("proximal".into()),
+        });
+        let mut e = scene.elements[0].clone();
+        (e.structure, e.b) = ("sagittal_band".into(), 4);
+        scene.elements.push(e);
+        let pos: Vec<[f64; 3]> = scene.nodes.iter().map(|n| n.position).collect();
+        let pic = build_picture(&scene, &pos, &[1.0, 0.0, 0.5], vec!["t".into()]);
+        // The anchor is 400 mm away: left out of both views, though from the side it
+        // would project onto the head.
+        for panel in &pic.panels {
+            assert_eq!(panel.off_view, 1);
+            assert_eq!(panel.fixed.len(), 4);
+            assert!(panel.bounds.y0 > -20.0, "{:?}", panel.bounds);
+        }
+        assert_eq!(
+            far_anchors(&scene, &pos),
+            [false, false, false, false, true]
+        );
+    }
+
+    #[test]
+    fn labels_name_joints_and_pulleys() {
+        assert_eq!(obstacle_label("pip_head").as_deref(), Some("PIP"));
+        assert_eq!(obstacle_label("pulley_b").as_deref(), Some("b"));
+        assert_eq!(obstacle_label("fingertip_cap"), None);
+    }
 }
