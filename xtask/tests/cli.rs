@@ -141,3 +141,32 @@ fn unknown_posture_and_muscle_are_named() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn draw_writes_an_svg_and_a_png() {
+    let dir = temp_dir("draw");
+    let res = xtask()
+        .args([
+            "draw",
+            "--model",
+            "demo",
+            "--posture",
+            "extension",
+            "--load",
+            "2.9",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let svg = std::fs::read_to_string(dir.join("demo_extension.svg")).unwrap();
+    assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
+    let png = std::fs::read(dir.join("demo_extension.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

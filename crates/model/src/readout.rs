@@ -182,6 +182,7 @@ impl Readout {
             iterations: m.iterations,
             converged: m.converged(),
             method: m.method.name().to_string(),
+            stable: m.stable,
             joint_torques: self.joint_torques.clone(),
             fingertip_force: self
                 .fingertip

@@ -119,6 +119,9 @@ pub struct SceneSolution {
     /// Which minimiser produced the solution.
     #[serde(default)]
     pub method: String,
+    /// Whether the equilibrium is stable (a minimum, not a saddle), where it was checked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stable: Option<bool>,
     /// Torque of the network about each joint axis (N·mm), by joint name.
     #[serde(default)]
     pub joint_torques: BTreeMap<String, f64>,

@@ -55,6 +55,13 @@ pub fn run(a: SolveArgs) -> CmdResult {
     }
     let eq = result.map_err(|e| format!("{}: {e}", a.scene.display()))?;
     let elapsed = start.elapsed();
+    if eq.minimum.stable == Some(false) {
+        eprintln!(
+            "warning: {}: the equilibrium is a saddle, not a minimum: some string is balanced on a \
+             bone and a nudge would send it sliding off; the model needs a restraint there",
+            a.scene.display()
+        );
+    }
     scene.solution = Some(eq.to_scene_solution(&scene));
     let out = a.out.unwrap_or_else(|| a.scene.clone());
     scene.write(&out, Some(&raw))?;

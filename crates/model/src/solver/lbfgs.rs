@@ -27,6 +27,9 @@ impl Default for Lbfgs {
     }
 }
 
+/// One correction pair: step s, gradient change y, and 1 / (s · y).
+type Pair = (Vec<Vector3<f64>>, Vec<Vector3<f64>>, f64);
+
 fn dot(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
     a.iter().zip(b).map(|(u, v)| u.dot(v)).sum()
 }
@@ -40,7 +43,7 @@ impl Lbfgs {
         let mut g_new = Vec::new();
         let mut g_trial = Vec::new();
         system.gradient(&x, &mut g);
-        let mut pairs: VecDeque<(Vec<Vector3<f64>>, Vec<Vector3<f64>>, f64)> = VecDeque::new();
+        let mut pairs: VecDeque<Pair> = VecDeque::new();
         let mut dir = vec![Vector3::zeros(); n];
         let mut alphas = Vec::new();
         for it in 0..=opts.max_iterations {
@@ -52,6 +55,7 @@ impl Lbfgs {
                 termination: t,
                 method: Method::Lbfgs,
                 residual_history: Vec::new(),
+                stable: None,
             };
             if !res.is_finite() {
                 return finish(x, Termination::NonFinite);

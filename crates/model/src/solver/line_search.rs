@@ -26,7 +26,7 @@ pub fn backtrack(
 ) -> Option<Step> {
     const ARMIJO: f64 = 1e-4;
     let slope: f64 = g.iter().zip(dir).map(|(a, b)| a.dot(b)).sum();
-    if !(slope < 0.0) {
+    if slope.is_nan() || slope >= 0.0 {
         return None;
     }
     let e0 = system.energy(x, x);

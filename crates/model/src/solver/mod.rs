@@ -109,6 +109,9 @@ pub struct Minimum {
     pub method: Method,
     /// Largest residual force at the start of each iteration (N).
     pub residual_history: Vec<f64>,
+    /// For a converged Newton solve: whether the equilibrium is stable (a minimum, not a
+    /// saddle); `None` where it was not checked.
+    pub stable: Option<bool>,
 }
 
 impl Minimum {

@@ -37,6 +37,19 @@ impl Newton {
         }
     }
 
+    /// Whether `x` is a stable equilibrium: the exact Hessian (slack elements contributing
+    /// nothing) plus a shift of `opts.regularization` times its largest diagonal entry is
+    /// positive definite. A saddle (a band balanced on the crest of a bone, that a nudge
+    /// would send sliding off) fails this test.
+    pub fn is_stable(&mut self, system: &System, x: &[Point3<f64>], opts: &SolverOptions) -> bool {
+        self.hessian
+            .assemble(system, x, ContactCurvature::Exact, 0.0);
+        let scale = self.hessian.max_diagonal().max(1e-12);
+        self.hessian
+            .add_to_diagonal(opts.regularization.max(1e-9) * scale);
+        self.hessian.factorize()
+    }
+
     /// The sparse Hessian (pattern size, factor size).
     pub fn hessian(&self) -> &SparseHessian {
         &self.hessian
@@ -67,6 +80,7 @@ impl Newton {
             termination: t,
             method: Method::Newton,
             residual_history: history,
+            stable: None,
         };
         // The diagonal shift of the last iteration (N/mm).
         let mut tau_memory: f64 = 0.0;
@@ -78,7 +92,10 @@ impl Newton {
                 return finish(x, it, res, Termination::NonFinite, history);
             }
             if res < opts.tolerance {
-                return finish(x, it, res, Termination::Converged, history);
+                let stable = self.is_stable(system, &x, opts);
+                let mut m = finish(x, it, res, Termination::Converged, history);
+                m.stable = Some(stable);
+                return m;
             }
             if it == opts.max_iterations {
                 return finish(x, it, res, Termination::MaxIterations, history);

@@ -276,3 +276,52 @@ fn warm_start_from_a_nearby_equilibrium_converges_faster() {
     }
     let _ = p([0.0; 3]);
 }
+
+#[test]
+fn a_string_over_a_sphere_is_a_saddle_until_restrained() {
+    // Any plane through the two ends of a string wrapped on a ball cuts the ball (the chord
+    // passes through it); tilted away from the centre, the plane cuts a smaller circle, so the
+    // string is shorter there: the symmetric wrap is a saddle, a band that slides off a
+    // joint head (DESIGN.md, "lateral stability"). On a cylinder the same slide changes
+    // nothing (neutral), and two side restraints make the ball stable.
+    let (r, f) = (5.0, 2.9);
+    let cyl = Shape::Cylinder {
+        start: [0.0, 0.0, -10.0],
+        end: [0.0, 0.0, 10.0],
+        radius: r,
+    };
+    let (_, on_cylinder) = quarter_wrap(cyl, r, f, 0.5);
+    assert_eq!(on_cylinder.minimum.stable, Some(true));
+    let ball = Shape::Sphere {
+        center: [0.0; 3],
+        radius: r,
+    };
+    let (scene, on_ball) = quarter_wrap(ball, r, f, 0.5);
+    assert_eq!(on_ball.minimum.stable, Some(false));
+    // Restrain the node at the middle of the wrap with two ligaments to fixed nodes on
+    // either side of the ball.
+    let mut b = Builder { scene };
+    let mid = b
+        .scene
+        .nodes
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| !n.fixed)
+        .min_by(|(_, p), (_, q)| {
+            let d = |n: &extensor_model::scene::SceneNode| {
+                (n.position[0] - n.position[1]).abs()
+                    + (n.position[0].hypot(n.position[1]) - r).abs()
+            };
+            d(p).total_cmp(&d(q))
+        })
+        .map(|(i, _)| i)
+        .unwrap();
+    let m = b.scene.nodes[mid].position;
+    for side in [-1.0, 1.0] {
+        let anchor = b.node([0.3 * m[0], 0.3 * m[1], side * 8.0], true);
+        let d = ((m[0] - 0.3 * m[0]).powi(2) + (m[1] - 0.3 * m[1]).powi(2) + 64.0).sqrt();
+        b.element(mid, anchor, 0.98 * d, 50.0);
+    }
+    let restrained = solve(&b.scene, &tight()).unwrap();
+    assert_eq!(restrained.minimum.stable, Some(true));
+}
