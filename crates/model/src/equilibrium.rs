@@ -56,7 +56,9 @@ impl SceneSolver {
     ///
     /// `scene` must have the topology (nodes, which are fixed, elements) of the scene this
     /// solver was made for; its parameters, loads, obstacles and fixed positions may differ.
-    /// Returns [`ModelError::NotConverged`] if the residual tolerance is not met.
+    /// A cold Newton solve (no `warm`) goes through softer contacts first (see
+    /// `SolverOptions::contact_continuation`). Returns [`ModelError::NotConverged`] if the
+    /// residual tolerance is not met.
     pub fn solve(
         &mut self,
         scene: &Scene,
@@ -79,6 +81,9 @@ impl SceneSolver {
             _ => self.system.initial_positions(scene),
         };
         let minimum = match opts.method {
+            Method::Newton if warm.is_none() && opts.contact_continuation => {
+                self.minimize_with_continuation(x0, opts)
+            }
             Method::Newton => self.newton.minimize(&self.system, x0, opts),
             Method::Lbfgs => Lbfgs::default().minimize(&self.system, x0, opts),
         };
@@ -102,6 +107,40 @@ impl SceneSolver {
             minimum,
             readout,
         })
+    }
+}
+
+impl SceneSolver {
+    /// A cold solve in stages of growing contact stiffness: kappa x 0.03 and x 0.3 to a loose
+    /// tolerance, then the scene's own kappa to the asked tolerance. A stiff penalty makes
+    /// nodes chatter on and off the surfaces while the network finds its shape; a soft one
+    /// lets it settle first. Only the last stage decides convergence; the iterations and
+    /// residuals of all stages are reported.
+    fn minimize_with_continuation(
+        &mut self,
+        x0: Vec<Point3<f64>>,
+        opts: &SolverOptions,
+    ) -> Minimum {
+        let mut x = x0;
+        let mut iterations = 0;
+        let mut history = Vec::new();
+        for factor in [0.03, 0.3] {
+            let mut soft = self.system.clone();
+            soft.kappa *= factor;
+            let stage = SolverOptions {
+                tolerance: opts.tolerance.max(1e-3),
+                ..*opts
+            };
+            let m = self.newton.minimize(&soft, x, &stage);
+            iterations += m.iterations;
+            history.extend(m.residual_history);
+            x = m.x;
+        }
+        let mut last = self.newton.minimize(&self.system, x, opts);
+        last.iterations += iterations;
+        history.extend(last.residual_history);
+        last.residual_history = history;
+        last
     }
 }
 

@@ -72,6 +72,20 @@ pub fn assemble(model: &Model, posture: Posture, loads: &Loads) -> Result<Scene,
             body: n.fixed.then(|| n.body.name().to_string()),
         });
     }
+    // A free named node is only a starting guess: push it out of the obstacles its strings
+    // touch, so that the drape starts outside the bones.
+    for n in f.nodes.iter().filter(|n| !n.fixed) {
+        let mut touched: BTreeSet<usize> = BTreeSet::new();
+        for s in f.strings.iter().filter(|s| s.path.contains(&n.name)) {
+            match &s.obstacles {
+                Some(list) => touched.extend(list.iter().map(|o| obstacle_index[o.as_str()])),
+                None => touched.extend(0..local_obstacles.len()),
+            }
+        }
+        let obs: Vec<&Shape> = touched.iter().map(|&i| &shapes[i]).collect();
+        let i = node_index[n.name.as_str()];
+        nodes[i].position = push_out(Point3::from(nodes[i].position), &obs).into();
+    }
     let mut contacts_of: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); nodes.len()];
     let mut elements = Vec::new();
     for s in &f.strings {

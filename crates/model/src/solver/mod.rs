@@ -52,6 +52,9 @@ pub struct SolverOptions {
     /// fraction of their own: it makes a slack chain follow its loaded end (see
     /// [`crate::energy::System::hessian_blocks`]). 0 turns it off.
     pub slack_coupling: f64,
+    /// Start a cold Newton solve with softer contacts (see
+    /// [`crate::SceneSolver::solve`]); the answer is that of the scene's own kappa.
+    pub contact_continuation: bool,
 }
 
 impl Default for SolverOptions {
@@ -63,6 +66,7 @@ impl Default for SolverOptions {
             max_step: 3.0,
             regularization: 1e-10,
             slack_coupling: 1e-2,
+            contact_continuation: true,
         }
     }
 }
