@@ -11,7 +11,7 @@
 
 use nalgebra::{Matrix3, Point3, Vector3};
 
-use crate::geometry::{Penetration, Shape};
+use crate::geometry::{CompiledShape, Penetration};
 use crate::scene::Scene;
 
 /// One end of an element: a free node (index into the unknowns) or a fixed point.
@@ -42,7 +42,7 @@ pub struct Contact {
     /// Free index of the node.
     pub node: usize,
     /// The obstacle's shape (global).
-    pub shape: Shape,
+    pub shape: CompiledShape,
 }
 
 /// A muscle load on a free node.
@@ -107,7 +107,7 @@ impl System {
             .filter_map(|&[n, o]| {
                 free_of_node[n].map(|f| Contact {
                     node: f,
-                    shape: scene.obstacles[o].shape.clone(),
+                    shape: CompiledShape::from(&scene.obstacles[o].shape),
                 })
             })
             .collect();
@@ -289,18 +289,15 @@ impl System {
                     if *curv == Matrix3::zeros() {
                         continue;
                     }
-                    let full = own[i] + curv;
-                    let min = full.symmetric_eigenvalues().min();
                     // Largest fraction t in [0, 1] of the curvature that keeps own + t curv
-                    // positive semidefinite, found by bisection (the minimum eigenvalue is
-                    // concave in t).
-                    let t = if min >= 0.0 {
+                    // positive semidefinite, by bisection (the set of such t is an interval).
+                    let t = if is_psd(&(own[i] + curv)) {
                         1.0
                     } else {
                         let (mut lo, mut hi) = (0.0, 1.0);
-                        for _ in 0..20 {
+                        for _ in 0..12 {
                             let mid = 0.5 * (lo + hi);
-                            if (own[i] + curv * mid).symmetric_eigenvalues().min() >= 0.0 {
+                            if is_psd(&(own[i] + curv * mid)) {
                                 lo = mid;
                             } else {
                                 hi = mid;
@@ -344,6 +341,19 @@ pub trait HessianSink {
     fn element(&mut self, index: usize, k: &Matrix3<f64>);
     /// A 3x3 block on a free node's diagonal (N/mm).
     fn diagonal(&mut self, node: usize, h: &Matrix3<f64>);
+}
+
+/// Whether a symmetric 3x3 matrix is positive semidefinite (all principal minors
+/// non-negative, to rounding).
+fn is_psd(m: &Matrix3<f64>) -> bool {
+    let scale = m[(0, 0)].abs() + m[(1, 1)].abs() + m[(2, 2)].abs();
+    let tol = 1e-12 * scale;
+    let minor = |i: usize, j: usize| m[(i, i)] * m[(j, j)] - m[(i, j)] * m[(j, i)];
+    (0..3).all(|i| m[(i, i)] >= -tol)
+        && minor(0, 1) >= -tol * scale
+        && minor(0, 2) >= -tol * scale
+        && minor(1, 2) >= -tol * scale
+        && m.determinant() >= -tol * scale * scale
 }
 
 /// How the Hessian treats the curvature term -kappa depth/d (I - n n^T - a a^T) of a contact,

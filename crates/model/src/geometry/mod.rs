@@ -2,4 +2,4 @@
 
 mod obstacle;
 
-pub use obstacle::{Penetration, Shape};
+pub use obstacle::{CompiledShape, Penetration, Shape};

@@ -122,6 +122,98 @@ impl Shape {
     }
 }
 
+/// A shape with its derived quantities (unit axis, length) computed once, for the solver's
+/// inner loops.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CompiledShape {
+    /// A ball.
+    Sphere {
+        /// Centre (mm).
+        center: Point3<f64>,
+        /// Radius (mm).
+        radius: f64,
+    },
+    /// A finite cylinder without caps.
+    Cylinder {
+        /// Centre of the start face (mm).
+        start: Point3<f64>,
+        /// Unit axis from start to end.
+        axis: Vector3<f64>,
+        /// Length (mm).
+        length: f64,
+        /// Radius (mm).
+        radius: f64,
+    },
+}
+
+impl CompiledShape {
+    /// The penetration of `x`, exactly as [`Shape::penetration`].
+    #[inline]
+    pub fn penetration(&self, x: &Point3<f64>) -> Option<Penetration> {
+        match *self {
+            CompiledShape::Sphere { center, radius } => {
+                let v = x - center;
+                let d2 = v.norm_squared();
+                if d2 >= radius * radius {
+                    return None;
+                }
+                let d = d2.sqrt();
+                Some(Penetration {
+                    depth: radius - d,
+                    normal: unit_or(v, d, Vector3::y()),
+                    distance: d,
+                    axis: None,
+                })
+            }
+            CompiledShape::Cylinder {
+                start,
+                axis,
+                length,
+                radius,
+            } => {
+                let v = x - start;
+                let t = v.dot(&axis);
+                if t <= 0.0 || t >= length {
+                    return None;
+                }
+                let w = v - axis * t;
+                let d2 = w.norm_squared();
+                if d2 >= radius * radius {
+                    return None;
+                }
+                let d = d2.sqrt();
+                Some(Penetration {
+                    depth: radius - d,
+                    normal: unit_or(w, d, any_perpendicular(&axis)),
+                    distance: d,
+                    axis: Some(axis),
+                })
+            }
+        }
+    }
+}
+
+impl From<&Shape> for CompiledShape {
+    fn from(s: &Shape) -> CompiledShape {
+        match s {
+            Shape::Sphere { center, radius } => CompiledShape::Sphere {
+                center: Point3::from(*center),
+                radius: *radius,
+            },
+            Shape::Cylinder { start, end, radius } => {
+                let a = Point3::from(*end) - Point3::from(*start);
+                let length = a.norm();
+                CompiledShape::Cylinder {
+                    start: Point3::from(*start),
+                    axis: a / length,
+                    length,
+                    radius: *radius,
+                }
+            }
+        }
+    }
+}
+
 fn unit_or(v: Vector3<f64>, norm: f64, fallback: Vector3<f64>) -> Vector3<f64> {
     if norm > 1e-12 { v / norm } else { fallback }
 }

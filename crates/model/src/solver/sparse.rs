@@ -16,7 +16,11 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::energy::{ContactCurvature, End, HessianSink, System};
 
-/// Upper-triangular block pattern of the Hessian and a reusable LDL^T factorisation.
+/// Upper-triangular block pattern of the Hessian and a reusable Cholesky factorisation.
+///
+/// Values are assembled in a block layout (3x3 blocks, CSC by node), then scattered into
+/// the pattern permuted once by AMD, which faer factorises with the identity ordering: no
+/// permutation or index check is repeated per factorisation.
 pub struct SparseHessian {
     n: usize,
     col_ptr: Vec<u32>,
@@ -29,6 +33,14 @@ pub struct SparseHessian {
     /// Values of the upper triangle, in CSC order.
     pub values: Vec<f64>,
     symbolic: SymbolicCholesky<u32>,
+    /// The permuted upper triangle: column pointers, row indices, values.
+    perm_col_ptr: Vec<u32>,
+    perm_row_idx: Vec<u32>,
+    perm_values: Vec<f64>,
+    /// Position in `perm_values` of each entry of `values`.
+    scatter: Vec<usize>,
+    /// Fill-reducing permutation: new index -> original degree of freedom.
+    perm_fwd: Vec<usize>,
     l_values: Vec<f64>,
     factor_mem: MemBuffer,
     solve_mem: MemBuffer,
@@ -86,16 +98,53 @@ impl SparseHessian {
             })
             .collect();
         let dim = 3 * n;
-        let symbolic = {
+        // AMD once on the block pattern, then the pattern permuted by it.
+        let (perm_fwd, perm_inv): (Vec<usize>, Vec<usize>) = {
             let pattern = SymbolicSparseColMatRef::new_checked(dim, dim, &col_ptr, None, &row_idx);
-            factorize_symbolic_cholesky(
+            let amd = factorize_symbolic_cholesky(
                 pattern,
                 Side::Upper,
                 SymmetricOrdering::Amd,
                 CholeskySymbolicParams::default(),
             )
-            .expect("symbolic analysis of a valid pattern")
+            .expect("symbolic analysis of a valid pattern");
+            match amd.perm() {
+                Some(p) => {
+                    let (fwd, inv) = p.arrays();
+                    (
+                        fwd.iter().map(|&i| i as usize).collect(),
+                        inv.iter().map(|&i| i as usize).collect(),
+                    )
+                }
+                None => ((0..dim).collect(), (0..dim).collect()),
+            }
         };
+        let mut entries: Vec<(u32, u32, usize)> = Vec::with_capacity(row_idx.len());
+        for c in 0..dim {
+            for k in col_ptr[c] as usize..col_ptr[c + 1] as usize {
+                let (a, b) = (perm_inv[row_idx[k] as usize], perm_inv[c]);
+                entries.push((a.max(b) as u32, a.min(b) as u32, k));
+            }
+        }
+        entries.sort_unstable();
+        let mut perm_col_ptr = vec![0u32; dim + 1];
+        let mut perm_row_idx = Vec::with_capacity(entries.len());
+        let mut scatter = vec![0; entries.len()];
+        for (pos, &(c, r, k)) in entries.iter().enumerate() {
+            perm_col_ptr[c as usize + 1] += 1;
+            perm_row_idx.push(r);
+            scatter[k] = pos;
+        }
+        for c in 0..dim {
+            perm_col_ptr[c + 1] += perm_col_ptr[c];
+        }
+        let symbolic = factorize_symbolic_cholesky(
+            SymbolicSparseColMatRef::new_checked(dim, dim, &perm_col_ptr, None, &perm_row_idx),
+            Side::Upper,
+            SymmetricOrdering::Identity,
+            CholeskySymbolicParams::default(),
+        )
+        .expect("symbolic analysis of a valid pattern");
         let l_values = vec![0.0; symbolic.len_val()];
         let factor_mem = MemBuffer::new(
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
@@ -110,6 +159,11 @@ impl SparseHessian {
             element_block,
             values: vec![0.0; nnz],
             symbolic,
+            perm_col_ptr,
+            perm_row_idx,
+            perm_values: vec![0.0; nnz],
+            scatter,
+            perm_fwd,
             l_values,
             factor_mem,
             solve_mem,
@@ -182,11 +236,22 @@ impl SparseHessian {
     /// and tries again (Nocedal and Wright, Alg. 3.3). The failure is the test of
     /// definiteness, which is why this is Cholesky and not LDL^T.
     pub fn factorize(&mut self) -> bool {
+        for (&pos, &v) in self.scatter.iter().zip(&self.values) {
+            self.perm_values[pos] = v;
+        }
         let dim = 3 * self.n;
-        let mat = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_checked(dim, dim, &self.col_ptr, None, &self.row_idx),
-            &self.values,
-        );
+        // SAFETY: these arrays passed `new_checked` when they were built and are never
+        // changed afterwards.
+        let pattern = unsafe {
+            SymbolicSparseColMatRef::new_unchecked(
+                dim,
+                dim,
+                &self.perm_col_ptr,
+                None,
+                &self.perm_row_idx,
+            )
+        };
+        let mat = SparseColMatRef::new(pattern, &self.perm_values);
         let ok = self
             .symbolic
             .factorize_numeric_llt(
@@ -205,10 +270,11 @@ impl SparseHessian {
 
     /// Solves H p = rhs in place with the last factorisation.
     pub fn solve(&mut self, rhs: &mut [Vector3<f64>]) {
-        self.flat.clear();
-        self.flat.extend(rhs.iter().flat_map(|v| [v.x, v.y, v.z]));
-        let dim = self.flat.len();
         assert!(self.factorized, "solve after a successful factorisation");
+        let dim = 3 * self.n;
+        self.flat.clear();
+        self.flat
+            .extend(self.perm_fwd.iter().map(|&old| rhs[old / 3][old % 3]));
         let llt = LltRef::new(&self.symbolic, &self.l_values);
         llt.solve_in_place_with_conj(
             Conj::No,
@@ -216,8 +282,8 @@ impl SparseHessian {
             Par::Seq,
             MemStack::new(&mut self.solve_mem),
         );
-        for (v, c) in rhs.iter_mut().zip(self.flat.chunks_exact(3)) {
-            *v = Vector3::new(c[0], c[1], c[2]);
+        for (&old, &v) in self.perm_fwd.iter().zip(&self.flat) {
+            rhs[old / 3][old % 3] = v;
         }
     }
 }
