@@ -123,7 +123,7 @@ impl Newton {
                     }
                     self.hessian.solve(&mut dir);
                     let longest = dir.iter().map(|d| d.norm()).fold(0.0, f64::max);
-                    if longest.is_finite() {
+                    if longest.is_finite() && (longest <= opts.max_step || _attempt >= 30) {
                         let alpha0 = if longest > opts.max_step {
                             opts.max_step / longest
                         } else {
@@ -133,6 +133,15 @@ impl Newton {
                         if step.is_some() {
                             break;
                         }
+                    } else if longest.is_finite() {
+                        // Some node would move more than max_step: a node that little holds
+                        // (a slack fibre, a muscle end on a slack string). Damp (Levenberg-
+                        // Marquardt) rather than shorten the whole step, which would stall
+                        // every other node with it.
+                        let more = (tau * 3.0).max(res / opts.max_step);
+                        self.hessian.add_to_diagonal(more);
+                        tau += more;
+                        continue;
                     }
                 }
                 // Not positive definite, or no decrease along the direction: shift more.
