@@ -117,8 +117,13 @@ FIBRE_ELEMENT_LENGTH = 2.5
 FLEXOR_ELEMENT_LENGTH = 1.5
 # Pre-strains are measured on the drape at the study's extension posture (MCP, PIP, DIP) =
 # (10, 10, 10) deg [D "Experiments"], where the 2017 drivers built the network [R§10].
-# Every pre-strain below is 0: each string is just taut along its drape in extension.
+# Every string has the same pre-strain, -0.1 %: its rest length is 0.1 % longer than its
+# drape in extension [A]. That is well inside the rest-length uncertainty of the study
+# (its Monte Carlo varies band lengths by +-1.5 mm, 3 % [D "Experiments"]), and it starts
+# the strings of an unloaded muscle just slack, not exactly at the tension-only kink, where
+# the solver would chase 1e-6 mm stretches of every element.
 REFERENCE_POSTURE = {"mcp": 10.0, "pip": 10.0, "dip": 10.0}
+PRE_STRAIN = -0.001
 
 # Obstacles each string may touch. The extensor strings need not touch the flexor pulleys
 # c-e; the flexors touch the bones and pulleys c-e only.
@@ -139,15 +144,19 @@ FIBRE_OBSTACLES = ["mcp_head", "proximal_shaft", "pip_head", "pulley_b"]
 # it is stretched by the band's gliding (the EDC glides 15 mm over the MCP between
 # extension and flexion) and takes a large share of the forces (with short ligaments to the
 # volar plate and the flexor sheath we measured 2 N in the sagittal bands and 10 N in the
-# retinacular ligaments under 2.9 N loads; the flexed finger was held by its ligaments).
+# retinacular ligaments under 2.9 N loads; the flexed finger hung on its ligaments).
 # So a restraint is one long element from the band node to a fixed node GUIDE_LENGTH mm away
-# on the lateral axis (+-z) of a bone: it pulls the node back when it leaves its line and,
-# since its length changes by only d^2 / (2 L) when the node moves a distance d in the
-# sagittal plane, it hardly notices the gliding. Its rest length is the distance to the
-# anchor from the farthest point of the node's expected course (in the sagittal plane), so
-# it is slack, and carries nothing, anywhere on that course, and taut once the node is a few
-# hundredths of a mm off its line. Two kinds:
-#   line guides:  the anchor abreast of the middle of the node's course along a bone;
+# on the lateral axis (+-z) of a bone, a pair of them (one each side) for a midline node: it
+# pulls the node back when the node leaves its line, with a stiffness E A / L, and since its
+# length changes by only d^2 / (2 L) when the node moves a distance d in the sagittal plane,
+# it hardly notices the gliding. Its rest length is the distance to the anchor from the
+# farthest point of the node's expected course (in the sagittal plane), so it is slack, and
+# carries nothing and drags nothing, anywhere on that course, and taut once the node is off
+# its line by more than (d_max^2 - d^2) / (2 L), at most 18^2 / 8000 = 0.04 mm. (Guides
+# taut all along the course would have a tension that varies with d; the pull toward the
+# anchors' foot that comes with it, ~1e-5 N, dragged the strings of unloaded muscles about
+# and kept them from converging.) Two kinds:
+#   line guides:  the anchor abreast of the middle of the node's course along its bone;
 #   axis guides:  the anchor on a joint's flexion axis, for nodes that go round that joint's
 #                 head (their distance from the axis, and so the guide's length, stays the
 #                 same however far they go round it); this makes a sagittal band insert
@@ -155,18 +164,16 @@ FIBRE_OBSTACLES = ["mcp_head", "proximal_shaft", "pip_head", "pulley_b"]
 # This is the 2017 model's "midline penalty", a spring on the lateral coordinate of chosen
 # nodes [R§8.4], made of an element to a fixed node as DESIGN.md asks.
 GUIDE_LENGTH = 4000.0
-# Lateral stiffness E A / L of a guide (only that product matters; E is the ligaments' 150
-# MPa [R§5] and A follows):
-#   midline restraints and sagittal bands: 173 N/mm, the 2017 model's midline penalty
-#   (k_pen = 173 000 N/m [R§8.3, R§8.4]), so that the bands it held stay within a few
-#   hundredths of a mm of the midline (with 4.5 N/mm the hood pulled the EDC 0.8 mm, 12 deg,
-#   off it in flexion);
+# Lateral stiffness E A / L of one guide (only that product matters; E is the ligaments' 150
+# MPa [R§5], and A follows):
+#   midline restraints and sagittal bands: 20 N/mm, ten times the most that a band over a
+#   flexed head takes away (its tension times the wrap angle over the head radius,
+#   5.9 N * 1.6 / 5 mm = 1.9 N/mm), so that a band stays within 0.2 mm of the midline when
+#   the hood pulls it sideways with 3-4 N (the 2017 penalty was 173 N/mm [R§8.3]);
 #   transverse retinacular ligaments: 4.5 N/mm, a 10 mm ligament of the 2017 ligament
 #   material (E 150 MPa, A 0.3 mm^2 [R§5]).
-# The length makes the slack on a node's course at most reach^2 / (2 L) = 18^2 / 8000 =
-# 0.04 mm.
 GUIDE_E = 150.0
-MAT["midline_guide"] = (GUIDE_E, 173.0 * GUIDE_LENGTH / GUIDE_E)
+MAT["midline_guide"] = (GUIDE_E, 20.0 * GUIDE_LENGTH / GUIDE_E)
 MAT["ligament_guide"] = (GUIDE_E, 4.5 * GUIDE_LENGTH / GUIDE_E)
 JOINT_AXIS = {  # (bone, local x of the joint centre on that bone's axis)
     "mcp": ("metacarpal", 0.0),
@@ -178,7 +185,7 @@ JOINT_AXIS = {  # (bone, local x of the joint centre on that bone's axis)
 # Muscle origins, global frame. [R§7]: at the metacarpal base (their z = 0, our x = -64.6),
 # with r = 4.5 mm (the metacarpal radius):
 #   UI  (2r sin 140, 4r cos 140, 0) = (5.785, -13.789, 0)   -> ours (-64.6, -13.789, +5.785)
-#   EDC (0, 1.1 r, 0)               = (0, 4.95, 0)          -> ours (-64.6, 4.95, 0)
+#   EDC (0, 1.1 r, 0)               = (0, 4.95, 0)          -> ours (-64.6, 4.95, 0) (+0.05 z)
 #   RI  (-5.785, -13.789, 0)                                -> ours (-64.6, -13.789, -5.785)
 #   LU  (2r sin -164, 4r cos -164)  = (-2.481, -17.303, 0)  -> ours (-64.6, -17.303, -2.481)
 # Their +x is ulnar like our +z: the ulnar interosseous is at +z, the lumbrical radial.
@@ -188,8 +195,13 @@ JOINT_AXIS = {  # (bone, local x of the joint centre on that bone's axis)
 # metacarpal base would be too near: between extension and flexion the flexors' muscle
 # ends travel some 35 mm toward their origins.)
 # --------------------------------------------------------------------------------------
+# The EDC origin is put 0.05 mm ulnar of the midline [A]: with a perfectly sagittal pull the
+# symmetric EDC would balance on the crest of the flexed heads, anywhere within its guides'
+# slack (a saddle of the energy, which the solver reports as unstable); 0.05 mm, a tilt of
+# 0.05 mm / 35 mm = 0.08 deg, sets it against the radial guides, 0.04 mm off the midline.
+EDC_ORIGIN_Z = 0.05
 ORIGINS = {
-    "EDC": [-MC_LEN, 4.95, 0.0],
+    "EDC": [-MC_LEN, 4.95, EDC_ORIGIN_Z],
     "UI": [-MC_LEN, -13.789, +5.785],
     "RI": [-MC_LEN, -13.789, -5.785],
     "LU": [-MC_LEN, -17.303, -2.481],
@@ -271,30 +283,31 @@ class Builder:
             m["note"] = note
         self.muscles.append(m)
 
-    def guide(self, name, structure, node, anchor_body, anchor, reach, note):
-        mat = "ligament_guide" if structure == "transverse_retinacular_ligament" else "midline_guide"
+    def guide(self, name, structure, node, anchor_body, anchor, d_max, note):
         """A guide from `node` to a fixed node at `anchor` (in `anchor_body`'s frame), slack
-        while the node is within `reach` mm (in the sagittal plane) of the anchor's foot on
-        the node's plane, i.e. rest length sqrt(GUIDE_LENGTH^2 + reach^2)."""
+        while the node is on its line within `d_max` mm (in the sagittal plane) of the
+        anchor's foot on that plane: rest length sqrt(L^2 + d_max^2)."""
+        mat = "ligament_guide" if structure == "transverse_retinacular_ligament" else "midline_guide"
         self.node(f"{name}.anchor", anchor_body, anchor, fixed=True,
                   note=f"far anchor of the guide {name} (a modelling device, see README) [A]")
         self.string(name, structure, [node, f"{name}.anchor"], mat,
-                    rest_length=round(math.sqrt(GUIDE_LENGTH**2 + reach**2), 6),
+                    rest_length=math.hypot(GUIDE_LENGTH, d_max),
                     element_length=GUIDE_LENGTH, obstacles=[], note=note)
 
     def line_guide(self, name, structure, node, side, glide_min, glide_max, note):
         """Guide for a node that glides along its bone's x axis by glide_min..glide_max mm
-        from its drape position; anchored on the node's own bone, toward `side`."""
+        from its drape position; anchored on the node's own bone, toward `side`, abreast of
+        the middle of that range."""
         body, loc = self.where[node]
         centre = 0.5 * (glide_min + glide_max)
         anchor = [loc[0] + centre, loc[1], loc[2] + side * GUIDE_LENGTH]
         self.guide(name, structure, node, body, anchor, 0.5 * (glide_max - glide_min), note)
 
-    def axis_guide(self, name, structure, node, joint, side, reach, note):
-        """Guide for a midline node that goes round `joint`'s head within `reach` mm of the
-        joint's flexion axis; anchored on that axis, toward `side`."""
+    def axis_guide(self, name, structure, node, joint, side, d_max, note):
+        """Guide for a midline node that goes round `joint`'s head, never farther than `d_max`
+        mm from the joint's flexion axis; anchored on that axis, toward `side`."""
         body, x = JOINT_AXIS[joint]
-        self.guide(name, structure, node, body, [x, 0.0, side * GUIDE_LENGTH], reach, note)
+        self.guide(name, structure, node, body, [x, 0.0, side * GUIDE_LENGTH], d_max, note)
 
     def document(self):
         return {
@@ -378,13 +391,13 @@ def build(full):
 
     b.string("edc_tendon", "edc_tendon",
              ["edc.muscle"] + [f"edc.mcp_{k}" for k in EDC_JUNCTIONS] + ["edc.mcp"],
-             "edc", pre_strain=0.0, note="EDC tendon over the metacarpal [R§4.1 t9]")
+             "edc", pre_strain=PRE_STRAIN, note="EDC tendon over the metacarpal [R§4.1 t9]")
     b.string("extensor_medial_band", "extensor_medial_band",
              ["edc.mcp", "edc.p1_base"] + [f"medial_band.{k}" for k in range(1, 9)]
-             + ["medial_band.pip"], "edc", pre_strain=0.0,
+             + ["medial_band.pip"], "edc", pre_strain=PRE_STRAIN,
              note="EDC over the P1 base and the extensor medial band over P1 [R§4.1 t25, t3]")
     b.string("medial_tendon", "medial_tendon", ["medial_band.pip", "medial_tendon.ins"],
-             "medial_tendon", pre_strain=0.0,
+             "medial_tendon", pre_strain=PRE_STRAIN,
              note="medial tendon (central slip) into the base of P2 [R§4.1 t5]")
     b.muscle("EDC", "edc.muscle", ORIGINS["EDC"], note="extensor digitorum communis [R§7 M2]")
 
@@ -431,7 +444,7 @@ def build(full):
                 + [f"lateral_band.pip_{s}", f"lateral_band.p2_{s}", f"lateral_band.p2_distal_{s}",
                    "terminal_tendon.start"])
         b.string(f"{side}_lateral_band", f"{side}_lateral_band", path, "lateral_band",
-                 pre_strain=0.0,
+                 pre_strain=PRE_STRAIN,
                  note=f"{side} interosseous lateral band from the MCP to the terminal tendon [R§4.1 t21/t24, t1/t2, t16/t17]")
         # Interosseous muscle end: 20 mm from K toward the origin [R§3 node 15/17: 20.5 mm],
         # K taken at the reference posture.
@@ -440,13 +453,13 @@ def build(full):
         b.node(f"{mname}.muscle", "metacarpal", toward(k_glob, ORIGINS[mname], 20.0),
                note=f"{mname} muscle end [R§3 node 15/17]")
         b.string(f"{side}_interosseous_tendon", f"{side}_interosseous_tendon",
-                 [f"{mname}.muscle", f"interosseous.mcp_{s}"], "lateral_band", pre_strain=0.0,
+                 [f"{mname}.muscle", f"interosseous.mcp_{s}"], "lateral_band", pre_strain=PRE_STRAIN,
                  note=f"{side} interosseous tendon along the metacarpal [R§4.1 t8/t10]")
         b.muscle(mname, f"{mname}.muscle", ORIGINS[mname],
                  note=f"{side} (dorsal) interosseous [R§7 M1/M3]")
     b.string("terminal_tendon", "terminal_tendon",
              ["terminal_tendon.start", "terminal_tendon.dip", "terminal_tendon.ins"],
-             "terminal", pre_strain=0.0, note="terminal tendon over the DIP [R§4.1 t4]")
+             "terminal", pre_strain=PRE_STRAIN, note="terminal tendon over the DIP [R§4.1 t4]")
 
     # Lumbrical: from the radial lateral band (its first junction, 12 mm) under pulley a
     # (palmar to the deep transverse metacarpal ligament) toward its origin on the FDP tendon
@@ -457,7 +470,7 @@ def build(full):
     b.node("LU.muscle", "metacarpal", toward(lu_pulley, ORIGINS["LU"], 15.0),
            note="lumbrical muscle end [R§3 node 18]")
     b.string("lumbrical_tendon", "lumbrical_tendon",
-             ["LU.muscle", "lumbrical.pulley", "lateral_band.1_r"], "ligament", pre_strain=0.0,
+             ["LU.muscle", "lumbrical.pulley", "lateral_band.1_r"], "ligament", pre_strain=PRE_STRAIN,
              obstacles=LUMBRICAL_OBSTACLES, note="lumbrical tendon into the radial lateral band [R§4.1 t11]")
     b.muscle("LU", "LU.muscle", ORIGINS["LU"], note="lumbrical [R§7 M4]")
 
@@ -465,7 +478,7 @@ def build(full):
     # Two rows between the lateral bands over the dorsum of P2 [R§4.1 t18, R§6 triangle s1].
     for row in ("p2", "p2_distal"):
         b.string(f"triangular_ligament_{row}", "triangular_ligament",
-                 [f"lateral_band.{row}_r", f"lateral_band.{row}_u"], "ligament", pre_strain=0.0,
+                 [f"lateral_band.{row}_r", f"lateral_band.{row}_u"], "ligament", pre_strain=PRE_STRAIN,
                  note="triangular ligament: joins the lateral bands over P2 [R§4.1 t18]")
 
     # ================= restraints (guides, see above) =================
@@ -473,14 +486,12 @@ def build(full):
     # junctions 3 to 15 mm proximal of it, which lie on the head somewhere between extension
     # and flexion: they run from the EDC round the sides of the head to the level of the
     # flexion axis, where the real bands reach the volar plate and the deep transverse
-    # metacarpal ligament. Reach: the node's largest distance from the MCP axis over its
-    # course (J slides onto P1 by the PIP excursion, 7.5 mm at PIP 90 deg, 8.9 mm from the
-    # axis; the junction k mm proximal is sqrt(k^2 + 5^2) mm from it in extension, plus 2 mm
-    # of stretch at 5.9 N), plus 1 mm.
-    for node, reach in [(f"edc.mcp_{k}", math.hypot(k + 2.0, MCP_R) + 1.0) for k in EDC_JUNCTIONS] + [("edc.mcp", 11.0)]:
+    # metacarpal ligament. These nodes are never nearer to the MCP axis than the head's
+    # radius.
+    for node, d_max in [(f"edc.mcp_{k}", math.hypot(k + 2.0, MCP_R) + 1.0) for k in EDC_JUNCTIONS] + [("edc.mcp", 11.0)]:
         for s, sg in SIDES.items():
-            b.axis_guide(f"sagittal_band_{node}_{s}", "sagittal_band", node, "mcp", sg,
-                         round(reach, 2), note=f"{SIDE_NAME[s]} sagittal band at {node} [A]")
+            b.axis_guide(f"sagittal_band_{node}_{s}", "sagittal_band", node, "mcp", sg, d_max,
+                         note=f"{SIDE_NAME[s]} sagittal band at {node} [A]")
     # Midline restraints [A, R§8.4]: the 2017 model held the medial band, the EDC and the
     # conjoined lateral bands on the midline; the study enforced the trivial model's tendon
     # path. Both models get them (so that they differ by the hood and fibres only): without
@@ -495,15 +506,15 @@ def build(full):
         for s, sg in SIDES.items():
             b.line_guide(f"midline_restraint_{node}_{s}", "midline_restraint", node, sg,
                          -3.0, 9.0, note=f"holds {node} on the midline from the {SIDE_NAME[s]} side [A, R§8.4]")
-    #   C on the PIP head (5.45 mm from the PIP axis), A (6.5 mm from the DIP axis, nearer
-    #   as the DIP flexes and the terminal tendon pulls it over the head) and the terminal
-    #   tendon on the DIP head (4.05 mm): axis guides.
-    for node, joint, reach in (("medial_band.pip", "pip", 6.5),
+    #   C on the PIP head, A (6.5 mm from the DIP axis in extension, nearer as the DIP
+    #   flexes and the terminal tendon pulls it over the head) and the terminal tendon on
+    #   the DIP head: axis guides, never nearer to the axis than the head's radius.
+    for node, joint, d_max in (("medial_band.pip", "pip", 6.5),
                                ("terminal_tendon.start", "dip", 9.0),
                                ("terminal_tendon.dip", "dip", 5.5)):
         for s, sg in SIDES.items():
             b.axis_guide(f"midline_restraint_{node}_{s}", "midline_restraint", node, joint, sg,
-                         reach, note=f"holds {node} on the midline from the {SIDE_NAME[s]} side [A, R§8.4]")
+                         d_max, note=f"holds {node} on the midline from the {SIDE_NAME[s]} side [A, R§8.4]")
     # Transverse retinacular ligaments [A]: keep each lateral band from migrating dorsally and
     # medially off the PIP condyle. A line guide toward the band's own side, anchored on P2:
     # the band there moves with P2 but for the terminal tendon's DIP excursion (4 mm/rad: 4.9
@@ -518,10 +529,10 @@ def build(full):
         for s, sg in SIDES.items():
             side = SIDE_NAME[s]
             b.string(f"hood_transverse_{s}", "extensor_hood", ["edc.mcp", f"interosseous.mcp_{s}"],
-                     "hood", pre_strain=0.0,
+                     "hood", pre_strain=PRE_STRAIN,
                      note=f"{side} transverse fibres of the hood: interosseous to the EDC over the MCP [R§4.1 t19/t22]")
             b.string(f"hood_oblique_{s}", "extensor_hood",
-                     ["edc.p1_base", f"lateral_band.base_{s}"], "hood", pre_strain=0.0,
+                     ["edc.p1_base", f"lateral_band.base_{s}"], "hood", pre_strain=PRE_STRAIN,
                      note=f"{side} oblique fibres of the hood at the P1 base [R§4.1 t20/t23]")
             # Interosseous medial fibres: from the lateral band into the medial band, running
             # distally and medially (lateral junction i -> medial junction i + 3) [R§6 g2/g3].
@@ -529,14 +540,14 @@ def build(full):
                 b.string(f"{side}_interosseous_medial_fiber_{i}",
                          f"{side}_interosseous_medial_fibers",
                          [f"lateral_band.{i}_{s}", f"medial_band.{i + FIBRE_OFFSET}"], "fibre",
-                         pre_strain=0.0, fiber=i, element_length=FIBRE_ELEMENT_LENGTH,
+                         pre_strain=PRE_STRAIN, fiber=i, element_length=FIBRE_ELEMENT_LENGTH,
                          obstacles=FIBRE_OBSTACLES, note=f"{side} interosseous medial fibre {i} [R§6 g2/g3]")
             # Extensor lateral fibres: from the medial band into the lateral band, running
             # distally and laterally (medial junction i -> lateral junction i + 3) [R§6 g1/g4].
             for i in range(1, FIBRES_PER_BUNDLE + 1):
                 b.string(f"{side}_extensor_lateral_fiber_{i}", f"{side}_extensor_lateral_fibers",
                          [f"medial_band.{i}", f"lateral_band.{i + FIBRE_OFFSET}_{s}"], "fibre",
-                         pre_strain=0.0, fiber=i, element_length=FIBRE_ELEMENT_LENGTH,
+                         pre_strain=PRE_STRAIN, fiber=i, element_length=FIBRE_ELEMENT_LENGTH,
                          obstacles=FIBRE_OBSTACLES, note=f"{side} extensor lateral fibre {i} [R§6 g1/g4]")
 
     # ================= flexors =================
@@ -550,10 +561,10 @@ def build(full):
     b.node("FDS.muscle", "metacarpal", [-25.0, -7.0, 0.0], note="FDS muscle end [A]")
     b.node("FDP.muscle", "metacarpal", [-25.0, -6.0, 0.0], note="FDP muscle end [A]")
     b.string("fds", "fds", ["FDS.muscle", "fds.pulley_c", "fds.pulley_d", "fds.ins"], "flexor",
-             pre_strain=0.0, element_length=FLEXOR_ELEMENT_LENGTH, obstacles=FLEXOR_OBSTACLES,
+             pre_strain=PRE_STRAIN, element_length=FLEXOR_ELEMENT_LENGTH, obstacles=FLEXOR_OBSTACLES,
              note="flexor digitorum superficialis under pulleys c and d into P2 [A]")
     b.string("fdp", "fdp", ["FDP.muscle", "fdp.pulley_c", "fdp.pulley_d", "fdp.pulley_e", "fdp.ins"],
-             "flexor", pre_strain=0.0, element_length=FLEXOR_ELEMENT_LENGTH,
+             "flexor", pre_strain=PRE_STRAIN, element_length=FLEXOR_ELEMENT_LENGTH,
              obstacles=FLEXOR_OBSTACLES,
              note="flexor digitorum profundus under pulleys c, d and e into P3 [A]")
     b.muscle("FDS", "FDS.muscle", ORIGINS["FDS"], note="flexor digitorum superficialis [A]")
