@@ -166,14 +166,14 @@ FIBRE_OBSTACLES = ["mcp_head", "proximal_shaft", "pip_head", "pulley_b"]
 GUIDE_LENGTH = 4000.0
 # Lateral stiffness E A / L of one guide (only that product matters; E is the ligaments' 150
 # MPa [R§5], and A follows):
-#   midline restraints and sagittal bands: 20 N/mm, ten times the most that a band over a
+#   midline restraints and sagittal bands: 40 N/mm, twenty times the most that a band over a
 #   flexed head takes away (its tension times the wrap angle over the head radius,
-#   5.9 N * 1.6 / 5 mm = 1.9 N/mm), so that a band stays within 0.2 mm of the midline when
+#   5.9 N * 1.6 / 5 mm = 1.9 N/mm), so that a band stays within 0.1 mm of the midline when
 #   the hood pulls it sideways with 3-4 N (the 2017 penalty was 173 N/mm [R§8.3]);
 #   transverse retinacular ligaments: 4.5 N/mm, a 10 mm ligament of the 2017 ligament
 #   material (E 150 MPa, A 0.3 mm^2 [R§5]).
 GUIDE_E = 150.0
-MAT["midline_guide"] = (GUIDE_E, 20.0 * GUIDE_LENGTH / GUIDE_E)
+MAT["midline_guide"] = (GUIDE_E, 40.0 * GUIDE_LENGTH / GUIDE_E)
 MAT["ligament_guide"] = (GUIDE_E, 4.5 * GUIDE_LENGTH / GUIDE_E)
 JOINT_AXIS = {  # (bone, local x of the joint centre on that bone's axis)
     "mcp": ("metacarpal", 0.0),

@@ -1,0 +1,913 @@
+//! The two anatomical models, `data/models/full.json` and `data/models/trivial.json` (made by
+//! `data/models/generate.py`; `data/models/README.md` explains them).
+//!
+//! They load; they solve to a converged, stable equilibrium in the study's three postures
+//! under the study's loads (EDC, UI, RI and LU at 2.9 N and at 5.9 N) and under each muscle
+//! alone; no free node ends inside a bone or its pulleys, and no element passes through one;
+//! the extensor bands stay where the anatomy puts them (the medial band on the dorsal midline,
+//! each lateral band on its own side, every extensor dorsal to the joints it extends); no
+//! string carries more than all the muscles pull; the flexors run under their pulleys; the
+//! trivial model joins no lateral band to the medial band, and its medial tendon carries what
+//! the EDC pulls.
+//!
+//! Every number checked is computed from the solved equilibrium.
+
+use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
+use std::path::Path;
+
+use extensor_model::network::{Loads, Model, assemble};
+use extensor_model::skeleton::{Body, Posture, SkeletonPose};
+use extensor_model::{Equilibrium, Scene, SceneSolver, SolverOptions, solve};
+use nalgebra::{Point3, Vector3};
+
+const FULL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/models/full.json");
+const TRIVIAL: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../data/models/trivial.json"
+);
+
+/// The study's postures (MCP, PIP, DIP), DESIGN.md "Experiments".
+const POSTURES: [(&str, [f64; 3]); 3] = [
+    ("extension", [10.0, 10.0, 10.0]),
+    ("mid-flexion", [45.0, 45.0, 10.0]),
+    ("flexion", [90.0, 90.0, 80.0]),
+];
+const STUDY_MUSCLES: [&str; 4] = ["EDC", "UI", "RI", "LU"];
+const ALL_MUSCLES: [&str; 6] = ["EDC", "UI", "RI", "LU", "FDS", "FDP"];
+
+const MEDIAL_CHAIN: [&str; 3] = ["edc_tendon", "extensor_medial_band", "medial_tendon"];
+const LATERAL_BANDS: [(&str, f64); 2] =
+    [("ulnar_lateral_band", 1.0), ("radial_lateral_band", -1.0)];
+const RESTRAINTS: [&str; 3] = [
+    "sagittal_band",
+    "midline_restraint",
+    "transverse_retinacular_ligament",
+];
+
+fn load(path: &str) -> Model {
+    Model::load(Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn posture(angles: [f64; 3]) -> Posture {
+    Posture::new(angles[0], angles[1], angles[2])
+}
+
+fn study_loads(force: f64) -> Loads {
+    STUDY_MUSCLES
+        .iter()
+        .map(|m| (m.to_string(), force))
+        .collect()
+}
+
+fn alone(muscle: &str, force: f64) -> Loads {
+    Loads::from([(muscle.to_string(), force)])
+}
+
+/// A model solved at one posture under one set of loads.
+struct Solved {
+    label: String,
+    scene: Scene,
+    eq: Equilibrium,
+    pose: SkeletonPose,
+    lengths: HashMap<Body, f64>,
+    loads: Loads,
+    /// String names of the elements at each node.
+    strings_at: Vec<HashSet<String>>,
+}
+
+impl Solved {
+    fn new(
+        model: &Model,
+        name: &str,
+        posture_name: &str,
+        angles: [f64; 3],
+        loads: &Loads,
+    ) -> Solved {
+        let label = format!("{name} at {posture_name} under {loads:?}");
+        let p = posture(angles);
+        let scene = assemble(model, p, loads).unwrap_or_else(|e| panic!("{label}: {e}"));
+        let eq =
+            solve(&scene, &SolverOptions::default()).unwrap_or_else(|e| panic!("{label}: {e}"));
+        let mut strings_at = vec![HashSet::new(); scene.nodes.len()];
+        for e in &scene.elements {
+            let s = e.string.clone().unwrap_or_default();
+            strings_at[e.a].insert(s.clone());
+            strings_at[e.b].insert(s);
+        }
+        let lengths = Body::BONES
+            .iter()
+            .map(|&b| (b, model.skeleton.dims(b).expect("a bone").length))
+            .collect();
+        Solved {
+            label,
+            scene,
+            eq,
+            pose: SkeletonPose::new(&model.skeleton, p),
+            lengths,
+            loads: loads.clone(),
+            strings_at,
+        }
+    }
+
+    fn total_load(&self) -> f64 {
+        self.loads.values().sum()
+    }
+
+    fn node(&self, name: &str) -> usize {
+        self.scene
+            .nodes
+            .iter()
+            .position(|n| n.name == name)
+            .unwrap_or_else(|| panic!("{}: no node {name}", self.label))
+    }
+
+    fn pos(&self, i: usize) -> Point3<f64> {
+        self.eq.positions[i]
+    }
+
+    /// Largest tension among the elements of a string (N).
+    fn string_tension(&self, string: &str) -> f64 {
+        self.scene
+            .elements
+            .iter()
+            .zip(&self.eq.readout.tensions)
+            .filter(|(e, _)| e.string.as_deref() == Some(string))
+            .map(|(_, &t)| t)
+            .fold(0.0, f64::max)
+    }
+
+    /// The bone whose axis segment is nearest to `p`, `p` in its local frame, and the angle
+    /// (deg) of `p` from the sagittal plane seen from the nearest point of that axis: around
+    /// the shaft over a shaft, from the joint centre over a head.
+    fn over(&self, p: &Point3<f64>) -> (Body, Point3<f64>, f64) {
+        let mut best: Option<(f64, Body, Point3<f64>, f64)> = None;
+        for body in Body::BONES {
+            let q = self.pose.pose(body).inverse_transform_point(p);
+            let len = self.lengths[&body];
+            let (lo, hi) = if body == Body::Metacarpal {
+                (-len, 0.0)
+            } else {
+                (0.0, len)
+            };
+            let foot = q.x.clamp(lo, hi);
+            let v = q - Point3::new(foot, 0.0, 0.0);
+            let angle = if lo < q.x && q.x < hi {
+                v.z.atan2(v.y).abs()
+            } else {
+                v.z.abs().atan2(v.x.hypot(v.y.max(0.0)))
+            };
+            if best.as_ref().is_none_or(|b| v.norm() < b.0) {
+                best = Some((v.norm(), body, q, angle.to_degrees()));
+            }
+        }
+        let (_, body, q, angle) = best.expect("four bones");
+        (body, q, angle)
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// The checks, each on one solved case.
+// ------------------------------------------------------------------------------------------
+
+/// Converged below DESIGN's 1e-6 N, and a minimum of the energy, not a saddle.
+fn check_converged(s: &Solved) {
+    let m = &s.eq.minimum;
+    assert!(m.converged() && m.max_residual < 1e-6, "{}: {m:?}", s.label);
+    assert_ne!(
+        m.stable,
+        Some(false),
+        "{}: the equilibrium is a saddle (some band balances on a crest)",
+        s.label
+    );
+}
+
+/// No free node inside a bone, or inside a pulley its string is held by, deeper than the
+/// penalty tolerance: the depth at which the contact would push with all the muscles' force
+/// together (F / kappa). No element passes through one either: its midpoint is no deeper
+/// than the sagitta of a chord of its length across that obstacle, plus the same tolerance.
+fn check_not_inside(s: &Solved) {
+    let kappa = s.scene.kappa;
+    let tol = s.total_load() / kappa + 1e-9;
+    let mut pulleys_of: Vec<HashSet<usize>> = vec![HashSet::new(); s.scene.nodes.len()];
+    for (&[n, o], f) in s.scene.contacts.iter().zip(&s.eq.readout.contact_forces) {
+        let depth = s.scene.obstacles[o]
+            .shape
+            .penetration(&s.pos(n))
+            .map_or(0.0, |p| p.depth);
+        // The contact force is the penalty force, kappa times the depth.
+        assert!(
+            (f.norm() - kappa * depth).abs() <= 1e-9 * (1.0 + f.norm()),
+            "{}: contact force of {} on {}",
+            s.label,
+            s.scene.nodes[n].name,
+            s.scene.obstacles[o].name
+        );
+        if s.scene.obstacles[o].name.starts_with("pulley_") {
+            pulleys_of[n].insert(o);
+        }
+    }
+    let is_bone = |o: usize| !s.scene.obstacles[o].name.starts_with("pulley_");
+    for (i, n) in s.scene.nodes.iter().enumerate() {
+        if n.fixed {
+            continue;
+        }
+        for (o, ob) in s.scene.obstacles.iter().enumerate() {
+            if !(is_bone(o) || pulleys_of[i].contains(&o)) {
+                continue; // a pulley holds only the strings that list it
+            }
+            let depth = ob.shape.penetration(&s.pos(i)).map_or(0.0, |p| p.depth);
+            assert!(
+                depth <= tol,
+                "{}: {} is {depth:.3e} mm inside {} (tolerance {tol:.1e} mm)",
+                s.label,
+                n.name,
+                ob.name
+            );
+        }
+    }
+    for e in &s.scene.elements {
+        let (a, b) = (s.pos(e.a), s.pos(e.b));
+        let l = (b - a).norm();
+        if l > 100.0 {
+            continue; // a guide to a far anchor: it touches nothing (see the README)
+        }
+        let mid = Point3::from((a.coords + b.coords) * 0.5);
+        for (o, ob) in s.scene.obstacles.iter().enumerate() {
+            let held = |i: usize| s.scene.nodes[i].fixed || pulleys_of[i].contains(&o);
+            if !(is_bone(o) || (held(e.a) && held(e.b))) {
+                continue;
+            }
+            let r = ob.shape.radius();
+            let half = 0.5 * l;
+            let sagitta = if half < r {
+                r - (r * r - half * half).sqrt()
+            } else {
+                r
+            };
+            let depth = ob.shape.penetration(&mid).map_or(0.0, |p| p.depth);
+            assert!(
+                depth <= sagitta + tol,
+                "{}: the element {} - {} passes {depth:.3} mm inside {}",
+                s.label,
+                s.scene.nodes[e.a].name,
+                s.scene.nodes[e.b].name,
+                ob.name
+            );
+        }
+    }
+}
+
+/// The medial band stays within `limit` degrees of the dorsal midline.
+fn check_medial_band(s: &Solved, limit: f64) {
+    for (i, strings) in s.strings_at.iter().enumerate() {
+        if s.scene.nodes[i].fixed || !strings.contains("extensor_medial_band") {
+            continue;
+        }
+        let (body, q, angle) = s.over(&s.pos(i));
+        assert!(
+            angle <= limit,
+            "{}: the medial band at {} is {angle:.1} deg off the midline ({body} frame {q})",
+            s.label,
+            s.scene.nodes[i].name
+        );
+    }
+}
+
+/// Each loaded lateral band stays on its own side (ulnar at z > 0) as far as the triangular
+/// ligament's distal row (beyond, the bands converge on the midline into the terminal tendon).
+/// No posture here has MCP ab/adduction, so every bone's z axis is the global one.
+fn check_lateral_bands(s: &Solved) {
+    for (band, side) in LATERAL_BANDS {
+        if s.string_tension(band) < 1e-3 {
+            continue; // a slack band lies wherever
+        }
+        for (i, strings) in s.strings_at.iter().enumerate() {
+            if !strings.contains(band) || s.scene.nodes[i].name == "terminal_tendon.start" {
+                continue;
+            }
+            let (body, q, _) = s.over(&s.pos(i));
+            if body == Body::Distal || (body == Body::Middle && q.x > 15.0) {
+                continue;
+            }
+            assert!(
+                side * s.pos(i).z >= -1e-9,
+                "{}: {} of the {band} is on the other side (z = {:.3} mm)",
+                s.label,
+                s.scene.nodes[i].name,
+                s.pos(i).z
+            );
+        }
+    }
+}
+
+/// Moment arm (mm) about the joint's flexion axis of a pull along the element from its distal
+/// end `b` toward its proximal end `a`, on the distal bone: negative when the element passes
+/// dorsal to the joint (an extensor).
+fn moment_arm(s: &Solved, joint: &str, a: usize, b: usize) -> f64 {
+    let j = s
+        .scene
+        .joints
+        .iter()
+        .find(|j| j.name == joint)
+        .expect("a joint");
+    let c = Point3::from(j.center);
+    let axis = Vector3::from(j.axis).normalize();
+    let (pa, pb) = (s.pos(a), s.pos(b));
+    (pb - c).cross(&((pa - pb) / (pa - pb).norm())).dot(&axis)
+}
+
+/// Every loaded extensor passes dorsal to the joints it extends: the EDC and medial band over
+/// the MCP, the medial band and the lateral bands over the PIP, the terminal tendon over the
+/// DIP. For each, the elements within `reach` mm of the joint centre that carry tension have a
+/// moment arm below -0.5 mm (strings run from proximal to distal in the model files).
+fn check_dorsal(s: &Solved) {
+    let checks: [(&str, f64, &[&str]); 3] = [
+        ("mcp_flexion", 7.0, &["edc_tendon", "extensor_medial_band"]),
+        (
+            "pip_flexion",
+            7.0,
+            &[
+                "extensor_medial_band",
+                "medial_tendon",
+                "ulnar_lateral_band",
+                "radial_lateral_band",
+            ],
+        ),
+        ("dip_flexion", 6.0, &["terminal_tendon"]),
+    ];
+    for (joint, reach, strings) in checks {
+        let j = s
+            .scene
+            .joints
+            .iter()
+            .find(|j| j.name == joint)
+            .expect("a joint");
+        let c = Point3::from(j.center);
+        for (e, &t) in s.scene.elements.iter().zip(&s.eq.readout.tensions) {
+            let Some(string) = e.string.as_deref() else {
+                continue;
+            };
+            if !strings.contains(&string) || t < 1e-3 {
+                continue;
+            }
+            let mid = Point3::from((s.pos(e.a).coords + s.pos(e.b).coords) * 0.5);
+            if (mid - c).norm() > reach {
+                continue;
+            }
+            let arm = moment_arm(s, joint, e.a, e.b);
+            assert!(
+                arm < -0.5,
+                "{}: the {string} passes {arm:.2} mm from the {joint} axis, not dorsal to it",
+                s.label
+            );
+        }
+    }
+}
+
+/// Margin on "no more than the muscles pull". A discretised string's tension changes a little
+/// where it meets or leaves a joint head or a pulley: the contact pushes a node along the
+/// obstacle's normal, not along the bisector of its two elements. Over the joint heads that is
+/// below 1 % of the load (`check_medial_tendon_carries_the_edc` measures it); round the 2 mm
+/// pulleys, which the flexors and the lumbrical wrap by up to 90 deg over a few elements, up
+/// to 6 %. (The tenodesis this guards against showed as multiples of the load.)
+const DISCRETISATION: f64 = 0.1;
+
+/// No element carries more than all the muscles pull together (nothing in the network is
+/// stretched by the posture alone: no tenodesis), and no fibre more than 15 % of it (a fibre
+/// is a hundredth of a band's cross-section; with one muscle pulling, the most loaded fibre
+/// takes 10 % of its force).
+fn check_tensions(s: &Solved) {
+    let total = s.total_load();
+    for (e, &t) in s.scene.elements.iter().zip(&s.eq.readout.tensions) {
+        assert!(
+            t <= (1.0 + DISCRETISATION) * total,
+            "{}: {} carries {t:.3} N, more than the {total} N of all the muscles",
+            s.label,
+            e.string.as_deref().unwrap_or("?")
+        );
+        if e.structure.ends_with("_fibers") {
+            assert!(
+                t <= 0.15 * total,
+                "{}: fibre {} carries {t:.3} N",
+                s.label,
+                e.string.as_deref().unwrap_or("?")
+            );
+        }
+    }
+}
+
+/// The checks for a case where `medial_limit` bounds the medial band's angle (deg).
+fn check_all(s: &Solved, medial_limit: f64) {
+    check_converged(s);
+    check_not_inside(s);
+    check_medial_band(s, medial_limit);
+    check_lateral_bands(s);
+    check_dorsal(s);
+    check_tensions(s);
+}
+
+/// Limit on the medial band's angle from the midline: 3 deg when the EDC pulls it taut; 10 deg
+/// when it is slack or nearly so and the fibres and hood of one side pull it about.
+fn medial_limit(loads: &Loads) -> f64 {
+    if loads.get("EDC").copied().unwrap_or(0.0) > 0.0 {
+        3.0
+    } else {
+        10.0
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// The trivial model's medial tendon.
+// ------------------------------------------------------------------------------------------
+
+/// The EDC's path in the trivial model, from the EDC's muscle node to the medial tendon's
+/// insertion: nodes in order, and the element between each pair.
+fn medial_chain(s: &Solved) -> (Vec<usize>, Vec<usize>) {
+    let mut next: HashMap<usize, Vec<(usize, usize)>> = HashMap::new();
+    for (k, e) in s.scene.elements.iter().enumerate() {
+        if MEDIAL_CHAIN.contains(&e.string.as_deref().unwrap_or("")) {
+            next.entry(e.a).or_default().push((e.b, k));
+            next.entry(e.b).or_default().push((e.a, k));
+        }
+    }
+    let edc = s
+        .scene
+        .loads
+        .iter()
+        .find(|l| l.muscle == "EDC")
+        .expect("an EDC");
+    let mut nodes = vec![edc.node];
+    let mut elements = Vec::new();
+    loop {
+        let here = *nodes.last().expect("a node");
+        let came = nodes.len().checked_sub(2).map(|i| nodes[i]);
+        let onward: Vec<_> = next[&here]
+            .iter()
+            .filter(|(n, _)| Some(*n) != came)
+            .collect();
+        match onward.as_slice() {
+            [] => break,
+            [(n, k)] => {
+                nodes.push(*n);
+                elements.push(*k);
+            }
+            _ => panic!(
+                "{}: the EDC's path branches at {}",
+                s.label, s.scene.nodes[here].name
+            ),
+        }
+    }
+    assert!(
+        s.scene.nodes[*nodes.last().expect("a node")].fixed,
+        "{}: the EDC's path ends at a free node",
+        s.label
+    );
+    (nodes, elements)
+}
+
+/// In the trivial model nothing but the medial tendon takes the EDC's force. Along a
+/// frictionless string the tension changes only where another force has a component along
+/// it; at node i of the chain, with u and v the unit vectors toward its two neighbours and f
+/// the other forces on it (contacts, restraints), the balance T_in u + T_out v + f = R (R the
+/// residual, |R| <= 1e-6 N) gives exactly
+///     T_out - T_in = 2 (R - f) . w / |v - u|,   w = (v - u) / |v - u|.
+/// We check this identity over the whole path to the bound that the residual allows, then that
+/// the restraints' part of it is nil (the sagittal bands and midline restraints only hold the
+/// band laterally), and that the contacts' part, which is there only because a node of a
+/// discretised string is pushed along the normal of the head it sits on rather than along the
+/// bisector of its two elements, stays below 1 % of the EDC's force (it is ~0.1 %).
+fn check_medial_tendon_carries_the_edc(s: &Solved) {
+    let (nodes, elements) = medial_chain(s);
+    let t = &s.eq.readout.tensions;
+    let edc = s.loads["EDC"];
+    let residual = s.eq.minimum.max_residual;
+    let chain: HashSet<usize> = elements.iter().copied().collect();
+    let mut contact_at: HashMap<usize, Vector3<f64>> = HashMap::new();
+    for (&[n, _], f) in s.scene.contacts.iter().zip(&s.eq.readout.contact_forces) {
+        *contact_at.entry(n).or_default() += f;
+    }
+    // The muscle node: its only element balances the EDC's pull (it touches nothing).
+    assert!(contact_at.get(&nodes[0]).is_none_or(|f| f.norm() <= 0.0));
+    assert!(
+        (t[elements[0]] - edc).abs() <= residual + 1e-12,
+        "{}",
+        s.label
+    );
+    let (mut by_contacts, mut by_restraints, mut bound) = (0.0, 0.0, residual);
+    for k in 1..nodes.len() - 1 {
+        let i = nodes[k];
+        let x = s.pos(i);
+        let u = (s.pos(nodes[k - 1]) - x).normalize();
+        let v = (s.pos(nodes[k + 1]) - x).normalize();
+        let vu = (v - u).norm();
+        let w = (v - u) / vu;
+        let contact = contact_at.get(&i).copied().unwrap_or_default();
+        let mut restraint = Vector3::zeros();
+        for (j, e) in s.scene.elements.iter().enumerate() {
+            if chain.contains(&j) || (e.a != i && e.b != i) {
+                continue;
+            }
+            let other = if e.a == i { e.b } else { e.a };
+            restraint += (s.pos(other) - x).normalize() * t[j];
+        }
+        by_contacts -= 2.0 * contact.dot(&w) / vu;
+        by_restraints -= 2.0 * restraint.dot(&w) / vu;
+        bound += 2.0 * residual / vu;
+    }
+    let medial = s.eq.readout.attachment_forces[nodes.last().expect("a node")].norm();
+    assert!(
+        (t[*elements.last().expect("an element")] - medial).abs() < 1e-12,
+        "{}: the insertion has one element",
+        s.label
+    );
+    let change = medial - t[elements[0]];
+    assert!(
+        (change - by_contacts - by_restraints).abs() <= bound + 1e-9,
+        "{}: tension change along the EDC {change:.3e} N, explained {:.3e} N (bound {bound:.1e})",
+        s.label,
+        by_contacts + by_restraints
+    );
+    assert!(
+        by_restraints.abs() <= 1e-4,
+        "{}: the restraints take {by_restraints:.3e} N of the EDC's force",
+        s.label
+    );
+    assert!(
+        (medial - edc).abs() <= 0.01 * edc,
+        "{}: the medial tendon carries {medial:.4} N of the EDC's {edc} N",
+        s.label
+    );
+}
+
+// ------------------------------------------------------------------------------------------
+// The tests.
+// ------------------------------------------------------------------------------------------
+
+#[test]
+fn both_models_load_with_the_study_structures_and_materials() {
+    let full = load(FULL);
+    let trivial = load(TRIVIAL);
+    let structures = |m: &Model| -> HashSet<String> {
+        m.file.strings.iter().map(|s| s.structure.clone()).collect()
+    };
+    let (fs, ts) = (structures(&full), structures(&trivial));
+    let shared = [
+        "extensor_medial_band",
+        "radial_lateral_band",
+        "ulnar_lateral_band",
+        "terminal_tendon",
+        "medial_tendon",
+        "transverse_retinacular_ligament",
+        "triangular_ligament",
+        "fds",
+        "fdp",
+        "sagittal_band",
+    ];
+    let joining = [
+        "extensor_hood",
+        "radial_interosseous_medial_fibers",
+        "ulnar_interosseous_medial_fibers",
+        "radial_extensor_lateral_fibers",
+        "ulnar_extensor_lateral_fibers",
+    ];
+    for s in shared {
+        assert!(fs.contains(s) && ts.contains(s), "{s}");
+    }
+    for s in joining {
+        assert!(fs.contains(s), "full lacks {s}");
+        assert!(!ts.contains(s), "trivial has {s}");
+    }
+    for m in [&full, &trivial] {
+        let muscles: BTreeMap<&str, &str> = m
+            .file
+            .muscles
+            .iter()
+            .map(|x| (x.name.as_str(), x.node.as_str()))
+            .collect();
+        for name in ALL_MUSCLES {
+            assert!(
+                muscles.contains_key(name),
+                "{}: no muscle {name}",
+                m.file.name
+            );
+        }
+        for s in &m.file.strings {
+            let guide = RESTRAINTS.contains(&s.structure.as_str());
+            let fibre = s.structure.ends_with("_fibers");
+            let flexor = ["fds", "fdp"].contains(&s.structure.as_str());
+            if !(guide || fibre || flexor) {
+                // Bands, tendons, hood, ligaments: inside the identification's starting
+                // ranges, E 65-157 MPa and 0.3-1.8 mm^2 (DESIGN.md "Experiments").
+                assert!((65.0..=157.1).contains(&s.youngs_modulus), "{}", s.name);
+                assert!((0.3..=1.8).contains(&s.area), "{}", s.name);
+            }
+        }
+    }
+    // Five numbered fibres per bundle, 0.01 mm^2 each.
+    for bundle in joining.iter().filter(|b| b.ends_with("_fibers")) {
+        let mut fibres: Vec<u32> = full
+            .file
+            .strings
+            .iter()
+            .filter(|s| s.structure == *bundle)
+            .map(|s| {
+                assert!((s.area - 0.01).abs() < 1e-15, "{}", s.name);
+                s.fiber.expect("a fibre number")
+            })
+            .collect();
+        fibres.sort_unstable();
+        assert_eq!(fibres, vec![1, 2, 3, 4, 5], "{bundle}");
+    }
+}
+
+/// The network's graph, cut at the fixed nodes (a force reaching an attachment goes into the
+/// bone, not on to another string): is any lateral band node in the same piece as the EDC,
+/// the medial band or the medial tendon?
+fn lateral_band_reaches_medial_band(scene: &Scene) -> bool {
+    let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); scene.nodes.len()];
+    for e in &scene.elements {
+        if !scene.nodes[e.a].fixed && !scene.nodes[e.b].fixed {
+            adjacent[e.a].push(e.b);
+            adjacent[e.b].push(e.a);
+        }
+    }
+    let of = |structures: &[&str]| -> HashSet<usize> {
+        scene
+            .elements
+            .iter()
+            .filter(|e| structures.contains(&e.structure.as_str()))
+            .flat_map(|e| [e.a, e.b])
+            .filter(|&i| !scene.nodes[i].fixed)
+            .collect()
+    };
+    let medial = of(&MEDIAL_CHAIN);
+    let lateral = of(&LATERAL_BANDS.map(|(b, _)| b));
+    let mut seen: HashSet<usize> = medial.clone();
+    let mut queue: VecDeque<usize> = medial.into_iter().collect();
+    while let Some(i) = queue.pop_front() {
+        if lateral.contains(&i) {
+            return true;
+        }
+        for &j in &adjacent[i] {
+            if seen.insert(j) {
+                queue.push_back(j);
+            }
+        }
+    }
+    false
+}
+
+#[test]
+fn the_trivial_model_joins_no_lateral_band_to_the_medial_band() {
+    let loads = study_loads(2.9);
+    let full = assemble(&load(FULL), posture(POSTURES[0].1), &loads).expect("full");
+    let trivial = assemble(&load(TRIVIAL), posture(POSTURES[0].1), &loads).expect("trivial");
+    for e in &trivial.elements {
+        assert!(
+            e.structure != "extensor_hood" && !e.structure.ends_with("_fibers"),
+            "trivial: an element of {}",
+            e.structure
+        );
+    }
+    // No node is shared by a lateral band and the EDC's path, and no path of elements leads
+    // from one to the other; the same check finds the hood and fibres of the full model.
+    assert!(!lateral_band_reaches_medial_band(&trivial));
+    assert!(lateral_band_reaches_medial_band(&full));
+}
+
+fn study_loads_case(path: &str, name: &str) {
+    let model = load(path);
+    for (posture_name, angles) in POSTURES {
+        for force in [2.9, 5.9] {
+            let loads = study_loads(force);
+            let s = Solved::new(&model, name, posture_name, angles, &loads);
+            check_all(&s, medial_limit(&loads));
+            if name == "trivial" {
+                check_medial_tendon_carries_the_edc(&s);
+            }
+            // The medial and terminal tendons take what the muscles send them, no more.
+            let tendon = |n: &str| s.eq.readout.attachment_forces[&s.node(n)].norm();
+            let (medial, terminal) = (tendon("medial_tendon.ins"), tendon("terminal_tendon.ins"));
+            assert!(medial > 0.0 && terminal > 0.0, "{}", s.label);
+            assert!(
+                medial + terminal <= (1.0 + DISCRETISATION) * s.total_load(),
+                "{}",
+                s.label
+            );
+            if name == "full" {
+                // The interossei and the lumbrical outnumber the EDC: the lateral bands glide
+                // proximally on the medial band and the interosseous medial fibres, which run
+                // from the lateral bands distally into the medial band, carry force.
+                assert!(
+                    most_in_bundle(&s, "interosseous_medial") > 1e-2,
+                    "{}",
+                    s.label
+                );
+            }
+        }
+    }
+}
+
+/// The largest tension among the fibres of a layer (both sides).
+fn most_in_bundle(s: &Solved, bundle: &str) -> f64 {
+    (1..=5)
+        .flat_map(|i| ["ulnar", "radial"].map(|side| format!("{side}_{bundle}_fiber_{i}")))
+        .map(|f| s.string_tension(&f))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn full_model_under_the_study_loads() {
+    study_loads_case(FULL, "full");
+}
+
+#[test]
+fn trivial_model_under_the_study_loads() {
+    study_loads_case(TRIVIAL, "trivial");
+}
+
+#[test]
+fn trivial_medial_tendon_carries_what_the_edc_pulls_alone() {
+    let model = load(TRIVIAL);
+    for (posture_name, angles) in POSTURES {
+        let loads = alone("EDC", 2.9);
+        let s = Solved::new(&model, "trivial", posture_name, angles, &loads);
+        check_all(&s, medial_limit(&loads));
+        check_medial_tendon_carries_the_edc(&s);
+    }
+}
+
+/// Each flexor crosses the mid-plane of each of its pulleys between the pulley and the bone
+/// (dorsal to the pulley's axis), and takes its muscle's force to its insertion.
+fn check_flexor(s: &Solved, model: &Model, string: &str, pulleys: &[&str], insertion: &str) {
+    let mut chain: Vec<usize> = Vec::new();
+    for e in s
+        .scene
+        .elements
+        .iter()
+        .filter(|e| e.string.as_deref() == Some(string))
+    {
+        if chain.last() != Some(&e.a) {
+            chain.push(e.a);
+        }
+        chain.push(e.b);
+    }
+    for name in pulleys {
+        let p = model
+            .skeleton
+            .pulleys
+            .iter()
+            .find(|p| p.name == *name)
+            .expect("a pulley");
+        let frame = s.pose.pose(p.body);
+        let local: Vec<Point3<f64>> = chain
+            .iter()
+            .map(|&i| frame.inverse_transform_point(&s.pos(i)))
+            .collect();
+        // Where the flexor crosses the plane through the pulley's axis perpendicular to the
+        // bone, near the bone (other parts of a curled finger's flexor may cross it far off).
+        let crossings: Vec<f64> = local
+            .windows(2)
+            .filter(|w| {
+                (w[0].x - p.center[0]) * (w[1].x - p.center[0]) <= 0.0
+                    && (w[1].x - w[0].x).abs() > 1e-12
+            })
+            .map(|w| {
+                let t = (p.center[0] - w[0].x) / (w[1].x - w[0].x);
+                w[0].y + t * (w[1].y - w[0].y)
+            })
+            .filter(|y| (y - p.center[1]).abs() < 3.0 * p.radius)
+            .collect();
+        assert!(
+            !crossings.is_empty(),
+            "{}: {string} never reaches pulley {name}",
+            s.label
+        );
+        for y in crossings {
+            // Dorsal to the pulley's axis: between the pulley and the bone (a bowstrung
+            // tendon would pass palmar to the pulley, below its axis by more than its radius).
+            assert!(
+                y > p.center[1],
+                "{}: {string} passes pulley {name} at y = {y:.2} mm, palmar to its axis at {:.2}",
+                s.label,
+                p.center[1]
+            );
+        }
+    }
+    let force = s.eq.readout.attachment_forces[&s.node(insertion)].norm();
+    let pull = s.total_load();
+    assert!(
+        (force - pull).abs() <= DISCRETISATION * pull,
+        "{}: {string} takes {force:.3} N of its {pull} N to its insertion",
+        s.label
+    );
+}
+
+#[test]
+fn flexors_run_under_their_pulleys() {
+    let model = load(TRIVIAL);
+    for (posture_name, angles) in POSTURES {
+        for (muscle, string, pulleys, insertion) in [
+            ("FDS", "fds", &["c", "d"][..], "fds.ins"),
+            ("FDP", "fdp", &["c", "d", "e"][..], "fdp.ins"),
+        ] {
+            let loads = alone(muscle, 2.9);
+            let s = Solved::new(&model, "trivial", posture_name, angles, &loads);
+            check_all(&s, medial_limit(&loads));
+            check_flexor(&s, &model, string, pulleys, insertion);
+        }
+    }
+}
+
+/// Each extensor alone in the full model, in the three postures. The EDC alone pulls the
+/// medial band proximally on the lateral bands: the extensor lateral fibres, from the medial
+/// band distally into the lateral bands, carry force (in extension and flexion; at
+/// mid-flexion the lateral bands are slack). An interosseous or the lumbrical alone pulls its
+/// lateral band proximally: the interosseous medial fibres carry force (except in flexion,
+/// where the interossei act on the MCP through the hood and the lateral bands go slack).
+#[test]
+fn each_extensor_alone_in_the_full_model() {
+    let model = load(FULL);
+    for (posture_name, angles) in POSTURES {
+        for muscle in STUDY_MUSCLES {
+            let loads = alone(muscle, 2.9);
+            let s = Solved::new(&model, "full", posture_name, angles, &loads);
+            check_all(&s, medial_limit(&loads));
+            let (layer, taut) = match (muscle, posture_name) {
+                ("EDC", "mid-flexion") => continue,
+                ("EDC", _) => ("extensor_lateral", 1e-3),
+                (_, "flexion") if muscle != "LU" => continue,
+                _ => ("interosseous_medial", 1e-2),
+            };
+            assert!(
+                most_in_bundle(&s, layer) > taut,
+                "{}: no {layer} fibre is taut",
+                s.label
+            );
+        }
+    }
+}
+
+/// Every muscle alone, both models, all three postures (36 solves; the full model's extensors
+/// alone also run in `each_extensor_alone_in_the_full_model`, the flexors alone in
+/// `flexors_run_under_their_pulleys`). About 3 s in a debug build; if the solver gets slower,
+/// this is the test to `#[ignore]`.
+#[test]
+fn each_muscle_alone_exhaustive() {
+    for (path, name) in [(FULL, "full"), (TRIVIAL, "trivial")] {
+        let model = load(path);
+        for (posture_name, angles) in POSTURES {
+            for muscle in ALL_MUSCLES {
+                let loads = alone(muscle, 2.9);
+                let s = Solved::new(&model, name, posture_name, angles, &loads);
+                check_all(&s, medial_limit(&loads));
+                if name == "trivial" && muscle == "EDC" {
+                    check_medial_tendon_carries_the_edc(&s);
+                }
+            }
+        }
+    }
+}
+
+/// The bands are held, not balanced: started 0.5 mm to the ulnar side of their equilibrium
+/// (every free node moved), the solver comes back to the same equilibrium, in the flexed
+/// postures where an unheld band slides off its head.
+#[test]
+fn bands_come_back_to_the_midline_when_pushed_aside() {
+    for (path, name) in [(FULL, "full"), (TRIVIAL, "trivial")] {
+        let model = load(path);
+        for (posture_name, angles) in &POSTURES[1..] {
+            let loads = study_loads(2.9);
+            let s = Solved::new(&model, name, posture_name, *angles, &loads);
+            let warm: Vec<Point3<f64>> =
+                s.eq.positions
+                    .iter()
+                    .zip(&s.scene.nodes)
+                    .map(|(p, n)| if n.fixed { *p } else { p + Vector3::z() * 0.5 })
+                    .collect();
+            let again = SceneSolver::new(&s.scene)
+                .solve(&s.scene, Some(&warm), &SolverOptions::default())
+                .unwrap_or_else(|e| panic!("{} (pushed aside): {e}", s.label));
+            let moved =
+                s.eq.positions
+                    .iter()
+                    .zip(&again.positions)
+                    .map(|(a, b)| (a - b).norm())
+                    .fold(0.0, f64::max);
+            for (i, n) in s.scene.nodes.iter().enumerate() {
+                if n.name.ends_with(".ins") {
+                    let (f0, f1) = (
+                        s.eq.readout.attachment_forces[&i],
+                        again.readout.attachment_forces[&i],
+                    );
+                    assert!(
+                        (f0 - f1).norm() <= 1e-3 * (1.0 + f0.norm()),
+                        "{}: {} takes {f1} after the push, {f0} before (nodes moved by up to {moved:.3} mm)",
+                        s.label,
+                        n.name
+                    );
+                }
+            }
+        }
+    }
+}
