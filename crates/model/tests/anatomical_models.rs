@@ -257,10 +257,19 @@ fn check_not_inside(s: &Solved) {
     }
 }
 
-/// The medial band stays within `limit` degrees of the dorsal midline.
+/// The medial band, where it is taut, stays within `limit` degrees of the dorsal midline. (A
+/// slack stretch of it, as between the EDC and the P1 base when the EDC does not pull, lies
+/// wherever the fibres leave it.)
 fn check_medial_band(s: &Solved, limit: f64) {
-    for (i, strings) in s.strings_at.iter().enumerate() {
-        if s.scene.nodes[i].fixed || !strings.contains("extensor_medial_band") {
+    let mut taut = vec![false; s.scene.nodes.len()];
+    for (e, &t) in s.scene.elements.iter().zip(&s.eq.readout.tensions) {
+        if e.string.as_deref() == Some("extensor_medial_band") && t > 1e-3 {
+            taut[e.a] = true;
+            taut[e.b] = true;
+        }
+    }
+    for (i, n) in s.scene.nodes.iter().enumerate() {
+        if n.fixed || !taut[i] {
             continue;
         }
         let (body, q, angle) = s.over(&s.pos(i));
@@ -268,7 +277,7 @@ fn check_medial_band(s: &Solved, limit: f64) {
             angle <= limit,
             "{}: the medial band at {} is {angle:.1} deg off the midline ({body} frame {q})",
             s.label,
-            s.scene.nodes[i].name
+            n.name
         );
     }
 }
@@ -396,24 +405,17 @@ fn check_tensions(s: &Solved) {
     }
 }
 
-/// The checks for a case where `medial_limit` bounds the medial band's angle (deg).
-fn check_all(s: &Solved, medial_limit: f64) {
+/// Limit on the taut medial band's angle from the midline (deg); it stays below 2 deg.
+const MEDIAL_LIMIT_DEG: f64 = 3.0;
+
+/// All the checks of one solved case.
+fn check_all(s: &Solved) {
     check_converged(s);
     check_not_inside(s);
-    check_medial_band(s, medial_limit);
+    check_medial_band(s, MEDIAL_LIMIT_DEG);
     check_lateral_bands(s);
     check_dorsal(s);
     check_tensions(s);
-}
-
-/// Limit on the medial band's angle from the midline: 3 deg when the EDC pulls it taut; 10 deg
-/// when it is slack or nearly so and the fibres and hood of one side pull it about.
-fn medial_limit(loads: &Loads) -> f64 {
-    if loads.get("EDC").copied().unwrap_or(0.0) > 0.0 {
-        3.0
-    } else {
-        10.0
-    }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -681,7 +683,7 @@ fn study_loads_case(path: &str, name: &str) {
         for force in [2.9, 5.9] {
             let loads = study_loads(force);
             let s = Solved::new(&model, name, posture_name, angles, &loads);
-            check_all(&s, medial_limit(&loads));
+            check_all(&s);
             if name == "trivial" {
                 check_medial_tendon_carries_the_edc(&s);
             }
@@ -732,7 +734,7 @@ fn trivial_medial_tendon_carries_what_the_edc_pulls_alone() {
     for (posture_name, angles) in POSTURES {
         let loads = alone("EDC", 2.9);
         let s = Solved::new(&model, "trivial", posture_name, angles, &loads);
-        check_all(&s, medial_limit(&loads));
+        check_all(&s);
         check_medial_tendon_carries_the_edc(&s);
     }
 }
@@ -813,7 +815,7 @@ fn flexors_run_under_their_pulleys() {
         ] {
             let loads = alone(muscle, 2.9);
             let s = Solved::new(&model, "trivial", posture_name, angles, &loads);
-            check_all(&s, medial_limit(&loads));
+            check_all(&s);
             check_flexor(&s, &model, string, pulleys, insertion);
         }
     }
@@ -832,7 +834,7 @@ fn each_extensor_alone_in_the_full_model() {
         for muscle in STUDY_MUSCLES {
             let loads = alone(muscle, 2.9);
             let s = Solved::new(&model, "full", posture_name, angles, &loads);
-            check_all(&s, medial_limit(&loads));
+            check_all(&s);
             let (layer, taut) = match (muscle, posture_name) {
                 ("EDC", "mid-flexion") => continue,
                 ("EDC", _) => ("extensor_lateral", 1e-3),
@@ -860,7 +862,7 @@ fn each_muscle_alone_exhaustive() {
             for muscle in ALL_MUSCLES {
                 let loads = alone(muscle, 2.9);
                 let s = Solved::new(&model, name, posture_name, angles, &loads);
-                check_all(&s, medial_limit(&loads));
+                check_all(&s);
                 if name == "trivial" && muscle == "EDC" {
                     check_medial_tendon_carries_the_edc(&s);
                 }
