@@ -1,5 +1,6 @@
 //! One equilibrium of a finger-sized network: cold from the drape, and warm after a 5 %
 //! change of the loads. Run with `cargo bench -p extensor-model --bench solve`.
+#![allow(missing_docs)] // criterion_group! generates undocumented public items
 
 use std::hint::black_box;
 use std::path::Path;

@@ -155,7 +155,8 @@ fn bad_scenes_name_the_key() {
         let loads = [("EDC".to_string(), 2.9)].into_iter().collect();
         extensor_model::network::assemble(&model, Default::default(), &loads).unwrap()
     };
-    let cases: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|v| v["elements"][3]["b"] = 100000.into()),
             "elements[3].b",
