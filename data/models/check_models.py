@@ -4,15 +4,20 @@
     python3 data/models/check_models.py [--models full,trivial] [--quick] [--perturb MM]
 
 Needs numpy and a release build of xtask (`cargo build --release -p xtask`; set XTASK to
-use another binary). For every (model, posture, load case) it writes a scene with
-`xtask scene`, solves it with `xtask solve`, and prints: iterations and residual; the
-medial and terminal tendon forces; the largest tension of each structure; the deepest
-penetration of any free node into any obstacle, against the penalty tolerance
-(contact force / kappa) for its contact pairs and against 1e-3 mm for obstacles it is not
-in contact with (bones only: a pulley holds only the strings that list it); the largest angle of the medial band from the dorsal midline; whether each
-lateral band stays on its own side and dorsal to the PIP axis. `--perturb MM` moves every
-free node of the starting guess MM mm toward +z (ulnar) before solving, to see whether the
-equilibrium found is stable against sliding off the midline.
+use another binary, or SOLVER to a program that solves a scene file in place). For every
+(model, posture, load case: the study loads and each muscle alone) it writes a scene with
+`xtask scene`, solves it with `xtask solve`, and prints one line: iterations and residual;
+the medial and terminal tendon forces, and the medial tendon force minus the EDC's (dEDC);
+the largest tension of the lateral bands, fibres, hood, sagittal bands (SB), transverse
+retinacular (TRL) and triangular (TL) ligaments and midline restraints (MR); the largest
+angle (deg) of the taut medial band from the dorsal midline (MBang); whether each loaded
+lateral band stays on its own side; the lateral bands' largest moment arm about the PIP
+(pipArm, mm, negative = dorsal); the deepest penetration beyond the penalty tolerance
+(contact force / kappa) over the contact pairs (pen), and the deepest penetration of a free
+node into a bone it is not in contact with (other; a pulley holds only the strings that
+list it). `--perturb MM` moves every free node of the starting guess MM mm toward +z
+(ulnar) before solving. The Rust tests (crates/model/tests/anatomical_models.rs) check the
+same things; this script is for looking at the numbers.
 """
 
 import argparse
@@ -156,11 +161,15 @@ def analyse(scene, posture):
 
     mb_angle = 0.0
     side_ok = True
+    taut_mb = set()
+    for e, t in zip(els, ten):
+        if e.get("string") == "extensor_medial_band" and t > 1e-3:
+            taut_mb.update((e["a"], e["b"]))
     loaded = {side: by_string.get(f"{side}_lateral_band", 0.0) > 1e-2 for side in ("ulnar", "radial")}
     for i in range(len(nodes)):
         strings = node_strings.get(i, set())
         p = pos[i]
-        if "extensor_medial_band" in strings:
+        if i in taut_mb and not nodes[i]["fixed"]:
             body, q, ang = over(p)
             mb_angle = max(mb_angle, ang)
         for side, sg in (("ulnar", 1), ("radial", -1)):
