@@ -111,7 +111,7 @@ MAT = {
 
 KAPPA = 1000.0  # contact penalty stiffness (N/mm), as the demo model and DESIGN's example [D]
 # One node per mm, as the 2017 model [R§8.1]; fibres and flexors coarser, to keep the
-# network near 500 free nodes.
+# full model near 550 free nodes.
 ELEMENT_LENGTH = 1.0
 FIBRE_ELEMENT_LENGTH = 2.5
 FLEXOR_ELEMENT_LENGTH = 1.5
