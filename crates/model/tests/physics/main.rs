@@ -6,3 +6,4 @@ mod common;
 mod cross_check;
 mod derivatives;
 mod torques;
+mod virtual_work;
