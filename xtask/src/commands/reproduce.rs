@@ -50,6 +50,7 @@ struct Case {
     load_n: f64,
     iterations: usize,
     max_residual_n: f64,
+    stable: Option<bool>,
     solve_ms: f64,
     medial_tendon_n: f64,
     terminal_tendon_n: f64,
@@ -98,6 +99,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
                 load_n: *load,
                 iterations: eq.minimum.iterations,
                 max_residual_n: eq.minimum.max_residual,
+                stable: eq.minimum.stable,
                 solve_ms: start.elapsed().as_secs_f64() * 1e3,
                 medial_tendon_n: attach("medial_tendon"),
                 terminal_tendon_n: attach("terminal_tendon"),
@@ -168,11 +170,11 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     let mut report = String::from("# extensor: reproduction of the study\n\n");
     let _ = writeln!(report, "Revision `{}`.\n", Provenance::now().git_revision);
     report.push_str("## Equilibria (experiments/equilibria.json)\n\n");
-    report.push_str("| model | posture | load (N) | medial tendon (N) | terminal tendon (N) | MCP (N·mm) | PIP (N·mm) | DIP (N·mm) | iterations | residual (N) |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    report.push_str("| model | posture | load (N) | medial tendon (N) | terminal tendon (N) | MCP (N·mm) | PIP (N·mm) | DIP (N·mm) | fingertip force (N) | iterations | residual (N) | stable |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for c in &cases {
         let _ = writeln!(
             report,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.1} | {:.1} | {:.1} | {} | {:.1e} |",
+            "| {} | {} | {} | {:.3} | {:.3} | {:.1} | {:.1} | {:.1} | ({:.2}, {:.2}, {:.2}) | {} | {:.2e} | {} |",
             c.model,
             c.posture,
             c.load_n,
@@ -181,11 +183,19 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
             torque(c, "mcp_flexion"),
             torque(c, "pip_flexion"),
             torque(c, "dip_flexion"),
+            tip(c, 0),
+            tip(c, 1),
+            tip(c, 2),
             c.iterations,
-            c.max_residual_n
+            c.max_residual_n,
+            match c.stable {
+                Some(true) => "yes",
+                Some(false) => "no (saddle)",
+                None => "-",
+            }
         );
     }
-    report.push_str("\nTorques: positive flexes. Not yet reproduced: identification, Monte Carlo, statistics (ANOVA, percentiles), feasible force sets.\n");
+    report.push_str("\nTorques: positive flexes. Fingertip force: the force the fingertip exerts on the world (global frame: x distal, y dorsal, z ulnar). Not yet reproduced: identification, Monte Carlo, statistics (ANOVA, percentiles), feasible force sets.\n");
     extensor_model::error::write_atomically(&a.out.join("report.md"), report.as_bytes())?;
     eprintln!(
         "wrote {} and {}",
