@@ -97,9 +97,18 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
                 .map_err(|e| format!("{m} at {joint} = {deg} deg: {e}"))
         })
         .collect();
+    // A posture where the equilibrium is not found is left out of the table and listed in
+    // the summary; the command then exits with status 3.
     let mut rows = Vec::new();
+    let mut failed = Vec::new();
     for r in results {
-        rows.push(r?);
+        match r {
+            Ok(row) => rows.push(row),
+            Err(e) => failed.push(e),
+        }
+    }
+    if rows.is_empty() {
+        return Err(format!("no equilibrium found; first failure: {}", failed[0]).into());
     }
     let angle = |r: &MomentArm| match r.joint.as_str() {
         "mcp_flexion" => r.posture.mcp,
@@ -143,6 +152,7 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
         "difference_step_deg": a.h,
         "solver_tolerance_n": opts.tolerance,
         "rows": rows.len(),
+        "failed": failed,
         "max_abs_difference_torque_vs_excursion_mm": rows.iter().map(|r| (r.by_torque_mm - r.by_excursion_mm).abs()).fold(0.0, f64::max),
         "provenance": Provenance::now(),
     });
@@ -160,6 +170,12 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
             .join(format!("{}_moment_arms.json", model.file.name))
             .display()
     );
+    if !failed.is_empty() {
+        for f in &failed {
+            eprintln!("not converged, left out of the table: {f}");
+        }
+        return Ok(ExitCode::from(3));
+    }
     Ok(ExitCode::SUCCESS)
 }
 
