@@ -170,3 +170,44 @@ fn draw_writes_an_svg_and_a_png() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn every_model_and_study_posture_scenes_and_solves() {
+    let dir = temp_dir("study");
+    for model in ["full", "trivial"] {
+        for posture in ["extension", "mid-flexion", "flexion"] {
+            let scene = dir.join(format!("{model}-{posture}.json"));
+            let st = xtask()
+                .args([
+                    "scene",
+                    "--model",
+                    model,
+                    "--posture",
+                    posture,
+                    "--load",
+                    "2.9",
+                    "--out",
+                ])
+                .arg(&scene)
+                .status()
+                .unwrap();
+            assert!(st.success(), "scene {model} {posture}");
+            let res = xtask().arg("solve").arg(&scene).output().unwrap();
+            assert!(
+                res.status.success(),
+                "solve {model} {posture}: {}",
+                String::from_utf8_lossy(&res.stderr)
+            );
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+            assert_eq!(v["solution"]["converged"], true);
+            assert!(v["solution"]["max_residual"].as_f64().unwrap() < 1e-6);
+            assert!(v["solution"]["joint_torques"]["pip_flexion"].is_number());
+            assert_eq!(
+                v["solution"]["fingertip_force"].as_array().unwrap().len(),
+                3
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
