@@ -235,16 +235,14 @@ impl System {
             if matches!((el.a, el.b), (End::Fixed(_), End::Fixed(_))) {
                 continue;
             }
-            let (d, l, dl) = self.stretch(x, el);
-            if dl > 0.0 {
-                let u = d / l;
-                let uu = u * u.transpose();
-                let k = el.stiffness;
-                let block = uu * k + (Matrix3::identity() - uu) * (k * dl / l);
+            if let Some(block) = self.element_block(x, el) {
                 sink.element(idx, &block);
-            } else if slack_coupling > 0.0 && l > 0.0 {
-                let u = d / l;
-                sink.element(idx, &(u * u.transpose() * (slack_coupling * el.stiffness)));
+            } else if slack_coupling > 0.0 {
+                let (d, l, _) = self.stretch(x, el);
+                if l > 0.0 {
+                    let u = d / l;
+                    sink.element(idx, &(u * u.transpose() * (slack_coupling * el.stiffness)));
+                }
             }
         }
         match contact {
@@ -263,12 +261,7 @@ impl System {
                 // near a stable equilibrium and a convex model deep inside a bone.
                 let mut own = vec![Matrix3::zeros(); self.n_free()];
                 for el in &self.elements {
-                    let (d, l, dl) = self.stretch(x, el);
-                    if dl > 0.0 {
-                        let u = d / l;
-                        let uu = u * u.transpose();
-                        let k = el.stiffness;
-                        let block = uu * k + (Matrix3::identity() - uu) * (k * dl / l);
+                    if let Some(block) = self.element_block(x, el) {
                         for e in [el.a, el.b] {
                             if let End::Free(i) = e {
                                 own[i] += block;
@@ -322,6 +315,19 @@ impl System {
                 );
             }
         }
+    }
+
+    /// The 3x3 stiffness block K of a taut element (N/mm): axial k u u^T plus the geometric
+    /// part k (l - L)/l (I - u u^T); `None` if the element is slack.
+    #[inline]
+    pub fn element_block(&self, x: &[Point3<f64>], el: &Element) -> Option<Matrix3<f64>> {
+        let (d, l, dl) = self.stretch(x, el);
+        (dl > 0.0).then(|| {
+            let u = d / l;
+            let uu = u * u.transpose();
+            let k = el.stiffness;
+            uu * k + (Matrix3::identity() - uu) * (k * dl / l)
+        })
     }
 
     /// The contact penetration of every contact pair (for read-outs).

@@ -32,27 +32,15 @@ use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
 
 use self::geometry::{Bounds, P2, View, cylinder_outline, sphere_outline};
 use super::CmdResult;
-use super::scene::{load_model, parse_loads, resolve_posture};
+use super::scene::{NetworkArgs, load_model, parse_loads, resolve_posture};
 use crate::paths;
 
 /// Arguments of `cargo xtask draw`.
 #[derive(Args)]
 pub struct DrawArgs {
-    /// Model name (data/models/NAME.json) or path to a model file.
-    #[arg(long)]
-    pub model: String,
-    /// Posture name (extension, mid-flexion, flexion) or MCP,PIP,DIP[,ABD] in degrees.
-    #[arg(long, allow_hyphen_values = true)]
-    pub posture: String,
-    /// Puts EDC, UI, RI and LU at this force (N).
-    #[arg(long)]
-    pub load: Option<f64>,
-    /// Muscle forces, e.g. EDC=2.9,UI=0 (N); these override --load.
-    #[arg(long)]
-    pub muscles: Option<String>,
-    /// Parameter overrides (extensor-params/1).
-    #[arg(long)]
-    pub params: Option<PathBuf>,
+    /// The network.
+    #[command(flatten)]
+    pub network: NetworkArgs,
     /// Output folder (default: results/draw/).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -391,9 +379,9 @@ pub fn run(a: DrawArgs) -> CmdResult {
     if !(400..=10_000).contains(&a.width) {
         return Err(format!("--width {}: must be 400 to 10000 px", a.width).into());
     }
-    let model = load_model(&a.model, a.params.as_ref())?;
-    let posture = resolve_posture(&a.posture)?;
-    let loads = parse_loads(&model, a.load, a.muscles.as_deref())?;
+    let model = load_model(&a.network.model, a.network.params.as_ref())?;
+    let posture = resolve_posture(&a.network.posture)?;
+    let loads = parse_loads(&model, a.network.load, a.network.muscles.as_deref())?;
     let scene = assemble(&model, posture, &loads)?;
     let opts = SolverOptions::default();
     let eq = solve(&scene, &opts).map_err(|e| format!("{}: {e}", model.source))?;
@@ -413,14 +401,14 @@ pub fn run(a: DrawArgs) -> CmdResult {
     if idle > 0 && active[0] != "none" {
         loads_line.push_str(&format!(" (the other {idle} muscles 0 N)"));
     }
-    if let Some(p) = &a.params {
+    if let Some(p) = &a.network.params {
         loads_line.push_str(&format!("; parameters: {}", p.display()));
     }
     let max_tension = eq.readout.tensions.iter().copied().fold(0.0_f64, f64::max);
     let title = vec![
         format!(
             "{model_name} at {} (MCP {}°, PIP {}°, DIP {}°, MCP ab/adduction {}°)",
-            a.posture, posture.mcp, posture.pip, posture.dip, posture.abd
+            a.network.posture, posture.mcp, posture.pip, posture.dip, posture.abd
         ),
         loads_line,
         format!(
@@ -449,7 +437,7 @@ pub fn run(a: DrawArgs) -> CmdResult {
         .unwrap_or_else(|| paths::root().join("results/draw"));
     let stem = match &a.name {
         Some(n) => file_tag(n),
-        None => format!("{}_{}", file_tag(&model_name), file_tag(&a.posture)),
+        None => format!("{}_{}", file_tag(&model_name), file_tag(&a.network.posture)),
     };
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let svg_path = dir.join(format!("{stem}.svg"));
@@ -477,7 +465,7 @@ pub fn run(a: DrawArgs) -> CmdResult {
     }
     eprintln!(
         "{model_name} at {}: {} iterations, max residual {:.2e} N; wrote {} and {} ({}x{} px)",
-        a.posture,
+        a.network.posture,
         eq.minimum.iterations,
         eq.minimum.max_residual,
         svg_path.display(),

@@ -10,9 +10,10 @@ use extensor_model::skeleton::{Posture, PostureFile};
 use super::CmdResult;
 use crate::paths;
 
-/// Arguments of `cargo xtask scene`.
+/// The network to build: model, posture, loads and parameters (shared by the commands that
+/// assemble a scene).
 #[derive(Args)]
-pub struct SceneArgs {
+pub struct NetworkArgs {
     /// Model name (data/models/NAME.json) or path to a model file.
     #[arg(long)]
     pub model: String,
@@ -28,6 +29,14 @@ pub struct SceneArgs {
     /// Parameter overrides (extensor-params/1).
     #[arg(long)]
     pub params: Option<PathBuf>,
+}
+
+/// Arguments of `cargo xtask scene`.
+#[derive(Args)]
+pub struct SceneArgs {
+    /// The network.
+    #[command(flatten)]
+    pub network: NetworkArgs,
     /// Where to write the scene.
     #[arg(long)]
     pub out: PathBuf,
@@ -98,9 +107,10 @@ pub fn load_model(
 
 /// Runs the command.
 pub fn run(a: SceneArgs) -> CmdResult {
-    let model = load_model(&a.model, a.params.as_ref())?;
-    let posture = resolve_posture(&a.posture)?;
-    let loads = parse_loads(&model, a.load, a.muscles.as_deref())?;
+    let n = &a.network;
+    let model = load_model(&n.model, n.params.as_ref())?;
+    let posture = resolve_posture(&n.posture)?;
+    let loads = parse_loads(&model, n.load, n.muscles.as_deref())?;
     let scene = assemble(&model, posture, &loads)?;
     scene.write(&a.out, None)?;
     eprintln!(

@@ -69,37 +69,7 @@ impl Shape {
 
     /// The penetration of point `x` into this shape, or `None` if it is outside.
     pub fn penetration(&self, x: &Point3<f64>) -> Option<Penetration> {
-        match self {
-            Shape::Sphere { center, radius } => {
-                let v = x - Point3::from(*center);
-                let d = v.norm();
-                (d < *radius).then(|| Penetration {
-                    depth: radius - d,
-                    normal: unit_or(v, d, Vector3::y()),
-                    distance: d,
-                    axis: None,
-                })
-            }
-            Shape::Cylinder { start, end, radius } => {
-                let s = Point3::from(*start);
-                let axis_vec = Point3::from(*end) - s;
-                let len = axis_vec.norm();
-                let a = axis_vec / len;
-                let v = x - s;
-                let t = v.dot(&a);
-                if t <= 0.0 || t >= len {
-                    return None;
-                }
-                let w = v - a * t;
-                let d = w.norm();
-                (d < *radius).then(|| Penetration {
-                    depth: radius - d,
-                    normal: unit_or(w, d, any_perpendicular(&a)),
-                    distance: d,
-                    axis: Some(a),
-                })
-            }
-        }
+        CompiledShape::from(self).penetration(x)
     }
 
     /// The shape moved by a rigid transformation.
@@ -147,7 +117,7 @@ pub enum CompiledShape {
 }
 
 impl CompiledShape {
-    /// The penetration of `x`, exactly as [`Shape::penetration`].
+    /// The penetration of `x`, or `None` if it is outside (see [`Shape::penetration`]).
     #[inline]
     pub fn penetration(&self, x: &Point3<f64>) -> Option<Penetration> {
         match *self {
