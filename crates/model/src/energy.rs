@@ -11,7 +11,7 @@
 
 use nalgebra::{Matrix3, Point3, Vector3};
 
-use crate::geometry::{CompiledShape, Penetration};
+use crate::geometry::CompiledShape;
 use crate::scene::Scene;
 
 /// One end of an element: a free node (index into the unknowns) or a fixed point.
@@ -328,11 +328,6 @@ impl System {
             let k = el.stiffness;
             uu * k + (Matrix3::identity() - uu) * (k * dl / l)
         })
-    }
-
-    /// The contact penetration of every contact pair (for read-outs).
-    pub fn penetration(&self, c: &Contact, x: &[Point3<f64>]) -> Option<Penetration> {
-        c.shape.penetration(&x[c.node])
     }
 
     /// Largest Euclidean norm of a node's gradient (N): the residual force.

@@ -116,14 +116,16 @@ impl Newton {
             let mut tau = (tau_memory * 0.1).max(floor);
             self.hessian.add_to_diagonal(tau);
             let mut step = None;
-            for _attempt in 0..40 {
+            let mut factorized_once = false;
+            for attempt in 0..40 {
                 if self.hessian.factorize() {
+                    factorized_once = true;
                     for (d, gi) in dir.iter_mut().zip(&g) {
                         *d = -gi;
                     }
                     self.hessian.solve(&mut dir);
                     let longest = dir.iter().map(|d| d.norm()).fold(0.0, f64::max);
-                    if longest.is_finite() && (longest <= opts.max_step || _attempt >= 30) {
+                    if longest.is_finite() && (longest <= opts.max_step || attempt >= 30) {
                         let alpha0 = if longest > opts.max_step {
                             opts.max_step / longest
                         } else {
@@ -152,7 +154,14 @@ impl Newton {
             tau_memory = tau;
             match step {
                 Some(s) => x = s.x,
-                None => return finish(x, it, res, Termination::LineSearchFailed, history),
+                None => {
+                    let why = if factorized_once {
+                        Termination::LineSearchFailed
+                    } else {
+                        Termination::FactorizationFailed
+                    };
+                    return finish(x, it, res, why, history);
+                }
             }
         }
         unreachable!("the loop returns at max_iterations")

@@ -27,9 +27,9 @@ pub struct SparseHessian {
     row_idx: Vec<u32>,
     /// Value offsets of every scalar entry's column start, per block column.
     diag_offset: Vec<usize>,
-    /// For each element between two free nodes: (lower, higher free index, offset base of
-    /// the off-diagonal block); `None` otherwise.
-    element_block: Vec<Option<(usize, usize, usize)>>,
+    /// For each element between two free nodes: (higher free index, offset of the
+    /// off-diagonal block within that node's columns); `None` otherwise.
+    element_block: Vec<Option<(usize, usize)>>,
     /// Values of the upper triangle, in CSC order.
     pub values: Vec<f64>,
     symbolic: SymbolicCholesky<u32>,
@@ -92,7 +92,7 @@ impl SparseHessian {
                 (End::Free(i), End::Free(j)) if i != j => {
                     let (lo, hi) = if i < j { (i, j) } else { (j, i) };
                     let pos = lower[hi].binary_search(&lo).expect("in pattern");
-                    Some((lo, hi, 3 * pos))
+                    Some((hi, 3 * pos))
                 }
                 _ => None,
             })
@@ -302,7 +302,7 @@ impl HessianSink for Assembler<'_> {
         if let End::Free(j) = el.b {
             self.h.add_diag(j, k);
         }
-        if let Some((_, hi, base)) = self.h.element_block[idx] {
+        if let Some((hi, base)) = self.h.element_block[idx] {
             for q in 0..3 {
                 let start = self.h.col_ptr[3 * hi + q] as usize + base;
                 for p in 0..3 {
