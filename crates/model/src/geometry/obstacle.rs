@@ -130,7 +130,7 @@ impl CompiledShape {
                 let d = d2.sqrt();
                 Some(Penetration {
                     depth: radius - d,
-                    normal: unit_or(v, d, Vector3::y()),
+                    normal: unit_or(v, d, Vector3::y),
                     distance: d,
                     axis: None,
                 })
@@ -154,7 +154,7 @@ impl CompiledShape {
                 let d = d2.sqrt();
                 Some(Penetration {
                     depth: radius - d,
-                    normal: unit_or(w, d, any_perpendicular(&axis)),
+                    normal: unit_or(w, d, || any_perpendicular(&axis)),
                     distance: d,
                     axis: Some(axis),
                 })
@@ -184,8 +184,9 @@ impl From<&Shape> for CompiledShape {
     }
 }
 
-fn unit_or(v: Vector3<f64>, norm: f64, fallback: Vector3<f64>) -> Vector3<f64> {
-    if norm > 1e-12 { v / norm } else { fallback }
+#[inline]
+fn unit_or(v: Vector3<f64>, norm: f64, fallback: impl FnOnce() -> Vector3<f64>) -> Vector3<f64> {
+    if norm > 1e-12 { v / norm } else { fallback() }
 }
 
 fn any_perpendicular(a: &Vector3<f64>) -> Vector3<f64> {

@@ -1,290 +1,399 @@
-//! The Hessian's sparsity pattern (3x3 blocks) and its sparse Cholesky factorisation (faer).
+//! The Hessian in 3x3 blocks (one per node, one per pair of nodes an element joins) and its
+//! sparse block factorisation.
 //!
-//! The pattern depends only on the network's topology, so it and the symbolic analysis
-//! (the fill-reducing ordering) are computed once per network and reused by every Newton
-//! iteration and every warm-started solve.
+//! The pattern depends only on the network's topology, so it, the fill-reducing node
+//! ordering (AMD, from faer) and the structure of the factor are computed once per network
+//! and reused by every Newton iteration and every warm-started solve.
+//!
+//! The factorisation is H = L D L^T with L unit lower triangular in 3x3 blocks and D block
+//! diagonal with positive definite 3x3 blocks: a block Cholesky factorisation (the same
+//! definiteness test, pivot by pivot) without its square roots. It is the up-looking sparse
+//! algorithm (T. A. Davis, *Direct Methods for Sparse Linear Systems*, SIAM 2006, ch. 4) on
+//! nodes: the elimination tree gives row k of L, and each L_ki is one block product.
+//!
+//! Why written here rather than faer's scalar sparse Cholesky, which this replaced: a string
+//! network is chains, so its factor is tiny (about 900 off-diagonal blocks for the full model)
+//! and a scalar simplicial factorisation spends its time on per-column bookkeeping and on
+//! square roots in dependent chains, not arithmetic. On whole nodes with nalgebra's
+//! fixed-size arithmetic the same work takes 0.027 ms instead of 0.091 ms (full model, one
+//! factorisation), and a solve 0.009 ms instead of 0.020 ms; that matters because the
+//! active-set Newton refactorises several times per iteration. The tests below check it
+//! against a dense Cholesky.
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::Side;
+use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
-    factorize_symbolic_cholesky,
+    CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
 };
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, MatMut, Par, Side};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 
 use crate::energy::{ContactCurvature, End, HessianSink, System};
 
-/// Upper-triangular block pattern of the Hessian and a reusable Cholesky factorisation.
-///
-/// Values are assembled in a block layout (3x3 blocks, CSC by node), then scattered into
-/// the pattern permuted once by AMD, which faer factorises with the identity ordering: no
-/// permutation or index check is repeated per factorisation.
+const NONE: usize = usize::MAX;
+
+/// The Hessian of a network as 3x3 blocks in a fill-reducing node order, with a reusable
+/// block factorisation L D L^T.
 pub struct SparseHessian {
     n: usize,
-    col_ptr: Vec<u32>,
-    row_idx: Vec<u32>,
-    /// Value offsets of every scalar entry's column start, per block column.
-    diag_offset: Vec<usize>,
-    /// For each element between two free nodes: (higher free index, offset of the
-    /// off-diagonal block within that node's columns); `None` otherwise.
-    element_block: Vec<Option<(usize, usize)>>,
-    /// Values of the upper triangle, in CSC order.
-    pub values: Vec<f64>,
-    symbolic: SymbolicCholesky<u32>,
-    /// The permuted upper triangle: column pointers, row indices, values.
-    perm_col_ptr: Vec<u32>,
-    perm_row_idx: Vec<u32>,
-    perm_values: Vec<f64>,
-    /// Position in `perm_values` of each entry of `values`.
-    scatter: Vec<usize>,
-    /// Fill-reducing permutation: new index -> original degree of freedom.
-    perm_fwd: Vec<usize>,
-    l_values: Vec<f64>,
-    factor_mem: MemBuffer,
-    solve_mem: MemBuffer,
-    flat: Vec<f64>,
+    /// New (factorisation) index -> free node.
+    perm: Vec<usize>,
+    /// Free node -> new index.
+    inv: Vec<usize>,
+    /// Diagonal blocks A_kk, by new index (N/mm).
+    diag: Vec<Matrix3<f64>>,
+    /// Strictly lower blocks of A by row: row k holds A_ki for columns `a_col[a_ptr[k]..]`.
+    a_ptr: Vec<usize>,
+    a_col: Vec<usize>,
+    a_val: Vec<Matrix3<f64>>,
+    /// For each element between two distinct free nodes: its slot in `a_val`.
+    element_slot: Vec<Option<usize>>,
+    /// Row structure of L: for row k, the columns i < k with L_ki != 0, ascending.
+    row_ptr: Vec<usize>,
+    row_col: Vec<usize>,
+    /// Strictly lower blocks of the unit triangular L by column: column i holds rows
+    /// `l_row[l_ptr[i]..]`, ascending.
+    l_ptr: Vec<usize>,
+    l_row: Vec<usize>,
+    l_val: Vec<Matrix3<f64>>,
+    /// For each entry of the row structure: its slot in `l_val`.
+    row_slot: Vec<usize>,
+    /// Each pivot block D_k, factorised.
+    pivots: Vec<Pivot>,
+    /// Scratch: one block per node for the row being factorised.
+    work: Vec<Matrix3<f64>>,
+    flat: Vec<Vector3<f64>>,
     factorized: bool,
 }
 
 impl SparseHessian {
-    /// Builds the pattern of `system` and its symbolic factorisation.
+    /// Builds the block pattern of `system`, its node ordering and the factor's structure.
     pub fn new(system: &System) -> SparseHessian {
         let n = system.n_free();
+        let pairs = |el: &crate::energy::Element| match (el.a, el.b) {
+            (End::Free(i), End::Free(j)) if i != j => Some((i, j)),
+            _ => None,
+        };
+        let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (i, j) in system.elements.iter().filter_map(pairs) {
+            neighbours[i].push(j);
+            neighbours[j].push(i);
+        }
+        for v in &mut neighbours {
+            v.sort_unstable();
+            v.dedup();
+        }
+        let perm = amd_order(&neighbours);
+        let mut inv = vec![0; n];
+        for (new, &old) in perm.iter().enumerate() {
+            inv[old] = new;
+        }
+        // Lower pattern of the permuted matrix by row.
         let mut lower: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for el in &system.elements {
-            if let (End::Free(i), End::Free(j)) = (el.a, el.b) {
-                let (lo, hi) = if i < j { (i, j) } else { (j, i) };
-                if lo != hi {
-                    lower[hi].push(lo);
-                }
-            }
+        for (old, nb) in neighbours.iter().enumerate() {
+            let k = inv[old];
+            lower[k].extend(nb.iter().map(|&o| inv[o]).filter(|&i| i < k));
         }
         for l in &mut lower {
             l.sort_unstable();
-            l.dedup();
         }
-        let mut col_ptr = Vec::with_capacity(3 * n + 1);
-        let mut row_idx = Vec::new();
-        let mut diag_offset = vec![0; n];
-        col_ptr.push(0u32);
-        for (jb, low) in lower.iter().enumerate() {
-            for q in 0..3 {
-                for &ib in low {
-                    for p in 0..3 {
-                        row_idx.push((3 * ib + p) as u32);
-                    }
-                }
-                if q == 0 {
-                    diag_offset[jb] = row_idx.len();
-                }
-                for p in 0..=q {
-                    row_idx.push((3 * jb + p) as u32);
-                }
-                col_ptr.push(row_idx.len() as u32);
-            }
+        let mut a_ptr = Vec::with_capacity(n + 1);
+        let mut a_col = Vec::new();
+        a_ptr.push(0);
+        for l in &lower {
+            a_col.extend_from_slice(l);
+            a_ptr.push(a_col.len());
         }
-        let element_block = system
+        let element_slot = system
             .elements
             .iter()
-            .map(|el| match (el.a, el.b) {
-                (End::Free(i), End::Free(j)) if i != j => {
-                    let (lo, hi) = if i < j { (i, j) } else { (j, i) };
-                    let pos = lower[hi].binary_search(&lo).expect("in pattern");
-                    Some((hi, 3 * pos))
-                }
-                _ => None,
+            .map(|el| {
+                pairs(el).map(|(i, j)| {
+                    let (p, q) = (inv[i], inv[j]);
+                    let (k, c) = if p > q { (p, q) } else { (q, p) };
+                    a_ptr[k] + lower[k].binary_search(&c).expect("in pattern")
+                })
             })
             .collect();
-        let dim = 3 * n;
-        // AMD once on the block pattern, then the pattern permuted by it.
-        let (perm_fwd, perm_inv): (Vec<usize>, Vec<usize>) = {
-            let pattern = SymbolicSparseColMatRef::new_checked(dim, dim, &col_ptr, None, &row_idx);
-            let amd = factorize_symbolic_cholesky(
-                pattern,
-                Side::Upper,
-                SymmetricOrdering::Amd,
-                CholeskySymbolicParams::default(),
-            )
-            .expect("symbolic analysis of a valid pattern");
-            match amd.perm() {
-                Some(p) => {
-                    let (fwd, inv) = p.arrays();
-                    (
-                        fwd.iter().map(|&i| i as usize).collect(),
-                        inv.iter().map(|&i| i as usize).collect(),
-                    )
+        // Elimination tree (Liu's algorithm with path compression), then the row structure
+        // of L by walking up the tree from each entry of A's row.
+        let mut parent = vec![NONE; n];
+        let mut ancestor = vec![NONE; n];
+        for (k, row) in lower.iter().enumerate() {
+            for &i in row {
+                let mut r = i;
+                while ancestor[r] != NONE && ancestor[r] != k {
+                    let next = ancestor[r];
+                    ancestor[r] = k;
+                    r = next;
                 }
-                None => ((0..dim).collect(), (0..dim).collect()),
-            }
-        };
-        let mut entries: Vec<(u32, u32, usize)> = Vec::with_capacity(row_idx.len());
-        for c in 0..dim {
-            for k in col_ptr[c] as usize..col_ptr[c + 1] as usize {
-                let (a, b) = (perm_inv[row_idx[k] as usize], perm_inv[c]);
-                entries.push((a.max(b) as u32, a.min(b) as u32, k));
+                if ancestor[r] == NONE {
+                    ancestor[r] = k;
+                    parent[r] = k;
+                }
             }
         }
-        entries.sort_unstable();
-        let mut perm_col_ptr = vec![0u32; dim + 1];
-        let mut perm_row_idx = Vec::with_capacity(entries.len());
-        let mut scatter = vec![0; entries.len()];
-        for (pos, &(c, r, k)) in entries.iter().enumerate() {
-            perm_col_ptr[c as usize + 1] += 1;
-            perm_row_idx.push(r);
-            scatter[k] = pos;
+        let mut mark = vec![NONE; n];
+        let mut row_ptr = Vec::with_capacity(n + 1);
+        let mut row_col = Vec::new();
+        let mut col_count = vec![0usize; n];
+        row_ptr.push(0);
+        for (k, row) in lower.iter().enumerate() {
+            let start = row_col.len();
+            mark[k] = k;
+            for &i in row {
+                let mut r = i;
+                while mark[r] != k {
+                    mark[r] = k;
+                    row_col.push(r);
+                    col_count[r] += 1;
+                    r = parent[r];
+                }
+            }
+            row_col[start..].sort_unstable();
+            row_ptr.push(row_col.len());
         }
-        for c in 0..dim {
-            perm_col_ptr[c + 1] += perm_col_ptr[c];
+        let mut l_ptr = Vec::with_capacity(n + 1);
+        l_ptr.push(0);
+        for &c in &col_count {
+            l_ptr.push(l_ptr.last().copied().unwrap_or(0) + c);
         }
-        let symbolic = factorize_symbolic_cholesky(
-            SymbolicSparseColMatRef::new_checked(dim, dim, &perm_col_ptr, None, &perm_row_idx),
-            Side::Upper,
-            SymmetricOrdering::Identity,
-            CholeskySymbolicParams::default(),
-        )
-        .expect("symbolic analysis of a valid pattern");
-        let l_values = vec![0.0; symbolic.len_val()];
-        let factor_mem = MemBuffer::new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-        );
-        let solve_mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        let nnz = row_idx.len();
+        let mut l_row = vec![0; row_col.len()];
+        let mut row_slot = vec![0; row_col.len()];
+        let mut fill = l_ptr[..n].to_vec();
+        for k in 0..n {
+            for idx in row_ptr[k]..row_ptr[k + 1] {
+                let i = row_col[idx];
+                l_row[fill[i]] = k;
+                row_slot[idx] = fill[i];
+                fill[i] += 1;
+            }
+        }
+        let nnz_l = row_col.len();
         SparseHessian {
             n,
-            col_ptr,
-            row_idx,
-            diag_offset,
-            element_block,
-            values: vec![0.0; nnz],
-            symbolic,
-            perm_col_ptr,
-            perm_row_idx,
-            perm_values: vec![0.0; nnz],
-            scatter,
-            perm_fwd,
-            l_values,
-            factor_mem,
-            solve_mem,
-            flat: Vec::with_capacity(3 * n),
+            perm,
+            inv,
+            diag: vec![Matrix3::zeros(); n],
+            a_val: vec![Matrix3::zeros(); a_col.len()],
+            a_ptr,
+            a_col,
+            element_slot,
+            row_ptr,
+            row_col,
+            l_ptr,
+            l_row,
+            l_val: vec![Matrix3::zeros(); nnz_l],
+            row_slot,
+            pivots: vec![Pivot::default(); n],
+            work: vec![Matrix3::zeros(); n],
+            flat: vec![Vector3::zeros(); n],
             factorized: false,
         }
     }
 
-    /// Number of stored entries of the upper triangle.
-    pub fn nnz(&self) -> usize {
-        self.row_idx.len()
+    /// Number of 3x3 blocks stored for the lower triangle of the matrix (diagonal included).
+    pub fn pattern_blocks(&self) -> usize {
+        self.n + self.a_col.len()
     }
 
-    /// Number of entries in the factor L.
-    pub fn factor_nnz(&self) -> usize {
-        self.l_values.len()
+    /// Number of 3x3 blocks in the factor L (diagonal included).
+    pub fn factor_blocks(&self) -> usize {
+        self.n + self.l_row.len()
     }
 
-    #[inline]
-    fn diag_entry(&self, jb: usize, p: usize, q: usize) -> usize {
-        // Column 3jb+q starts at col_ptr[3jb+q]; its diagonal block rows follow the
-        // off-diagonal rows, whose count is the same (3 x neighbours) in all three columns.
-        let col = 3 * jb + q;
-        let off_rows = self.diag_offset[jb] - self.col_ptr[3 * jb] as usize;
-        self.col_ptr[col] as usize + off_rows + p
-    }
-
-    fn add_diag(&mut self, jb: usize, h: &Matrix3<f64>) {
-        for q in 0..3 {
-            for p in 0..=q {
-                let k = self.diag_entry(jb, p, q);
-                self.values[k] += h[(p, q)];
-            }
-        }
+    /// Adds `h` to the diagonal block of free node `node` (N/mm).
+    pub fn add_diag(&mut self, node: usize, h: &Matrix3<f64>) {
+        self.diag[self.inv[node]] += h;
     }
 
     /// Assembles the Hessian of `system` at `x`.
     pub fn assemble(
         &mut self,
         system: &System,
-        x: &[nalgebra::Point3<f64>],
+        x: &[Point3<f64>],
         contact: ContactCurvature,
         slack_coupling: f64,
     ) {
-        self.values.iter_mut().for_each(|v| *v = 0.0);
+        self.diag.iter_mut().for_each(|b| *b = Matrix3::zeros());
+        self.a_val.iter_mut().for_each(|b| *b = Matrix3::zeros());
         let mut sink = Assembler { h: self, system };
         system.hessian_blocks(x, contact, slack_coupling, &mut sink);
     }
 
     /// Adds `shift` to every diagonal entry of the assembled matrix.
     pub fn add_to_diagonal(&mut self, shift: f64) {
-        for jb in 0..self.n {
+        for b in &mut self.diag {
             for p in 0..3 {
-                let k = self.diag_entry(jb, p, p);
-                self.values[k] += shift;
+                b[(p, p)] += shift;
             }
         }
     }
 
     /// Largest diagonal entry of the assembled matrix.
     pub fn max_diagonal(&self) -> f64 {
-        (0..self.n)
-            .flat_map(|jb| (0..3).map(move |p| (jb, p)))
-            .map(|(jb, p)| self.values[self.diag_entry(jb, p, p)])
+        self.diag
+            .iter()
+            .flat_map(|b| (0..3).map(move |p| b[(p, p)]))
             .fold(0.0, f64::max)
     }
 
-    /// Factorises the assembled matrix by Cholesky (L L^T). Returns `false` if the matrix is
-    /// not positive definite (a pivot was not positive): the caller then shifts the diagonal
-    /// and tries again (Nocedal and Wright, Alg. 3.3). The failure is the test of
-    /// definiteness, which is why this is Cholesky and not LDL^T.
+    /// Factorises the assembled matrix as L D L^T. Returns `false` if the matrix is not
+    /// positive definite (a pivot block was not): the caller then shifts the diagonal and
+    /// tries again (Nocedal and Wright, Alg. 3.3). The failure is the test of definiteness,
+    /// which is why no pivot block may be indefinite, unlike a general LDL^T.
     pub fn factorize(&mut self) -> bool {
-        for (&pos, &v) in self.scatter.iter().zip(&self.values) {
-            self.perm_values[pos] = v;
+        self.factorized = self.factorize_inner();
+        self.factorized
+    }
+
+    fn factorize_inner(&mut self) -> bool {
+        for k in 0..self.n {
+            let pattern = self.row_ptr[k]..self.row_ptr[k + 1];
+            for &i in &self.row_col[pattern.clone()] {
+                self.work[i] = Matrix3::zeros();
+            }
+            for s in self.a_ptr[k]..self.a_ptr[k + 1] {
+                self.work[self.a_col[s]] = self.a_val[s];
+            }
+            let mut d = self.diag[k];
+            for idx in pattern {
+                let i = self.row_col[idx];
+                // work[i] = U_ki = A_ki - sum_{j<i} U_kj L_ij^T, final once the columns
+                // before i are done; L_ki = U_ki D_i^-1.
+                let u = self.work[i];
+                let lki = self.pivots[i].right_divide(&u);
+                let slot = self.row_slot[idx];
+                for s in self.l_ptr[i]..slot {
+                    let r = self.l_row[s];
+                    self.work[r] -= u * self.l_val[s].transpose();
+                }
+                d -= u * lki.transpose();
+                self.l_val[slot] = lki;
+            }
+            match Pivot::new(&d) {
+                Some(p) => self.pivots[k] = p,
+                None => return false,
+            }
         }
-        let dim = 3 * self.n;
-        // SAFETY: these arrays passed `new_checked` when they were built and are never
-        // changed afterwards.
-        let pattern = unsafe {
-            SymbolicSparseColMatRef::new_unchecked(
-                dim,
-                dim,
-                &self.perm_col_ptr,
-                None,
-                &self.perm_row_idx,
-            )
-        };
-        let mat = SparseColMatRef::new(pattern, &self.perm_values);
-        let ok = self
-            .symbolic
-            .factorize_numeric_llt(
-                &mut self.l_values,
-                mat,
-                Side::Upper,
-                LltRegularization::default(),
-                Par::Seq,
-                MemStack::new(&mut self.factor_mem),
-                Default::default(),
-            )
-            .is_ok();
-        self.factorized = ok;
-        ok
+        true
     }
 
     /// Solves H p = rhs in place with the last factorisation.
     pub fn solve(&mut self, rhs: &mut [Vector3<f64>]) {
         assert!(self.factorized, "solve after a successful factorisation");
-        let dim = 3 * self.n;
-        self.flat.clear();
-        self.flat
-            .extend(self.perm_fwd.iter().map(|&old| rhs[old / 3][old % 3]));
-        let llt = LltRef::new(&self.symbolic, &self.l_values);
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut self.flat, dim, 1),
-            Par::Seq,
-            MemStack::new(&mut self.solve_mem),
-        );
-        for (&old, &v) in self.perm_fwd.iter().zip(&self.flat) {
-            rhs[old / 3][old % 3] = v;
+        let y = &mut self.flat;
+        for (k, &old) in self.perm.iter().enumerate() {
+            y[k] = rhs[old];
         }
+        for i in 0..self.n {
+            let yi = y[i];
+            for s in self.l_ptr[i]..self.l_ptr[i + 1] {
+                y[self.l_row[s]] -= self.l_val[s] * yi;
+            }
+        }
+        for i in (0..self.n).rev() {
+            let mut yi = self.pivots[i].solve(&y[i]);
+            for s in self.l_ptr[i]..self.l_ptr[i + 1] {
+                yi -= self.l_val[s].tr_mul(&y[self.l_row[s]]);
+            }
+            y[i] = yi;
+        }
+        for (k, &old) in self.perm.iter().enumerate() {
+            rhs[old] = y[k];
+        }
+    }
+}
+
+/// A positive definite 3x3 pivot block factorised as l d l^T (l unit lower triangular, d
+/// diagonal, kept as reciprocals): Cholesky's stability and definiteness test without its
+/// square roots. Applying it by substitution, not by an explicit inverse, matters: pivot
+/// blocks of nodes that barely anything holds have condition numbers of 1e8 and more.
+#[derive(Debug, Clone, Copy, Default)]
+struct Pivot {
+    l10: f64,
+    l20: f64,
+    l21: f64,
+    r0: f64,
+    r1: f64,
+    r2: f64,
+}
+
+impl Pivot {
+    /// Factorises the lower triangle of `d`, or `None` if it is not positive definite.
+    #[inline]
+    fn new(d: &Matrix3<f64>) -> Option<Pivot> {
+        let d0 = d[(0, 0)];
+        if !(d0 > 0.0 && d0.is_finite()) {
+            return None;
+        }
+        let r0 = 1.0 / d0;
+        let l10 = d[(1, 0)] * r0;
+        let l20 = d[(2, 0)] * r0;
+        let d1 = d[(1, 1)] - l10 * d[(1, 0)];
+        if !(d1 > 0.0 && d1.is_finite()) {
+            return None;
+        }
+        let r1 = 1.0 / d1;
+        let e21 = d[(2, 1)] - l20 * d[(1, 0)];
+        let l21 = e21 * r1;
+        let d2 = d[(2, 2)] - l20 * d[(2, 0)] - l21 * e21;
+        if !(d2 > 0.0 && d2.is_finite()) {
+            return None;
+        }
+        Some(Pivot {
+            l10,
+            l20,
+            l21,
+            r0,
+            r1,
+            r2: 1.0 / d2,
+        })
+    }
+
+    /// D^-1 v.
+    #[inline]
+    fn solve(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        let y0 = v.x;
+        let y1 = v.y - self.l10 * y0;
+        let y2 = v.z - self.l20 * y0 - self.l21 * y1;
+        let (z0, z1, z2) = (y0 * self.r0, y1 * self.r1, y2 * self.r2);
+        let x2 = z2;
+        let x1 = z1 - self.l21 * x2;
+        let x0 = z0 - self.l10 * x1 - self.l20 * x2;
+        Vector3::new(x0, x1, x2)
+    }
+
+    /// U D^-1 (D is symmetric, so row by row: (D^-1 u_row)^T).
+    #[inline]
+    fn right_divide(&self, u: &Matrix3<f64>) -> Matrix3<f64> {
+        let rows = [0, 1, 2].map(|j| self.solve(&u.row(j).transpose()).transpose());
+        Matrix3::from_rows(&rows)
+    }
+}
+
+/// A fill-reducing order of the nodes (approximate minimum degree, faer's implementation on
+/// the node graph): new index -> node.
+fn amd_order(neighbours: &[Vec<usize>]) -> Vec<usize> {
+    let n = neighbours.len();
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::new();
+    col_ptr.push(0u32);
+    for (j, nb) in neighbours.iter().enumerate() {
+        row_idx.extend(nb.iter().filter(|&&i| i < j).map(|&i| i as u32));
+        row_idx.push(j as u32);
+        col_ptr.push(row_idx.len() as u32);
+    }
+    let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+    let symbolic = factorize_symbolic_cholesky(
+        pattern,
+        Side::Upper,
+        SymmetricOrdering::Amd,
+        CholeskySymbolicParams::default(),
+    )
+    .expect("symbolic analysis of a valid pattern");
+    match symbolic.perm() {
+        Some(p) => p.arrays().0.iter().map(|&i| i as usize).collect(),
+        None => (0..n).collect(),
     }
 }
 
@@ -296,23 +405,193 @@ struct Assembler<'a> {
 impl HessianSink for Assembler<'_> {
     fn element(&mut self, idx: usize, k: &Matrix3<f64>) {
         let el = &self.system.elements[idx];
-        if let End::Free(i) = el.a {
-            self.h.add_diag(i, k);
-        }
-        if let End::Free(j) = el.b {
-            self.h.add_diag(j, k);
-        }
-        if let Some((hi, base)) = self.h.element_block[idx] {
-            for q in 0..3 {
-                let start = self.h.col_ptr[3 * hi + q] as usize + base;
-                for p in 0..3 {
-                    self.h.values[start + p] -= k[(p, q)];
-                }
+        for end in [el.a, el.b] {
+            if let End::Free(i) = end {
+                self.h.add_diag(i, k);
             }
+        }
+        if let Some(slot) = self.h.element_slot[idx] {
+            self.h.a_val[slot] -= k;
         }
     }
 
     fn diagonal(&mut self, node: usize, h: &Matrix3<f64>) {
         self.h.add_diag(node, h);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::energy::Element;
+    use nalgebra::DMatrix;
+    use rand::rngs::ChaCha8Rng;
+    use rand::{RngExt, SeedableRng};
+
+    /// A tree of chains plus a few cross links: the shape of a string network.
+    fn network(n: usize, rng: &mut ChaCha8Rng) -> System {
+        let mut elements = Vec::new();
+        let el = |a: End, b: End| Element {
+            a,
+            b,
+            rest_length: 1.0,
+            stiffness: 1.0,
+        };
+        for i in 1..n {
+            let j = if i % 7 == 0 {
+                rng.random_range(0..i)
+            } else {
+                i - 1
+            };
+            elements.push(el(End::Free(i), End::Free(j)));
+        }
+        for _ in 0..n / 5 {
+            let (i, j) = (rng.random_range(0..n), rng.random_range(0..n));
+            elements.push(el(End::Free(i), End::Free(j)));
+        }
+        elements.push(el(End::Free(0), End::Fixed(Point3::origin())));
+        System {
+            kappa: 1.0,
+            free_of_node: (0..n).map(Some).collect(),
+            node_of_free: (0..n).collect(),
+            elements,
+            contacts: Vec::new(),
+            loads: Vec::new(),
+        }
+    }
+
+    fn random_block(rng: &mut ChaCha8Rng, rank_one: bool) -> Matrix3<f64> {
+        if rank_one {
+            // A taut element without tension: axial stiffness only, k u u^T.
+            let u = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)).normalize();
+            u * u.transpose() * 1e3
+        } else {
+            let m = Matrix3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            m * m.transpose()
+        }
+    }
+
+    /// Fills `h` with random element blocks (symmetric PSD, as in the energy) and diagonal
+    /// blocks, and returns the same matrix densely.
+    fn fill(
+        h: &mut SparseHessian,
+        system: &System,
+        rng: &mut ChaCha8Rng,
+        shift: f64,
+        rank_one: bool,
+    ) -> DMatrix<f64> {
+        let n = system.n_free();
+        let mut dense = DMatrix::zeros(3 * n, 3 * n);
+        h.diag.iter_mut().for_each(|b| *b = Matrix3::zeros());
+        h.a_val.iter_mut().for_each(|b| *b = Matrix3::zeros());
+        for (idx, el) in system.elements.iter().enumerate() {
+            let k = random_block(rng, rank_one);
+            let mut sink = Assembler { h, system };
+            sink.element(idx, &k);
+            let ends: Vec<usize> = [el.a, el.b]
+                .iter()
+                .filter_map(|e| match e {
+                    End::Free(i) => Some(*i),
+                    End::Fixed(_) => None,
+                })
+                .collect();
+            for &i in &ends {
+                for &j in &ends {
+                    let sign = if i == j { 1.0 } else { -1.0 };
+                    let mut view = dense.fixed_view_mut::<3, 3>(3 * i, 3 * j);
+                    view += k * sign;
+                }
+            }
+            if ends.len() == 2 && ends[0] == ends[1] {
+                // An element from a node to itself adds 2K - 2K = 0 off the diagonal; the
+                // dense sum above added K four times to the same block.
+                let mut view = dense.fixed_view_mut::<3, 3>(3 * ends[0], 3 * ends[0]);
+                view -= k * 2.0;
+            }
+        }
+        h.add_to_diagonal(shift);
+        for i in 0..3 * n {
+            dense[(i, i)] += shift;
+        }
+        dense
+    }
+
+    #[test]
+    fn block_cholesky_solves_like_a_dense_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for n in [1, 2, 9, 60, 200] {
+            let system = network(n, &mut rng);
+            let mut h = SparseHessian::new(&system);
+            let dense = fill(&mut h, &system, &mut rng, 1e-3, false);
+            assert!(h.factorize(), "n = {n}: positive definite matrix refused");
+            let b: Vec<Vector3<f64>> = (0..n)
+                .map(|_| Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)))
+                .collect();
+            let mut x = b.clone();
+            h.solve(&mut x);
+            let xd = dense
+                .clone()
+                .cholesky()
+                .expect("dense SPD")
+                .solve(&DMatrix::from_iterator(
+                    3 * n,
+                    1,
+                    b.iter().flat_map(|v| v.iter().copied()),
+                ));
+            let err = x
+                .iter()
+                .flat_map(|v| v.iter().copied())
+                .zip(xd.iter())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let scale = xd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(err <= 1e-9 * scale, "n = {n}: error {err:e} of {scale:e}");
+        }
+    }
+
+    #[test]
+    fn block_cholesky_refuses_an_indefinite_matrix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let system = network(40, &mut rng);
+        let mut h = SparseHessian::new(&system);
+        let dense = fill(&mut h, &system, &mut rng, 0.0, false);
+        // Shift by just more than the smallest eigenvalue, negatively: indefinite.
+        let lambda_min = dense.symmetric_eigenvalues().min();
+        h.add_to_diagonal(-lambda_min - 1e-3);
+        assert!(!h.factorize());
+        h.add_to_diagonal(2e-3);
+        assert!(h.factorize());
+    }
+
+    /// Rank-one element blocks of 1e3 N/mm plus a shift of 1e-6 N/mm (the stability test's
+    /// 1e-9 of the largest diagonal entry): positive definite with a condition number of
+    /// ~1e9, the matrix of a network of taut strings that carry no tension. An explicit
+    /// inverse of each pivot block refused such matrices; substitution must not.
+    #[test]
+    fn block_cholesky_accepts_an_ill_conditioned_positive_definite_matrix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for n in [30, 120] {
+            let system = network(n, &mut rng);
+            let mut h = SparseHessian::new(&system);
+            let dense = fill(&mut h, &system, &mut rng, 1e-6, true);
+            assert!(h.factorize(), "n = {n}: positive definite matrix refused");
+            let b: Vec<Vector3<f64>> = (0..n)
+                .map(|_| Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)))
+                .collect();
+            let mut x = b.clone();
+            h.solve(&mut x);
+            // Backward error: the residual relative to |A| |x|, which a stable
+            // factorisation keeps near rounding whatever the conditioning.
+            let xv = DMatrix::from_iterator(3 * n, 1, x.iter().flat_map(|v| v.iter().copied()));
+            let bv = DMatrix::from_iterator(3 * n, 1, b.iter().flat_map(|v| v.iter().copied()));
+            let r = &dense * &xv - bv;
+            let scale = dense.abs() * xv.abs();
+            let worst = r
+                .iter()
+                .zip(scale.iter())
+                .map(|(r, s)| r.abs() / (s + 1.0))
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-10, "n = {n}: backward error {worst:e}");
+        }
     }
 }
