@@ -163,6 +163,41 @@ impl CompiledShape {
     }
 }
 
+impl CompiledShape {
+    /// Signed depth r - d (mm, negative outside) and outward unit normal of `x` relative to
+    /// the surface, where `x` is within `reach` (mm) of it: of the sphere, or of the
+    /// cylinder's mantle between its end faces (`None` elsewhere). Inside, it agrees with
+    /// [`CompiledShape::penetration`].
+    #[inline]
+    pub fn signed_depth(&self, x: &Point3<f64>, reach: f64) -> Option<(f64, Vector3<f64>)> {
+        let (w, radius, axis) = match *self {
+            CompiledShape::Sphere { center, radius } => (x - center, radius, None),
+            CompiledShape::Cylinder {
+                start,
+                axis,
+                length,
+                radius,
+            } => {
+                let v = x - start;
+                let t = v.dot(&axis);
+                if t <= 0.0 || t >= length {
+                    return None;
+                }
+                (v - axis * t, radius, Some(axis))
+            }
+        };
+        let d2 = w.norm_squared();
+        if d2 > (radius + reach) * (radius + reach) {
+            return None;
+        }
+        let d = d2.sqrt();
+        let normal = unit_or(w, d, || {
+            axis.map_or(Vector3::y(), |a| any_perpendicular(&a))
+        });
+        Some((radius - d, normal))
+    }
+}
+
 impl From<&Shape> for CompiledShape {
     fn from(s: &Shape) -> CompiledShape {
         match s {
@@ -226,5 +261,34 @@ mod tests {
         let p = s.penetration(&Point3::new(1.0, 1.0, 3.0)).unwrap();
         assert!((p.depth - 1.0).abs() < 1e-15);
         assert!((p.normal - Vector3::z()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn signed_depth_is_the_penetration_inside_and_the_clearance_outside() {
+        let c = CompiledShape::from(&Shape::Cylinder {
+            start: [0.0, 0.0, 0.0],
+            end: [10.0, 0.0, 0.0],
+            radius: 2.0,
+        });
+        let s = CompiledShape::from(&Shape::Sphere {
+            center: [1.0, 1.0, 1.0],
+            radius: 3.0,
+        });
+        for (shape, inside) in [
+            (c, Point3::new(5.0, 0.5, 0.3)),
+            (s, Point3::new(1.5, 2.0, 0.2)),
+        ] {
+            let (depth, normal) = shape.signed_depth(&inside, 0.0).unwrap();
+            let p = shape.penetration(&inside).unwrap();
+            assert!((depth - p.depth).abs() < 1e-15 && (normal - p.normal).norm() < 1e-15);
+        }
+        // 0.5 mm outside the mantle, normal radial: found within reach 1, not within 0.4.
+        let (depth, normal) = c.signed_depth(&Point3::new(5.0, 0.0, -2.5), 1.0).unwrap();
+        assert!((depth + 0.5).abs() < 1e-15 && (normal + Vector3::z()).norm() < 1e-15);
+        assert!(c.signed_depth(&Point3::new(5.0, 0.0, -2.5), 0.4).is_none());
+        // Beyond an end face the mantle cannot touch the point, however close.
+        assert!(c.signed_depth(&Point3::new(10.1, 0.5, 0.0), 5.0).is_none());
+        let (depth, _) = s.signed_depth(&Point3::new(1.0, 6.0, 1.0), 3.0).unwrap();
+        assert!((depth + 2.0).abs() < 1e-15);
     }
 }

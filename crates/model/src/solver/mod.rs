@@ -16,7 +16,8 @@ use nalgebra::Point3;
 /// Which minimiser to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
-    /// Damped Newton with the analytic sparse Hessian (faer LDL^T) and a backtracking line search.
+    /// Damped Newton with the analytic sparse Hessian (block Cholesky), an active-set model of
+    /// the contacts and a backtracking line search.
     #[default]
     Newton,
     /// Limited-memory BFGS with a backtracking line search (slow; a cross-check).

@@ -1,14 +1,32 @@
 //! Damped Newton's method with the analytic sparse Hessian.
 //!
-//! Each iteration solves (H + tau I) p = -g by a sparse Cholesky factorisation whose symbolic
-//! analysis is shared by all iterations (and all solves of the same network). tau is the
-//! smallest shift (times 10) that makes the matrix positive definite, remembered between
-//! iterations and relaxed each time (Hessian modification). Two changes to H keep the
-//! shift small far from the solution: each contact keeps only as much of its negative
+//! Each iteration solves (H + tau I) p = -g by a sparse block factorisation (L D L^T with
+//! positive definite pivot blocks, i.e. Cholesky; see [`super::SparseHessian`]) whose
+//! symbolic analysis is shared by all iterations (and all solves of the same network). tau
+//! is the smallest shift (times 10) that makes the matrix positive definite, remembered
+//! between iterations and relaxed each time (Hessian modification). Two changes to H keep
+//! the shift small far from the solution: each contact keeps only as much of its negative
 //! curvature as leaves its node's own block positive semidefinite (the exact Hessian near a
-//! stable equilibrium), and slack elements get a small axial stiffness so that a slack chain
-//! follows the muscle that pulls it. The step is cut so that no node moves more than
-//! `max_step`, then a backtracking line search on the cancellation-free energy accepts it.
+//! stable equilibrium), and slack elements get a small axial
+//! stiffness so that a slack chain follows the muscle that pulls it. The step is cut so that
+//! no node moves more than `max_step`, then a backtracking line search on the
+//! cancellation-free energy accepts it.
+//!
+//! Contacts that open or close during a step are the hard part of the problem: a node just
+//! outside a bone has no contact stiffness in H, so the plain Newton step sends it deep into
+//! the bone (with kappa = 1000 N/mm, a 0.03 mm overshoot costs more energy than the whole
+//! step gains), and the line search then accepts only a tiny fraction of the step. So each
+//! step minimises the piecewise-quadratic model in which every open contact switches on where
+//! the step would close it, and every closed one off where it would open it:
+//! m(p) = g.p + p.H.p/2 + sum_c kappa/2 max(0, d_c - n_c.p)^2 (d_c the signed depth, n_c the
+//! outward normal, at x). It is solved by a primal-dual active-set iteration (a semismooth
+//! Newton method on the model; Hintermuller, Ito and Kunisch, SIAM J. Optim. 13, 2002):
+//! solve with the current guess of the set, re-guess it from the step, refactorise, until the
+//! set stops changing. The model is convex, so its minimiser is a descent direction; after
+//! `FREE_SET_ROUNDS` re-guesses contacts may only close, which ends the cycling that nodes
+//! resting exactly on a surface cause, and after `MAX_SET_ROUNDS` the last step is taken as it
+//! is (the line search rejects it if it is not a descent direction, and the shift grows).
+//! This cut the iterations of a cold solve of the full model 2-3x (flexion: 198 to 67).
 //!
 //! ## References
 //! J. Nocedal and S. J. Wright, *Numerical Optimization*, 2nd ed., Springer 2006,
@@ -21,11 +39,27 @@ use super::sparse::SparseHessian;
 use super::{Method, Minimum, SolverOptions, Termination};
 use crate::energy::{ContactCurvature, System};
 
+/// Most re-guesses of the contact set in one step (each costs a factorisation).
+const MAX_SET_ROUNDS: usize = 8;
+
+/// Re-guesses in which contacts may open as well as close; later ones may only close.
+const FREE_SET_ROUNDS: usize = 2;
+
+/// A contact whose node's side of the surface the step model decides: its node, signed depth
+/// at x (mm, positive inside), outward normal, and whether the model has it closed.
+struct ModelContact {
+    node: usize,
+    depth: f64,
+    normal: Vector3<f64>,
+    closed: bool,
+}
+
 /// A Newton minimiser bound to one network topology (it keeps the Hessian's pattern and
 /// symbolic factorisation between solves).
 pub struct Newton {
     hessian: SparseHessian,
     n_free: usize,
+    contacts: Vec<ModelContact>,
 }
 
 impl Newton {
@@ -34,6 +68,7 @@ impl Newton {
         Newton {
             hessian: SparseHessian::new(system),
             n_free: system.n_free(),
+            contacts: Vec::new(),
         }
     }
 
@@ -48,6 +83,88 @@ impl Newton {
         self.hessian
             .add_to_diagonal(opts.regularization.max(1e-9) * scale);
         self.hessian.factorize()
+    }
+
+    /// Records every contact of `system` whose node lies within `reach` (mm) of the obstacle's
+    /// surface at `x` (no accepted step moves a node further), with its signed depth and
+    /// normal; the assembled Hessian already holds the closed ones (depth > 0).
+    fn collect_contacts(&mut self, system: &System, x: &[Point3<f64>], reach: f64) {
+        self.contacts.clear();
+        self.contacts.extend(system.contacts.iter().filter_map(|c| {
+            let (depth, normal) = c.shape.signed_depth(&x[c.node], reach)?;
+            Some(ModelContact {
+                node: c.node,
+                depth,
+                normal,
+                closed: depth > 0.0,
+            })
+        }));
+    }
+
+    /// The minimiser of the step model (see the module doc) with the factorised matrix:
+    /// solves, re-guesses which contacts the step closes, refactorises, until the guess
+    /// holds or `MAX_SET_ROUNDS` is reached. Leaves a valid factorisation of the matrix
+    /// that produced `dir`.
+    fn model_step(&mut self, kappa: f64, g: &[Vector3<f64>], dir: &mut [Vector3<f64>]) {
+        self.solve_model(kappa, g, dir);
+        let mut changed = Vec::new();
+        for round in 0..MAX_SET_ROUNDS {
+            changed.clear();
+            for (i, c) in self.contacts.iter_mut().enumerate() {
+                let closes = c.depth - c.normal.dot(&dir[c.node]) > 0.0;
+                if closes != c.closed && (closes || round < FREE_SET_ROUNDS) {
+                    c.closed = closes;
+                    changed.push(i);
+                }
+            }
+            if changed.is_empty() {
+                return;
+            }
+            self.toggle(&changed, kappa);
+            if !self.hessian.factorize() {
+                // Opening a contact can leave the matrix indefinite (its normal stiffness
+                // was holding up kept curvature): keep the last consistent step.
+                for &i in &changed {
+                    self.contacts[i].closed = !self.contacts[i].closed;
+                }
+                self.toggle(&changed, kappa);
+                let ok = self.hessian.factorize();
+                debug_assert!(ok, "the matrix factorised before");
+                return;
+            }
+            self.solve_model(kappa, g, dir);
+        }
+    }
+
+    /// Adds (closed) or removes (opened) the normal stiffness kappa n n^T of the contacts
+    /// `which` to match their `closed` flag.
+    fn toggle(&mut self, which: &[usize], kappa: f64) {
+        for &i in which {
+            let c = &self.contacts[i];
+            let sign = if c.closed { kappa } else { -kappa };
+            self.hessian
+                .add_diag(c.node, &(c.normal * c.normal.transpose() * sign));
+        }
+    }
+
+    /// Solves the model's stationarity condition for the current contact set:
+    /// (H + sum_closed kappa n n^T) p = -g + sum_closed kappa d n, where H holds the contacts
+    /// closed at x and g their forces (so they are counted once: those terms are toggled,
+    /// not added, in `toggle`).
+    fn solve_model(&mut self, kappa: f64, g: &[Vector3<f64>], dir: &mut [Vector3<f64>]) {
+        for (d, gi) in dir.iter_mut().zip(g) {
+            *d = -gi;
+        }
+        for c in &self.contacts {
+            let at_x = c.depth > 0.0;
+            if c.closed && !at_x {
+                dir[c.node] += c.normal * (kappa * c.depth);
+            } else if !c.closed && at_x {
+                // Opened by the step: its force at x (in g) and stiffness (removed) vanish.
+                dir[c.node] -= c.normal * (kappa * c.depth);
+            }
+        }
+        self.hessian.solve(dir);
     }
 
     /// The sparse Hessian (pattern size, factor size).
@@ -115,15 +232,13 @@ impl Newton {
             let floor = opts.regularization * scale;
             let mut tau = (tau_memory * 0.1).max(floor);
             self.hessian.add_to_diagonal(tau);
+            self.collect_contacts(system, &x, opts.max_step);
             let mut step = None;
             let mut factorized_once = false;
             for attempt in 0..40 {
                 if self.hessian.factorize() {
                     factorized_once = true;
-                    for (d, gi) in dir.iter_mut().zip(&g) {
-                        *d = -gi;
-                    }
-                    self.hessian.solve(&mut dir);
+                    self.model_step(system.kappa, &g, &mut dir);
                     let longest = dir.iter().map(|d| d.norm()).fold(0.0, f64::max);
                     if longest.is_finite() && (longest <= opts.max_step || attempt >= 30) {
                         let alpha0 = if longest > opts.max_step {
