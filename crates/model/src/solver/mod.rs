@@ -53,6 +53,10 @@ pub struct SolverOptions {
     /// fraction of their own: it makes a slack chain follow its loaded end (see
     /// [`crate::energy::System::hessian_blocks`]). 0 turns it off.
     pub slack_coupling: f64,
+    /// The slack coupling is used while the largest residual force exceeds this (N); below
+    /// it the slack chains have found their muscles and the exact Hessian converges faster
+    /// (the coupling's stiffness, absent from the energy, makes convergence linear).
+    pub slack_coupling_until: f64,
     /// Start a cold Newton solve with softer contacts (see
     /// [`crate::SceneSolver::solve`]); the answer is that of the scene's own kappa.
     pub contact_continuation: bool,
@@ -67,6 +71,7 @@ impl Default for SolverOptions {
             max_step: 3.0,
             regularization: 1e-10,
             slack_coupling: 1e-2,
+            slack_coupling_until: 1e-3,
             contact_continuation: true,
         }
     }

@@ -7,7 +7,7 @@
 //! between iterations and relaxed each time (Hessian modification). Two changes to H keep
 //! the shift small far from the solution: each contact keeps only as much of its negative
 //! curvature as leaves its node's own block positive semidefinite (the exact Hessian near a
-//! stable equilibrium), and slack elements get a small axial
+//! stable equilibrium), and, until the residual is small, slack elements get a small axial
 //! stiffness so that a slack chain follows the muscle that pulls it. The step is cut so that
 //! no node moves more than `max_step`, then a backtracking line search on the
 //! cancellation-free energy accepts it.
@@ -226,7 +226,11 @@ impl Newton {
                 system,
                 &x,
                 ContactCurvature::Convexified,
-                opts.slack_coupling,
+                if res > opts.slack_coupling_until {
+                    opts.slack_coupling
+                } else {
+                    0.0
+                },
             );
             let scale = self.hessian.max_diagonal().max(1e-12);
             let floor = opts.regularization * scale;
