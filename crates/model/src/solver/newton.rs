@@ -22,10 +22,11 @@
 //! outward normal, at x). It is solved by a primal-dual active-set iteration (a semismooth
 //! Newton method on the model; Hintermuller, Ito and Kunisch, SIAM J. Optim. 13, 2002):
 //! solve with the current guess of the set, re-guess it from the step, refactorise, until the
-//! set stops changing. The model is convex, so its minimiser is a descent direction; after
-//! `FREE_SET_ROUNDS` re-guesses contacts may only close, which ends the cycling that nodes
-//! resting exactly on a surface cause, and after `MAX_SET_ROUNDS` the last step is taken as it
-//! is (the line search rejects it if it is not a descent direction, and the shift grows).
+//! set stops changing. After `FREE_SET_ROUNDS` re-guesses contacts may only close, which ends
+//! the cycling that nodes resting exactly on a surface cause. Every step descends: when the
+//! free model's does not (a contact it opens loses its normal stiffness but keeps the negative
+//! curvature kept with it, so that model need not be convex), the closing-only model, which
+//! is convex, is solved instead, and failing that the plain Newton step.
 //! This cut the iterations of a cold solve of the full model 2-3x (flexion: 198 to 67).
 //!
 //! ## References
@@ -101,39 +102,77 @@ impl Newton {
         }));
     }
 
-    /// The minimiser of the step model (see the module doc) with the factorised matrix:
-    /// solves, re-guesses which contacts the step closes, refactorises, until the guess
-    /// holds or `MAX_SET_ROUNDS` is reached. Leaves a valid factorisation of the matrix
-    /// that produced `dir`.
+    /// The minimiser of the step model (see the module doc) with the factorised matrix, and
+    /// a descent direction in every case: first with contacts free to open and close for
+    /// `FREE_SET_ROUNDS` re-guesses; if that step does not descend (opening a contact removes
+    /// its normal stiffness but not the negative curvature kept with it, so that model need
+    /// not be convex), again with contacts only closing (convex: its minimiser descends); if
+    /// that has not settled and does not descend either, the plain Newton step. Leaves a
+    /// valid factorisation of the matrix that produced `dir`.
     fn model_step(&mut self, kappa: f64, g: &[Vector3<f64>], dir: &mut [Vector3<f64>]) {
         self.solve_model(kappa, g, dir);
+        for free_rounds in [FREE_SET_ROUNDS, 0] {
+            if self.guess_set(kappa, g, dir, free_rounds) {
+                return;
+            }
+            self.reset_set(kappa);
+            self.solve_model(kappa, g, dir);
+        }
+    }
+
+    /// Re-guesses the contact set from `dir` and re-solves until the guess holds or
+    /// `MAX_SET_ROUNDS` is reached (contacts may open only in the first `free_rounds`).
+    /// Returns whether the final `dir` is a descent direction.
+    fn guess_set(
+        &mut self,
+        kappa: f64,
+        g: &[Vector3<f64>],
+        dir: &mut [Vector3<f64>],
+        free_rounds: usize,
+    ) -> bool {
         let mut changed = Vec::new();
         for round in 0..MAX_SET_ROUNDS {
             changed.clear();
             for (i, c) in self.contacts.iter_mut().enumerate() {
                 let closes = c.depth - c.normal.dot(&dir[c.node]) > 0.0;
-                if closes != c.closed && (closes || round < FREE_SET_ROUNDS) {
+                if closes != c.closed && (closes || round < free_rounds) {
                     c.closed = closes;
                     changed.push(i);
                 }
             }
             if changed.is_empty() {
-                return;
+                break;
             }
             self.toggle(&changed, kappa);
             if !self.hessian.factorize() {
                 // Opening a contact can leave the matrix indefinite (its normal stiffness
-                // was holding up kept curvature): keep the last consistent step.
+                // was holding up kept curvature): back to the previous guess and its step.
                 for &i in &changed {
                     self.contacts[i].closed = !self.contacts[i].closed;
                 }
                 self.toggle(&changed, kappa);
                 let ok = self.hessian.factorize();
                 debug_assert!(ok, "the matrix factorised before");
-                return;
+                break;
             }
             self.solve_model(kappa, g, dir);
         }
+        let slope: f64 = g.iter().zip(dir.iter()).map(|(a, b)| a.dot(b)).sum();
+        slope < 0.0
+    }
+
+    /// Puts every contact back in its state at x and refactorises (the matrix assembled at
+    /// x, which factorised).
+    fn reset_set(&mut self, kappa: f64) {
+        let changed: Vec<usize> = (0..self.contacts.len())
+            .filter(|&i| self.contacts[i].closed != (self.contacts[i].depth > 0.0))
+            .collect();
+        for &i in &changed {
+            self.contacts[i].closed = !self.contacts[i].closed;
+        }
+        self.toggle(&changed, kappa);
+        let ok = self.hessian.factorize();
+        debug_assert!(ok, "the matrix factorised before");
     }
 
     /// Adds (closed) or removes (opened) the normal stiffness kappa n n^T of the contacts
