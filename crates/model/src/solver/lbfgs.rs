@@ -104,7 +104,8 @@ impl Lbfgs {
             } else {
                 1.0
             };
-            let Some(step) = backtrack(system, &x, &g, &dir, alpha0, &mut g_trial) else {
+            let Some(step) = backtrack(system, &x, &g, &dir, alpha0, &mut g_trial, |_, _| {})
+            else {
                 if !pairs.is_empty() {
                     pairs.clear();
                     continue;

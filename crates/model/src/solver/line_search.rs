@@ -14,8 +14,9 @@ pub struct Step {
     pub x: Vec<Point3<f64>>,
 }
 
-/// Searches along `dir` from `x` (where the gradient is `g`), starting at `alpha0`.
-/// Returns `None` if no acceptable step was found.
+/// Searches along `dir` from `x` (where the gradient is `g`), starting at `alpha0`; each
+/// trial point `x + alpha dir` is first passed to `correct` (Newton's second-order contact
+/// correction; a no-op for L-BFGS). Returns `None` if no acceptable step was found.
 pub fn backtrack(
     system: &System,
     x: &[Point3<f64>],
@@ -23,6 +24,7 @@ pub fn backtrack(
     dir: &[Vector3<f64>],
     alpha0: f64,
     grad_buf: &mut Vec<Vector3<f64>>,
+    correct: impl Fn(f64, &mut [Point3<f64>]),
 ) -> Option<Step> {
     const ARMIJO: f64 = 1e-4;
     let slope: f64 = g.iter().zip(dir).map(|(a, b)| a.dot(b)).sum();
@@ -40,6 +42,7 @@ pub fn backtrack(
         for ((t, xi), d) in trial.iter_mut().zip(x).zip(dir) {
             *t = xi + d * alpha;
         }
+        correct(alpha, &mut trial);
         let e1 = system.energy(&trial, x);
         if !e1.is_finite() {
             alpha *= 0.25;
