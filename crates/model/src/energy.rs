@@ -162,6 +162,17 @@ impl System {
     /// (N·mm). Differences of two calls with the same reference are free of cancellation
     /// in the load term.
     pub fn energy(&self, x: &[Point3<f64>], reference: &[Point3<f64>]) -> f64 {
+        self.energy_in(x, reference, Contacts::All)
+    }
+
+    /// [`System::energy`] visiting only the contact pairs `contacts`, which must hold every
+    /// pair that touches at `x` (then the result is bit for bit the same).
+    pub fn energy_in(
+        &self,
+        x: &[Point3<f64>],
+        reference: &[Point3<f64>],
+        contacts: Contacts,
+    ) -> f64 {
         let mut e = 0.0;
         for el in &self.elements {
             let (_, _, dl) = self.stretch(x, el);
@@ -169,11 +180,11 @@ impl System {
                 e += 0.5 * el.stiffness * dl * dl;
             }
         }
-        for c in &self.contacts {
+        self.for_each_contact(contacts, |c| {
             if let Some(p) = c.shape.penetration(&x[c.node]) {
                 e += 0.5 * self.kappa * p.depth * p.depth;
             }
-        }
+        });
         for l in &self.loads {
             let xm = x[l.node];
             let x0 = reference[l.node];
@@ -188,6 +199,12 @@ impl System {
 
     /// Gradient dE/dx per free node (N); the residual force on a node is its negative.
     pub fn gradient(&self, x: &[Point3<f64>], g: &mut Vec<Vector3<f64>>) {
+        self.gradient_in(x, g, Contacts::All)
+    }
+
+    /// [`System::gradient`] visiting only the contact pairs `contacts`, which must hold every
+    /// pair that touches at `x`.
+    pub fn gradient_in(&self, x: &[Point3<f64>], g: &mut Vec<Vector3<f64>>, contacts: Contacts) {
         g.clear();
         g.resize(self.n_free(), Vector3::zeros());
         for el in &self.elements {
@@ -202,11 +219,11 @@ impl System {
                 }
             }
         }
-        for c in &self.contacts {
+        self.for_each_contact(contacts, |c| {
             if let Some(p) = c.shape.penetration(&x[c.node]) {
                 g[c.node] -= p.normal * (self.kappa * p.depth);
             }
-        }
+        });
         for l in &self.loads {
             let v = x[l.node] - l.origin;
             let n = v.norm();
@@ -231,6 +248,19 @@ impl System {
         slack_coupling: f64,
         sink: &mut impl HessianSink,
     ) {
+        self.hessian_blocks_in(x, contact, slack_coupling, Contacts::All, sink)
+    }
+
+    /// [`System::hessian_blocks`] visiting only the contact pairs `contacts`, which must hold
+    /// every pair that touches at `x`.
+    pub fn hessian_blocks_in(
+        &self,
+        x: &[Point3<f64>],
+        contact: ContactCurvature,
+        slack_coupling: f64,
+        contacts: Contacts,
+        sink: &mut impl HessianSink,
+    ) {
         for (idx, el) in self.elements.iter().enumerate() {
             if matches!((el.a, el.b), (End::Fixed(_), End::Fixed(_))) {
                 continue;
@@ -248,11 +278,11 @@ impl System {
         match contact {
             ContactCurvature::Exact | ContactCurvature::Dropped => {
                 let exact = contact == ContactCurvature::Exact;
-                for c in &self.contacts {
+                self.for_each_contact(contacts, |c| {
                     if let Some(p) = c.shape.penetration(&x[c.node]) {
                         sink.diagonal(c.node, &p.hessian(self.kappa, exact));
                     }
-                }
+                });
             }
             ContactCurvature::Convexified => {
                 // Each node's own block (its elements, loads and the normal part of its
@@ -270,14 +300,14 @@ impl System {
                     }
                 }
                 let mut curvature = vec![Matrix3::zeros(); self.n_free()];
-                for c in &self.contacts {
+                self.for_each_contact(contacts, |c| {
                     if let Some(p) = c.shape.penetration(&x[c.node]) {
                         let normal = p.hessian(self.kappa, false);
                         own[c.node] += normal;
                         curvature[c.node] += p.hessian(self.kappa, true) - normal;
                         sink.diagonal(c.node, &normal);
                     }
-                }
+                });
                 for (i, curv) in curvature.iter().enumerate() {
                     if *curv == Matrix3::zeros() {
                         continue;
@@ -330,10 +360,47 @@ impl System {
         })
     }
 
+    /// The indices of the contact pairs whose node at `x` lies within `reach` (mm) of its
+    /// obstacle (see [`CompiledShape::within`]): while no node moves further than `reach`,
+    /// no other pair can touch.
+    pub fn near_contacts(&self, x: &[Point3<f64>], reach: f64, out: &mut Vec<u32>) {
+        out.clear();
+        out.extend(
+            self.contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.shape.within(&x[c.node], reach))
+                .map(|(i, _)| i as u32),
+        );
+    }
+
+    #[inline]
+    fn for_each_contact(&self, contacts: Contacts, mut f: impl FnMut(&Contact)) {
+        match contacts {
+            Contacts::All => self.contacts.iter().for_each(f),
+            Contacts::Near(indices) => {
+                for &i in indices {
+                    f(&self.contacts[i as usize]);
+                }
+            }
+        }
+    }
+
     /// Largest Euclidean norm of a node's gradient (N): the residual force.
     pub fn max_residual(g: &[Vector3<f64>]) -> f64 {
         g.iter().map(|v| v.norm()).fold(0.0, f64::max)
     }
+}
+
+/// Which contact pairs an evaluation of the energy or its derivatives visits.
+#[derive(Debug, Clone, Copy)]
+pub enum Contacts<'a> {
+    /// All of them.
+    All,
+    /// These (indices into [`System::contacts`], ascending), from
+    /// [`System::near_contacts`]: pairs left out contribute exactly zero, so the results are
+    /// those of `All`, bit for bit.
+    Near(&'a [u32]),
 }
 
 /// Receives the Hessian's blocks from [`System::hessian_blocks`].

@@ -198,6 +198,32 @@ impl CompiledShape {
     }
 }
 
+impl CompiledShape {
+    /// Whether `x` lies within `reach` (mm) of the solid, conservatively: inside the ball of
+    /// radius r + reach, or the cylinder of radius r + reach lengthened by `reach` at both
+    /// ends. A point outside cannot penetrate after moving less than `reach`.
+    #[inline]
+    pub fn within(&self, x: &Point3<f64>, reach: f64) -> bool {
+        match *self {
+            CompiledShape::Sphere { center, radius } => {
+                (x - center).norm_squared() < (radius + reach) * (radius + reach)
+            }
+            CompiledShape::Cylinder {
+                start,
+                axis,
+                length,
+                radius,
+            } => {
+                let v = x - start;
+                let t = v.dot(&axis);
+                t > -reach
+                    && t < length + reach
+                    && (v - axis * t).norm_squared() < (radius + reach) * (radius + reach)
+            }
+        }
+    }
+}
+
 impl From<&Shape> for CompiledShape {
     fn from(s: &Shape) -> CompiledShape {
         match s {

@@ -11,7 +11,7 @@ use std::collections::VecDeque;
 
 use nalgebra::{Point3, Vector3};
 
-use super::line_search::backtrack;
+use super::line_search::{Trials, backtrack};
 use super::{Method, Minimum, SolverOptions, Termination};
 use crate::energy::System;
 
@@ -104,8 +104,18 @@ impl Lbfgs {
             } else {
                 1.0
             };
-            let Some(step) = backtrack(system, &x, &g, &dir, alpha0, &mut g_trial, |_, _| {})
-            else {
+            let Some(step) = backtrack(
+                system,
+                &x,
+                &g,
+                &dir,
+                alpha0,
+                &mut g_trial,
+                Trials {
+                    correct: |_, _| {},
+                    near: None,
+                },
+            ) else {
                 if !pairs.is_empty() {
                     pairs.clear();
                     continue;

@@ -6,7 +6,7 @@
 
 use nalgebra::{Point3, Vector3};
 
-use crate::energy::System;
+use crate::energy::{Contacts, System};
 
 /// Result of a line search.
 pub struct Step {
@@ -14,9 +14,19 @@ pub struct Step {
     pub x: Vec<Point3<f64>>,
 }
 
-/// Searches along `dir` from `x` (where the gradient is `g`), starting at `alpha0`; each
-/// trial point `x + alpha dir` is first passed to `correct` (Newton's second-order contact
-/// correction; a no-op for L-BFGS). Returns `None` if no acceptable step was found.
+/// How the line search forms and evaluates its trial points.
+pub struct Trials<'a, F: Fn(f64, &mut [Point3<f64>])> {
+    /// Applied to each trial point `x + alpha dir` (Newton's second-order contact
+    /// correction; nothing for L-BFGS).
+    pub correct: F,
+    /// (pairs, reach): the contact pairs that can touch while no node is further than
+    /// `reach` (mm) from `x` (see [`System::near_contacts`]); a trial point further out is
+    /// evaluated with all pairs, as is every point when `None`.
+    pub near: Option<(&'a [u32], f64)>,
+}
+
+/// Searches along `dir` from `x` (where the gradient is `g`), starting at `alpha0`, with the
+/// trial points `trials` describes. Returns `None` if no acceptable step was found.
 pub fn backtrack(
     system: &System,
     x: &[Point3<f64>],
@@ -24,14 +34,25 @@ pub fn backtrack(
     dir: &[Vector3<f64>],
     alpha0: f64,
     grad_buf: &mut Vec<Vector3<f64>>,
-    correct: impl Fn(f64, &mut [Point3<f64>]),
+    trials: Trials<impl Fn(f64, &mut [Point3<f64>])>,
 ) -> Option<Step> {
     const ARMIJO: f64 = 1e-4;
     let slope: f64 = g.iter().zip(dir).map(|(a, b)| a.dot(b)).sum();
     if slope.is_nan() || slope >= 0.0 {
         return None;
     }
-    let e0 = system.energy(x, x);
+    let pairs = |trial: &[Point3<f64>]| match trials.near {
+        Some((pairs, reach))
+            if trial
+                .iter()
+                .zip(x)
+                .all(|(t, xi)| (t - xi).norm_squared() < reach * reach) =>
+        {
+            Contacts::Near(pairs)
+        }
+        _ => Contacts::All,
+    };
+    let e0 = system.energy_in(x, x, pairs(x));
     let res0 = System::max_residual(g);
     // Loads are measured relative to x, so e0 holds only the elastic and contact terms:
     // their rounding error bounds what an energy difference can resolve.
@@ -42,8 +63,8 @@ pub fn backtrack(
         for ((t, xi), d) in trial.iter_mut().zip(x).zip(dir) {
             *t = xi + d * alpha;
         }
-        correct(alpha, &mut trial);
-        let e1 = system.energy(&trial, x);
+        (trials.correct)(alpha, &mut trial);
+        let e1 = system.energy_in(&trial, x, pairs(&trial));
         if !e1.is_finite() {
             alpha *= 0.25;
             continue;
@@ -55,7 +76,7 @@ pub fn backtrack(
         // The decrease predicted by the slope is below what rounding can resolve:
         // judge the step by the residual instead.
         if (alpha * slope).abs() < 1e-12 * scale && de.abs() < 1e-12 * scale {
-            system.gradient(&trial, grad_buf);
+            system.gradient_in(&trial, grad_buf, pairs(&trial));
             if System::max_residual(grad_buf) < res0 {
                 return Some(Step { x: trial });
             }

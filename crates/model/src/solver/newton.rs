@@ -37,10 +37,10 @@
 
 use nalgebra::{Point3, Vector3};
 
-use super::line_search::backtrack;
+use super::line_search::{Trials, backtrack};
 use super::sparse::SparseHessian;
 use super::{Method, Minimum, SolverOptions, Termination};
-use crate::energy::{ContactCurvature, System};
+use crate::energy::{ContactCurvature, Contacts, System};
 
 /// Most re-guesses of the contact set in one step (each costs a factorisation).
 const MAX_SET_ROUNDS: usize = 8;
@@ -91,6 +91,8 @@ pub struct Newton {
     hessian: SparseHessian,
     n_free: usize,
     contacts: Vec<ModelContact>,
+    /// The contact pairs that can touch in this iteration's steps (indices into the system's).
+    near: Vec<u32>,
 }
 
 impl Newton {
@@ -100,6 +102,7 @@ impl Newton {
             hessian: SparseHessian::new(system),
             n_free: system.n_free(),
             contacts: Vec::new(),
+            near: Vec::new(),
         }
     }
 
@@ -109,29 +112,32 @@ impl Newton {
     /// would send sliding off) fails this test.
     pub fn is_stable(&mut self, system: &System, x: &[Point3<f64>], opts: &SolverOptions) -> bool {
         self.hessian
-            .assemble(system, x, ContactCurvature::Exact, 0.0);
+            .assemble(system, x, ContactCurvature::Exact, 0.0, Contacts::All);
         let scale = self.hessian.max_diagonal().max(1e-12);
         self.hessian
             .add_to_diagonal(opts.regularization.max(1e-9) * scale);
         self.hessian.factorize()
     }
 
-    /// Records every contact of `system` whose node lies within `reach` (mm) of the obstacle's
-    /// surface at `x` (no accepted step moves a node further), with its signed depth and
-    /// normal; the assembled Hessian already holds the closed ones (depth > 0).
+    /// Records the contact pairs of `system` that can touch while no node moves more than
+    /// `reach` (mm) from `x` (no accepted step moves one further), for the energy
+    /// evaluations of this iteration, and those whose node lies within `reach` of the
+    /// obstacle's surface, with signed depth and normal, for the step model (the assembled
+    /// Hessian already holds the closed ones, depth > 0).
     fn collect_contacts(&mut self, system: &System, x: &[Point3<f64>], reach: f64) {
+        system.near_contacts(x, reach, &mut self.near);
         self.contacts.clear();
-        self.contacts
-            .extend(system.contacts.iter().enumerate().filter_map(|(index, c)| {
-                let (depth, normal) = c.shape.signed_depth(&x[c.node], reach)?;
-                Some(ModelContact {
-                    index,
-                    node: c.node,
-                    depth,
-                    normal,
-                    closed: depth > 0.0,
-                })
-            }));
+        self.contacts.extend(self.near.iter().filter_map(|&index| {
+            let c = &system.contacts[index as usize];
+            let (depth, normal) = c.shape.signed_depth(&x[c.node], reach)?;
+            Some(ModelContact {
+                index: index as usize,
+                node: c.node,
+                depth,
+                normal,
+                closed: depth > 0.0,
+            })
+        }));
     }
 
     /// The minimiser of the step model (see the module doc) with the factorised matrix, and
@@ -293,6 +299,7 @@ impl Newton {
             // time. A saddle (a band balanced on the crest of a bone) has a negative
             // eigenvalue: the shift then just exceeds it and the step runs along that
             // direction, cut to `max_step`, which is how the saddle is left.
+            self.collect_contacts(system, &x, opts.max_step);
             self.hessian.assemble(
                 system,
                 &x,
@@ -302,12 +309,12 @@ impl Newton {
                 } else {
                     0.0
                 },
+                Contacts::Near(&self.near),
             );
             let scale = self.hessian.max_diagonal().max(1e-12);
             let floor = opts.regularization * scale;
             let mut tau = (tau_memory * 0.1).max(floor);
             self.hessian.add_to_diagonal(tau);
-            self.collect_contacts(system, &x, opts.max_step);
             let mut step = None;
             let mut factorized_once = false;
             for attempt in 0..40 {
@@ -325,7 +332,11 @@ impl Newton {
                         let correct = |alpha: f64, trial: &mut [Point3<f64>]| {
                             second_order_correction(system, contacts, &dir, alpha, trial)
                         };
-                        step = backtrack(system, &x, &g, &dir, alpha0, &mut g_trial, correct);
+                        let trials = Trials {
+                            correct,
+                            near: Some((self.near.as_slice(), opts.max_step)),
+                        };
+                        step = backtrack(system, &x, &g, &dir, alpha0, &mut g_trial, trials);
                         if step.is_some() {
                             break;
                         }

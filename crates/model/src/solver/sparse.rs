@@ -27,7 +27,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use nalgebra::{Matrix3, Point3, Vector3};
 
-use crate::energy::{ContactCurvature, End, HessianSink, System};
+use crate::energy::{ContactCurvature, Contacts, End, HessianSink, System};
 
 const NONE: usize = usize::MAX;
 
@@ -206,18 +206,20 @@ impl SparseHessian {
         self.diag[self.inv[node]] += h;
     }
 
-    /// Assembles the Hessian of `system` at `x`.
+    /// Assembles the Hessian of `system` at `x`, visiting the contact pairs `contacts`
+    /// (see [`System::hessian_blocks_in`]).
     pub fn assemble(
         &mut self,
         system: &System,
         x: &[Point3<f64>],
         contact: ContactCurvature,
         slack_coupling: f64,
+        contacts: Contacts,
     ) {
         self.diag.iter_mut().for_each(|b| *b = Matrix3::zeros());
         self.a_val.iter_mut().for_each(|b| *b = Matrix3::zeros());
         let mut sink = Assembler { h: self, system };
-        system.hessian_blocks(x, contact, slack_coupling, &mut sink);
+        system.hessian_blocks_in(x, contact, slack_coupling, contacts, &mut sink);
     }
 
     /// Adds `shift` to every diagonal entry of the assembled matrix.
@@ -366,8 +368,12 @@ impl Pivot {
     /// U D^-1 (D is symmetric, so row by row: (D^-1 u_row)^T).
     #[inline]
     fn right_divide(&self, u: &Matrix3<f64>) -> Matrix3<f64> {
-        let rows = [0, 1, 2].map(|j| self.solve(&u.row(j).transpose()).transpose());
-        Matrix3::from_rows(&rows)
+        // U D^-1 = (D^-1 U^T)^T, column by column of U^T.
+        let ut = u.transpose();
+        let c0 = self.solve(&ut.column(0).into_owned());
+        let c1 = self.solve(&ut.column(1).into_owned());
+        let c2 = self.solve(&ut.column(2).into_owned());
+        Matrix3::from_columns(&[c0, c1, c2]).transpose()
     }
 }
 

@@ -2,7 +2,7 @@
 //! random taut network with contacts and loads. Everything the Newton solver does rests on
 //! these two derivatives being right.
 
-use extensor_model::energy::{ContactCurvature, HessianSink, System};
+use extensor_model::energy::{ContactCurvature, Contacts, HessianSink, System};
 use extensor_model::geometry::Shape;
 use nalgebra::{DMatrix, Matrix3, Point3, Vector3};
 use rand::rngs::ChaCha8Rng;
@@ -181,4 +181,60 @@ fn contact_curvature_is_the_only_indefinite_part() {
     let eig = sink.h.symmetric_eigenvalues();
     let min = eig.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(min > -1e-9 * eig.amax(), "smallest eigenvalue {min}");
+}
+
+/// The solver evaluates only the contact pairs within reach of the current point
+/// (`System::near_contacts`); a pair left out cannot touch while no node moves further, so
+/// energy, gradient and Hessian at any point within reach are those of all pairs, bit for
+/// bit (the results stay independent of that optimisation).
+#[test]
+fn near_contact_pairs_give_the_same_numbers_bit_for_bit() {
+    for seed in 0..5 {
+        let (scene, x0) = random_network(seed);
+        let system = System::new(&scene);
+        let reach = 1.5;
+        let mut near = Vec::new();
+        system.near_contacts(&x0, reach, &mut near);
+        assert!(
+            near.len() < system.contacts.len(),
+            "seed {seed}: nothing left out"
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
+        for _ in 0..20 {
+            let x: Vec<Point3<f64>> = x0
+                .iter()
+                .map(|p| {
+                    let v = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+                    p + v.normalize() * (0.999 * reach * rng.random_range(0.0..1.0))
+                })
+                .collect();
+            let all = system.energy(&x, &x0);
+            assert_eq!(
+                all.to_bits(),
+                system.energy_in(&x, &x0, Contacts::Near(&near)).to_bits()
+            );
+            let (mut g_all, mut g_near) = (Vec::new(), Vec::new());
+            system.gradient(&x, &mut g_all);
+            system.gradient_in(&x, &mut g_near, Contacts::Near(&near));
+            assert_eq!(g_all, g_near);
+            let n = 3 * x.len();
+            let mut h_all = Dense {
+                h: DMatrix::zeros(n, n),
+                system: &system,
+            };
+            let mut h_near = Dense {
+                h: DMatrix::zeros(n, n),
+                system: &system,
+            };
+            system.hessian_blocks(&x, ContactCurvature::Convexified, 0.01, &mut h_all);
+            system.hessian_blocks_in(
+                &x,
+                ContactCurvature::Convexified,
+                0.01,
+                Contacts::Near(&near),
+                &mut h_near,
+            );
+            assert_eq!(h_all.h, h_near.h);
+        }
+    }
 }
