@@ -34,6 +34,11 @@ fn bench(c: &mut Criterion) {
         let nearby = assemble(&model, posture, &loads(2.9 * 1.05)).unwrap();
         let mut solver = SceneSolver::new(&scene);
         let eq = solver.solve(&scene, None, &opts).unwrap();
+        let warm = solver.solve(&nearby, Some(&eq.positions), &opts).unwrap();
+        eprintln!(
+            "full/{name}: cold {} iterations, warm {} iterations",
+            eq.minimum.iterations, warm.minimum.iterations
+        );
         let mut group = c.benchmark_group(format!("full/{name}"));
         group.sample_size(20);
         group.bench_function("cold (analysis reused)", |b| {

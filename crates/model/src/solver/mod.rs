@@ -43,7 +43,8 @@ pub struct SolverOptions {
     pub tolerance: f64,
     /// Iteration limit.
     pub max_iterations: usize,
-    /// Largest displacement of any node in one step (mm).
+    /// Largest displacement of any node in one step (mm); also how far from a node the
+    /// Newton step looks for contact pairs that may close.
     pub max_step: f64,
     /// Relative diagonal regularisation of the Newton system: the shift is this times the
     /// largest diagonal entry. It fixes the position of slack nodes, which the energy
