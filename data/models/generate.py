@@ -567,6 +567,21 @@ def build(full):
              "flexor", pre_strain=PRE_STRAIN, element_length=FLEXOR_ELEMENT_LENGTH,
              obstacles=FLEXOR_OBSTACLES,
              note="flexor digitorum profundus under pulleys c, d and e into P3 [A]")
+    # Flexor sheath [A]: the pulleys c-e are cylinders a tendon lies against, not rings, and
+    # with the MCP ab/adducted a flexor pulled toward its forearm origin slides along them
+    # and off their ends (with abduction of 6-10 deg and flexor loads of 1-6 N, 3 of 100
+    # random postures of the full model; the energy is discontinuous at a cylinder's end
+    # face, so no equilibrium exists there). The fibrous sheath holds the tendons on the
+    # palmar midline: line guides at each pulley waypoint, both sides. Courses along the bone:
+    # FDP at c and d glides proximally with its PIP and DIP excursions (7.5 and 5 mm/rad: 17
+    # mm from extension to flexion), at e with the DIP's (6 mm), FDS at c and d with the
+    # PIP's (11 mm); 2 mm more each way for stretch.
+    for node, glide_min in (("fds.pulley_c", -13.0), ("fds.pulley_d", -13.0),
+                            ("fdp.pulley_c", -19.0), ("fdp.pulley_d", -19.0),
+                            ("fdp.pulley_e", -8.0)):
+        for s, sg in SIDES.items():
+            b.line_guide(f"flexor_sheath_{node}_{s}", "flexor_sheath", node, sg, glide_min, 2.0,
+                         note=f"holds {node} on the palmar midline from the {SIDE_NAME[s]} side [A]")
     b.muscle("FDS", "FDS.muscle", ORIGINS["FDS"], note="flexor digitorum superficialis [A]")
     b.muscle("FDP", "FDP.muscle", ORIGINS["FDP"], note="flexor digitorum profundus [A]")
     return b.document()

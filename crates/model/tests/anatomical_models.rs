@@ -38,10 +38,11 @@ const ALL_MUSCLES: [&str; 6] = ["EDC", "UI", "RI", "LU", "FDS", "FDP"];
 const MEDIAL_CHAIN: [&str; 3] = ["edc_tendon", "extensor_medial_band", "medial_tendon"];
 const LATERAL_BANDS: [(&str, f64); 2] =
     [("ulnar_lateral_band", 1.0), ("radial_lateral_band", -1.0)];
-const RESTRAINTS: [&str; 3] = [
+const RESTRAINTS: [&str; 4] = [
     "sagittal_band",
     "midline_restraint",
     "transverse_retinacular_ligament",
+    "flexor_sheath",
 ];
 
 fn load(path: &str) -> Model {
@@ -83,8 +84,11 @@ impl Solved {
         angles: [f64; 3],
         loads: &Loads,
     ) -> Solved {
+        Solved::at(model, name, posture_name, posture(angles), loads)
+    }
+
+    fn at(model: &Model, name: &str, posture_name: &str, p: Posture, loads: &Loads) -> Solved {
         let label = format!("{name} at {posture_name} under {loads:?}");
-        let p = posture(angles);
         let scene = assemble(model, p, loads).unwrap_or_else(|e| panic!("{label}: {e}"));
         let eq =
             solve(&scene, &SolverOptions::default()).unwrap_or_else(|e| panic!("{label}: {e}"));
@@ -817,6 +821,58 @@ fn flexors_run_under_their_pulleys() {
             let s = Solved::new(&model, "trivial", posture_name, angles, &loads);
             check_all(&s);
             check_flexor(&s, &model, string, pulleys, insertion);
+        }
+    }
+}
+
+/// With the MCP ab/adducted a flexor is pulled sideways, toward its forearm origin. The
+/// pulleys are cylinders it lies against, not rings: without the flexor sheath guides it slid
+/// along pulley c and off its end, where the penalty energy is discontinuous and has no
+/// equilibrium (MCP 7, PIP 34, DIP 48 deg, abduction -5.7 deg, EDC 3.9 N, FDP 1.7 N, LU 1.6 N
+/// was such a case: the solver stopped at 24 N). Now each waypoint stays between the ends
+/// of its pulley, and both models converge to a stable equilibrium.
+#[test]
+fn flexors_stay_under_their_pulleys_with_the_mcp_abducted() {
+    for (path, name) in [(FULL, "full"), (TRIVIAL, "trivial")] {
+        let model = load(path);
+        for abd in [-10.0, -5.7, 10.0] {
+            let mut p = Posture::new(7.0, 34.0, 48.0);
+            p.abd = abd;
+            let loads: Loads = [("EDC", 3.9), ("FDP", 1.7), ("LU", 1.6), ("FDS", 2.0)]
+                .iter()
+                .map(|&(m, f)| (m.to_string(), f))
+                .collect();
+            let s = Solved::at(&model, name, &format!("abduction {abd}"), p, &loads);
+            check_converged(&s);
+            for (node, pulley) in [
+                ("fds.pulley_c", "c"),
+                ("fds.pulley_d", "d"),
+                ("fdp.pulley_c", "c"),
+                ("fdp.pulley_d", "d"),
+                ("fdp.pulley_e", "e"),
+            ] {
+                let p = model
+                    .skeleton
+                    .pulleys
+                    .iter()
+                    .find(|q| q.name == pulley)
+                    .expect("a pulley");
+                let i = s
+                    .scene
+                    .nodes
+                    .iter()
+                    .position(|n| n.name == node)
+                    .expect("a waypoint");
+                let local = s.pose.pose(p.body).inverse_transform_point(&s.pos(i));
+                let half = 0.5 * p.length;
+                assert!(
+                    (local.z - p.center[2]).abs() < half - 0.5,
+                    "{}: {node} at z = {:.2} mm, pulley {pulley} spans {:.1} +- {half}",
+                    s.label,
+                    local.z,
+                    p.center[2]
+                );
+            }
         }
     }
 }
