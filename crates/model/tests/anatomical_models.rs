@@ -877,6 +877,50 @@ fn flexors_stay_under_their_pulleys_with_the_mcp_abducted() {
     }
 }
 
+/// Postures and loads the study never uses, drawn at random (seeded): MCP 0-90, PIP 0-100,
+/// DIP 0-80, ab/adduction -10 to 10 deg, each of the six muscles off (a quarter of the
+/// time) or at 0-6 N. Every one converges to a stable equilibrium with nothing inside a bone,
+/// cold from the drape and warm after a 5 % change of the loads: a user's experiment should
+/// not find the solver's limits. (A sweep of 100 such cases per model, run when this test
+/// was written: mean cold iterations 144 and 134, warm 8 and 5, none failed; before the
+/// flexor sheath guides 3 and 2 failed, see the test above.)
+#[test]
+fn random_postures_and_loads_converge() {
+    use rand::rngs::ChaCha8Rng;
+    use rand::{RngExt, SeedableRng};
+    for (path, name) in [(FULL, "full"), (TRIVIAL, "trivial")] {
+        let model = load(path);
+        let mut rng = ChaCha8Rng::seed_from_u64(2026);
+        for case in 0..12 {
+            let mut p = Posture::new(
+                rng.random_range(0.0..90.0),
+                rng.random_range(0.0..100.0),
+                rng.random_range(0.0..80.0),
+            );
+            p.abd = rng.random_range(-10.0..10.0);
+            let loads: Loads = ALL_MUSCLES
+                .iter()
+                .map(|m| {
+                    let off = rng.random_range(0.0..1.0) < 0.25;
+                    (
+                        m.to_string(),
+                        if off { 0.0 } else { rng.random_range(0.0..6.0) },
+                    )
+                })
+                .collect();
+            let s = Solved::at(&model, name, &format!("case {case}, {p:?}"), p, &loads);
+            check_converged(&s);
+            check_not_inside(&s);
+            let nearby: Loads = loads.iter().map(|(m, f)| (m.clone(), f * 1.05)).collect();
+            let scene = assemble(&model, p, &nearby).expect("assembled once already");
+            let warm = SceneSolver::new(&scene)
+                .solve(&scene, Some(&s.eq.positions), &SolverOptions::default())
+                .unwrap_or_else(|e| panic!("{}, warm: {e}", s.label));
+            assert!(warm.minimum.converged(), "{}, warm", s.label);
+        }
+    }
+}
+
 /// Each extensor alone in the full model, in the three postures. The EDC alone pulls the
 /// medial band proximally on the lateral bands: the extensor lateral fibres, from the medial
 /// band distally into the lateral bands, carry force (in extension and flexion; at
