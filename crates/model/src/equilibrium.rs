@@ -4,6 +4,7 @@ use nalgebra::Point3;
 
 use crate::energy::System;
 use crate::error::ModelError;
+use crate::geometry::CompiledShape;
 use crate::readout::Readout;
 use crate::scene::{Scene, SceneSolution};
 use crate::solver::{Lbfgs, Method, Minimum, Newton, NotConverged, SolverOptions};
@@ -88,9 +89,12 @@ impl SceneSolver {
             Method::Lbfgs => Lbfgs::default().minimize(&self.system, x0, opts),
         };
         if !minimum.converged() {
+            let (worst_node, hint) = diagnose(scene, &self.system, &minimum.x, opts.tolerance);
             return Err(ModelError::NotConverged(Box::new(NotConverged {
                 last: minimum,
                 tolerance: opts.tolerance,
+                worst_node,
+                hint,
             })));
         }
         let mut positions: Vec<Point3<f64>> = scene
@@ -115,7 +119,8 @@ impl SceneSolver {
     /// tolerance, then the scene's own kappa to the asked tolerance. A stiff penalty makes
     /// nodes chatter on and off the surfaces while the network finds its shape; a soft one
     /// lets it settle first. Only the last stage decides convergence; the iterations and
-    /// residuals of all stages are reported.
+    /// residuals of all stages are reported, and they share `opts.max_iterations` (a soft
+    /// stage may use at most a third of what is left, so the last always has the most).
     fn minimize_with_continuation(
         &mut self,
         x0: Vec<Point3<f64>>,
@@ -129,6 +134,7 @@ impl SceneSolver {
             soft.kappa *= factor;
             let stage = SolverOptions {
                 tolerance: opts.tolerance.max(1e-3),
+                max_iterations: (opts.max_iterations - iterations) / 3,
                 ..*opts
             };
             let m = self.newton.minimize(&soft, x, &stage);
@@ -136,12 +142,71 @@ impl SceneSolver {
             history.extend(m.residual_history);
             x = m.x;
         }
-        let mut last = self.newton.minimize(&self.system, x, opts);
+        let last_stage = SolverOptions {
+            max_iterations: opts.max_iterations - iterations,
+            ..*opts
+        };
+        let mut last = self.newton.minimize(&self.system, x, &last_stage);
         last.iterations += iterations;
         history.extend(last.residual_history);
         last.residual_history = history;
         last
     }
+}
+
+/// How close to a cylinder's end face (mm, along its axis) a node counts as caught on it.
+const END_FACE_BAND: f64 = 0.01;
+
+/// The node with the largest residual force at `x` (free positions), and a hint if a node
+/// with a residual above the tolerance lies on the end face of a finite cylinder (within
+/// `END_FACE_BAND` of it, radially inside): the penalty counts only between a cylinder's ends
+/// (DESIGN.md), so the energy jumps there, and a string pulled across the edge has no
+/// equilibrium.
+fn diagnose(
+    scene: &Scene,
+    system: &System,
+    x: &[Point3<f64>],
+    tolerance: f64,
+) -> (Option<(String, f64)>, Option<String>) {
+    let mut g = Vec::new();
+    system.gradient(x, &mut g);
+    let worst = g.iter().enumerate().map(|(f, v)| (f, v.norm())).fold(
+        None,
+        |best: Option<(usize, f64)>, (f, r)| match best {
+            Some((_, b)) if b >= r => best,
+            _ => Some((f, r)),
+        },
+    );
+    let worst_node = worst.map(|(f, r)| (scene.nodes[system.node_of_free[f]].name.clone(), r));
+    let caught = scene.contacts.iter().find_map(|&[n, o]| {
+        let f = system.free_of_node[n]?;
+        if g[f].norm() <= tolerance {
+            return None;
+        }
+        let obstacle = &scene.obstacles[o];
+        let CompiledShape::Cylinder {
+            start,
+            axis,
+            length,
+            radius,
+        } = CompiledShape::from(&obstacle.shape)
+        else {
+            return None;
+        };
+        let v = x[f] - start;
+        let t = v.dot(&axis);
+        let on_face = t.abs() < END_FACE_BAND || (t - length).abs() < END_FACE_BAND;
+        let inside = (v - axis * t).norm() < radius;
+        (on_face && inside).then(|| {
+            format!(
+                "node {} is caught on an end face of obstacle {}, where the contact energy is \
+                 discontinuous (a cylinder counts only between its ends), so there may be no \
+                 equilibrium: lengthen the obstacle or restrain the string",
+                scene.nodes[n].name, obstacle.name
+            )
+        })
+    });
+    (worst_node, caught)
 }
 
 /// Solves one scene from its own starting positions.

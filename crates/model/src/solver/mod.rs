@@ -139,6 +139,12 @@ pub struct NotConverged {
     pub last: Minimum,
     /// The tolerance that was asked for (N).
     pub tolerance: f64,
+    /// The node with the largest residual force at the last state (its name) and that force
+    /// (N); `None` where the minimiser was called without a scene.
+    pub worst_node: Option<(String, f64)>,
+    /// What the scene's geometry says about the failure, where it says something: a node
+    /// caught on the end face of a finite cylinder, where the contact energy is discontinuous.
+    pub hint: Option<String>,
 }
 
 impl fmt::Display for NotConverged {
@@ -151,6 +157,13 @@ impl fmt::Display for NotConverged {
             self.last.termination,
             self.last.max_residual,
             self.tolerance
-        )
+        )?;
+        if let Some((node, force)) = &self.worst_node {
+            write!(f, "; the largest is {force:.3e} N at node {node}")?;
+        }
+        if let Some(hint) = &self.hint {
+            write!(f, "; {hint}")?;
+        }
+        Ok(())
     }
 }

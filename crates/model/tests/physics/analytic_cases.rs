@@ -5,7 +5,7 @@
 use std::f64::consts::FRAC_PI_2;
 
 use extensor_model::geometry::Shape;
-use extensor_model::{Equilibrium, Scene, SolverOptions, solve};
+use extensor_model::{Equilibrium, ModelError, Scene, SolverOptions, solve};
 use nalgebra::{Point3, Vector3};
 
 use crate::common::{Builder, arc, p, segment};
@@ -324,4 +324,48 @@ fn a_string_over_a_sphere_is_a_saddle_until_restrained() {
     }
     let restrained = solve(&b.scene, &tight()).unwrap();
     assert_eq!(restrained.minimum.stable, Some(true));
+}
+
+/// The penalty counts only between a cylinder's ends (DESIGN.md), so the energy jumps where
+/// a node crosses an end face, and a string pulled across that edge may have no equilibrium
+/// (a flexor slipping off the end of a pulley in an ab/adducted finger was such a case).
+/// When a solve stops there, the error names the node with the largest residual and says
+/// that a node is caught on the end face of which obstacle. Here the solve is stopped at its
+/// start (no iterations allowed), with a node 0.005 mm inside a rod's end face.
+#[test]
+fn a_node_caught_on_a_cylinder_end_face_is_named() {
+    let mut b = Builder::new(1000.0);
+    let a = b.node([-5.0, 0.5, 9.995], true);
+    let m = b.node([0.0, 0.5, 9.995], false);
+    let c = b.node([5.0, 0.5, 14.0], true);
+    b.element(a, m, 4.0, 50.0);
+    b.element(m, c, 4.0, 50.0);
+    let o = b.obstacle(
+        "rod",
+        "ground",
+        Shape::Cylinder {
+            start: [0.0, 0.0, 0.0],
+            end: [0.0, 0.0, 10.0],
+            radius: 1.0,
+        },
+    );
+    b.contact_all(o);
+    let opts = SolverOptions {
+        max_iterations: 0,
+        ..SolverOptions::default()
+    };
+    let err = solve(&b.scene, &opts).expect_err("no iterations allowed");
+    let text = err.to_string();
+    assert!(text.contains("at node n1"), "{text}");
+    assert!(
+        text.contains("node n1 is caught on an end face of obstacle rod"),
+        "{text}"
+    );
+    let ModelError::NotConverged(nc) = err else {
+        panic!("{text}")
+    };
+    assert_eq!(
+        nc.last.iterations, 0,
+        "the stages share the iteration budget"
+    );
 }
