@@ -34,3 +34,16 @@ impl Provenance {
         }
     }
 }
+
+/// Writes a run's JSON summary (which carries its [`Provenance`]) pretty-printed with a final
+/// newline, atomically: a reader never sees half of it.
+pub fn write_summary(
+    path: &std::path::Path,
+    summary: &serde_json::Value,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let text = serde_json::to_string_pretty(summary)? + "\n";
+    Ok(extensor_model::error::write_atomically(
+        path,
+        text.as_bytes(),
+    )?)
+}

@@ -129,19 +129,20 @@ impl SceneSolver {
         let mut x = x0;
         let mut iterations = 0;
         let mut history = Vec::new();
+        let kappa = self.system.kappa;
         for factor in [0.03, 0.3] {
-            let mut soft = self.system.clone();
-            soft.kappa *= factor;
+            self.system.kappa = kappa * factor;
             let stage = SolverOptions {
                 tolerance: opts.tolerance.max(1e-3),
                 max_iterations: (opts.max_iterations - iterations) / 3,
                 ..*opts
             };
-            let m = self.newton.minimize(&soft, x, &stage);
+            let m = self.newton.minimize(&self.system, x, &stage);
             iterations += m.iterations;
             history.extend(m.residual_history);
             x = m.x;
         }
+        self.system.kappa = kappa;
         let last_stage = SolverOptions {
             max_iterations: opts.max_iterations - iterations,
             ..*opts

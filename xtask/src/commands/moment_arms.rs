@@ -156,9 +156,9 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
         "max_abs_difference_torque_vs_excursion_mm": rows.iter().map(|r| (r.by_torque_mm - r.by_excursion_mm).abs()).fold(0.0, f64::max),
         "provenance": Provenance::now(),
     });
-    extensor_model::error::write_atomically(
+    crate::provenance::write_summary(
         &a.out.join(format!("{}_moment_arms.json", model.file.name)),
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+        &summary,
     )?;
     let svg = a.out.join(format!("{}_moment_arms.svg", model.file.name));
     plot(&rows, &muscles, &model.file.name, &svg, angle)?;

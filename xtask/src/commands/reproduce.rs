@@ -163,10 +163,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         "cases": cases,
         "provenance": Provenance::now(),
     });
-    extensor_model::error::write_atomically(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
-    )?;
+    crate::provenance::write_summary(&dir.join("summary.json"), &summary)?;
     let mut report = String::from("# extensor: reproduction of the study\n\n");
     let _ = writeln!(report, "Revision `{}`.\n", Provenance::now().git_revision);
     report.push_str("## Equilibria (experiments/equilibria.json)\n\n");
