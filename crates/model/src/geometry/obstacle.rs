@@ -117,24 +117,12 @@ pub enum CompiledShape {
 }
 
 impl CompiledShape {
-    /// The penetration of `x`, or `None` if it is outside (see [`Shape::penetration`]).
+    /// The vector from the centre (sphere) or from the axis (cylinder, where `x` projects
+    /// between its ends; `None` elsewhere) to `x`, the radius, and the cylinder's axis.
     #[inline]
-    pub fn penetration(&self, x: &Point3<f64>) -> Option<Penetration> {
+    fn radial(&self, x: &Point3<f64>) -> Option<(Vector3<f64>, f64, Option<Vector3<f64>>)> {
         match *self {
-            CompiledShape::Sphere { center, radius } => {
-                let v = x - center;
-                let d2 = v.norm_squared();
-                if d2 >= radius * radius {
-                    return None;
-                }
-                let d = d2.sqrt();
-                Some(Penetration {
-                    depth: radius - d,
-                    normal: unit_or(v, d, Vector3::y),
-                    distance: d,
-                    axis: None,
-                })
-            }
+            CompiledShape::Sphere { center, radius } => Some((x - center, radius, None)),
             CompiledShape::Cylinder {
                 start,
                 axis,
@@ -143,62 +131,43 @@ impl CompiledShape {
             } => {
                 let v = x - start;
                 let t = v.dot(&axis);
-                if t <= 0.0 || t >= length {
-                    return None;
-                }
-                let w = v - axis * t;
-                let d2 = w.norm_squared();
-                if d2 >= radius * radius {
-                    return None;
-                }
-                let d = d2.sqrt();
-                Some(Penetration {
-                    depth: radius - d,
-                    normal: unit_or(w, d, || any_perpendicular(&axis)),
-                    distance: d,
-                    axis: Some(axis),
-                })
+                (t > 0.0 && t < length).then(|| (v - axis * t, radius, Some(axis)))
             }
         }
     }
-}
 
-impl CompiledShape {
+    /// The penetration of `x`, or `None` if it is outside (see [`Shape::penetration`]).
+    #[inline]
+    pub fn penetration(&self, x: &Point3<f64>) -> Option<Penetration> {
+        let (w, radius, axis) = self.radial(x)?;
+        let d2 = w.norm_squared();
+        if d2 >= radius * radius {
+            return None;
+        }
+        let d = d2.sqrt();
+        Some(Penetration {
+            depth: radius - d,
+            normal: outward(w, d, axis),
+            distance: d,
+            axis,
+        })
+    }
+
     /// Signed depth r - d (mm, negative outside) and outward unit normal of `x` relative to
     /// the surface, where `x` is within `reach` (mm) of it: of the sphere, or of the
     /// cylinder's mantle between its end faces (`None` elsewhere). Inside, it agrees with
     /// [`CompiledShape::penetration`].
     #[inline]
     pub fn signed_depth(&self, x: &Point3<f64>, reach: f64) -> Option<(f64, Vector3<f64>)> {
-        let (w, radius, axis) = match *self {
-            CompiledShape::Sphere { center, radius } => (x - center, radius, None),
-            CompiledShape::Cylinder {
-                start,
-                axis,
-                length,
-                radius,
-            } => {
-                let v = x - start;
-                let t = v.dot(&axis);
-                if t <= 0.0 || t >= length {
-                    return None;
-                }
-                (v - axis * t, radius, Some(axis))
-            }
-        };
+        let (w, radius, axis) = self.radial(x)?;
         let d2 = w.norm_squared();
         if d2 > (radius + reach) * (radius + reach) {
             return None;
         }
         let d = d2.sqrt();
-        let normal = unit_or(w, d, || {
-            axis.map_or(Vector3::y(), |a| any_perpendicular(&a))
-        });
-        Some((radius - d, normal))
+        Some((radius - d, outward(w, d, axis)))
     }
-}
 
-impl CompiledShape {
     /// Whether `x` lies within `reach` (mm) of the solid, conservatively: inside the ball of
     /// radius r + reach, or the cylinder of radius r + reach lengthened by `reach` at both
     /// ends. A point outside cannot penetrate after moving less than `reach`.
@@ -245,9 +214,15 @@ impl From<&Shape> for CompiledShape {
     }
 }
 
+/// The outward unit normal along `w` (of length `norm`); at the centre or on the axis, where
+/// every direction is as good, +y or a direction perpendicular to the axis.
 #[inline]
-fn unit_or(v: Vector3<f64>, norm: f64, fallback: impl FnOnce() -> Vector3<f64>) -> Vector3<f64> {
-    if norm > 1e-12 { v / norm } else { fallback() }
+fn outward(w: Vector3<f64>, norm: f64, axis: Option<Vector3<f64>>) -> Vector3<f64> {
+    if norm > 1e-12 {
+        w / norm
+    } else {
+        axis.map_or(Vector3::y(), |a| any_perpendicular(&a))
+    }
 }
 
 fn any_perpendicular(a: &Vector3<f64>) -> Vector3<f64> {
