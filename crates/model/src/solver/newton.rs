@@ -63,10 +63,10 @@ struct ModelContact {
 /// sec. 15.6): the step model predicts each closed contact's depth to first order,
 /// d - alpha n.dir, but a node sliding along a curved bone loses depth to second order
 /// (|p_t|^2 / 2r: 0.003 mm for 0.18 mm on a 5 mm head, ten times a typical depth) and the
-/// contact opens; the plain step lets nodes lift off the joint heads they slide on
-/// (the Maratos effect of SQP methods). Each such node is moved back along its normal to the depth the
-/// model predicted. The correction is O(alpha^2 |dir|^2), so it vanishes as the steps do,
-/// and the line search still judges the corrected point by its energy.
+/// contact opens; the plain step lets nodes lift off the joint heads they slide on (the
+/// Maratos effect of SQP methods). Each such node is moved back along its normal to the
+/// depth the model predicted. The correction is O(alpha^2 |dir|^2), so it vanishes as the
+/// steps do, and the line search still judges the corrected point by its energy.
 fn second_order_correction(
     system: &System,
     contacts: &[ModelContact],
