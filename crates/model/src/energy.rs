@@ -261,12 +261,22 @@ impl System {
         contacts: Contacts,
         sink: &mut impl HessianSink,
     ) {
+        // For `Convexified`: each node's own block, its taut elements' share first.
+        let mut own = (contact == ContactCurvature::Convexified)
+            .then(|| vec![Matrix3::zeros(); self.n_free()]);
         for (idx, el) in self.elements.iter().enumerate() {
             if matches!((el.a, el.b), (End::Fixed(_), End::Fixed(_))) {
                 continue;
             }
             if let Some(block) = self.element_block(x, el) {
                 sink.element(idx, &block);
+                if let Some(own) = own.as_mut() {
+                    for e in [el.a, el.b] {
+                        if let End::Free(i) = e {
+                            own[i] += block;
+                        }
+                    }
+                }
             } else if slack_coupling > 0.0 {
                 let (d, l, _) = self.stretch(x, el);
                 if l > 0.0 {
@@ -289,16 +299,7 @@ impl System {
                 // contacts) is positive semidefinite; the negative curvature of its contacts
                 // is kept only as far as the block stays so, which leaves the exact Hessian
                 // near a stable equilibrium and a convex model deep inside a bone.
-                let mut own = vec![Matrix3::zeros(); self.n_free()];
-                for el in &self.elements {
-                    if let Some(block) = self.element_block(x, el) {
-                        for e in [el.a, el.b] {
-                            if let End::Free(i) = e {
-                                own[i] += block;
-                            }
-                        }
-                    }
-                }
+                let mut own = own.expect("allocated for Convexified");
                 let mut curvature = vec![Matrix3::zeros(); self.n_free()];
                 self.for_each_contact(contacts, |c| {
                     if let Some(p) = c.shape.penetration(&x[c.node]) {
