@@ -278,8 +278,16 @@ impl Newton {
         };
         // The diagonal shift of the last iteration (N/mm).
         let mut tau_memory: f64 = 0.0;
+        let mut near_valid = false;
         for it in 0..=opts.max_iterations {
-            system.gradient(&x, &mut g);
+            // The pairs near the last iterate hold every pair that can touch at x if the
+            // step stayed within their reach: no pass over all pairs then.
+            let pairs = if near_valid {
+                Contacts::Near(&self.near)
+            } else {
+                Contacts::All
+            };
+            system.gradient_in(&x, &mut g, pairs);
             let res = System::max_residual(&g);
             history.push(res);
             if !res.is_finite() {
@@ -358,7 +366,10 @@ impl Newton {
             }
             tau_memory = tau;
             match step {
-                Some(s) => x = s.x,
+                Some(s) => {
+                    x = s.x;
+                    near_valid = s.within_reach;
+                }
                 None => {
                     let why = if factorized_once {
                         Termination::LineSearchFailed
