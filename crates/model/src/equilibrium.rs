@@ -185,20 +185,8 @@ fn diagnose(
             return None;
         }
         let obstacle = &scene.obstacles[o];
-        let CompiledShape::Cylinder {
-            start,
-            axis,
-            length,
-            radius,
-        } = CompiledShape::from(&obstacle.shape)
-        else {
-            return None;
-        };
-        let v = x[f] - start;
-        let t = v.dot(&axis);
-        let on_face = t.abs() < END_FACE_BAND || (t - length).abs() < END_FACE_BAND;
-        let inside = (v - axis * t).norm() < radius;
-        (on_face && inside).then(|| {
+        let on_face = CompiledShape::from(&obstacle.shape).on_end_face(&x[f], END_FACE_BAND);
+        on_face.then(|| {
             format!(
                 "node {} is caught on an end face of obstacle {}, where the contact energy is \
                  discontinuous (a cylinder counts only between its ends), so there may be no \

@@ -118,9 +118,14 @@ pub enum CompiledShape {
 
 impl CompiledShape {
     /// The vector from the centre (sphere) or from the axis (cylinder, where `x` projects
-    /// between its ends; `None` elsewhere) to `x`, the radius, and the cylinder's axis.
+    /// between its ends, moved `extend` mm outward; `None` elsewhere) to `x`, the radius,
+    /// and the cylinder's axis.
     #[inline]
-    fn radial(&self, x: &Point3<f64>) -> Option<(Vector3<f64>, f64, Option<Vector3<f64>>)> {
+    fn radial(
+        &self,
+        x: &Point3<f64>,
+        extend: f64,
+    ) -> Option<(Vector3<f64>, f64, Option<Vector3<f64>>)> {
         match *self {
             CompiledShape::Sphere { center, radius } => Some((x - center, radius, None)),
             CompiledShape::Cylinder {
@@ -131,7 +136,7 @@ impl CompiledShape {
             } => {
                 let v = x - start;
                 let t = v.dot(&axis);
-                (t > 0.0 && t < length).then(|| (v - axis * t, radius, Some(axis)))
+                (t > -extend && t < length + extend).then(|| (v - axis * t, radius, Some(axis)))
             }
         }
     }
@@ -139,7 +144,7 @@ impl CompiledShape {
     /// The penetration of `x`, or `None` if it is outside (see [`Shape::penetration`]).
     #[inline]
     pub fn penetration(&self, x: &Point3<f64>) -> Option<Penetration> {
-        let (w, radius, axis) = self.radial(x)?;
+        let (w, radius, axis) = self.radial(x, 0.0)?;
         let d2 = w.norm_squared();
         if d2 >= radius * radius {
             return None;
@@ -159,7 +164,7 @@ impl CompiledShape {
     /// [`CompiledShape::penetration`].
     #[inline]
     pub fn signed_depth(&self, x: &Point3<f64>, reach: f64) -> Option<(f64, Vector3<f64>)> {
-        let (w, radius, axis) = self.radial(x)?;
+        let (w, radius, axis) = self.radial(x, 0.0)?;
         let d2 = w.norm_squared();
         if d2 > (radius + reach) * (radius + reach) {
             return None;
@@ -173,23 +178,19 @@ impl CompiledShape {
     /// ends. A point outside cannot penetrate after moving less than `reach`.
     #[inline]
     pub fn within(&self, x: &Point3<f64>, reach: f64) -> bool {
-        match *self {
-            CompiledShape::Sphere { center, radius } => {
-                (x - center).norm_squared() < (radius + reach) * (radius + reach)
-            }
-            CompiledShape::Cylinder {
-                start,
-                axis,
-                length,
-                radius,
-            } => {
-                let v = x - start;
-                let t = v.dot(&axis);
-                t > -reach
-                    && t < length + reach
-                    && (v - axis * t).norm_squared() < (radius + reach) * (radius + reach)
-            }
-        }
+        self.radial(x, reach)
+            .is_some_and(|(w, radius, _)| w.norm_squared() < (radius + reach) * (radius + reach))
+    }
+
+    /// Whether `x` lies on an end face of a cylinder (within `band` mm of it along the axis,
+    /// inside the radius), where the penalty, counted only between the ends, jumps. Never for
+    /// a sphere.
+    pub fn on_end_face(&self, x: &Point3<f64>, band: f64) -> bool {
+        matches!(self, CompiledShape::Cylinder { .. })
+            && self.radial(x, -band).is_none()
+            && self
+                .radial(x, band)
+                .is_some_and(|(w, radius, _)| w.norm_squared() < radius * radius)
     }
 }
 
