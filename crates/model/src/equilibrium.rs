@@ -171,13 +171,11 @@ fn diagnose(
 ) -> (Option<(String, f64)>, Option<String>) {
     let mut g = Vec::new();
     system.gradient(x, &mut g);
-    let worst = g.iter().enumerate().map(|(f, v)| (f, v.norm())).fold(
-        None,
-        |best: Option<(usize, f64)>, (f, r)| match best {
-            Some((_, b)) if b >= r => best,
-            _ => Some((f, r)),
-        },
-    );
+    let worst = g
+        .iter()
+        .enumerate()
+        .map(|(f, v)| (f, v.norm()))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
     let worst_node = worst.map(|(f, r)| (scene.nodes[system.node_of_free[f]].name.clone(), r));
     let caught = scene.contacts.iter().find_map(|&[n, o]| {
         let f = system.free_of_node[n]?;
