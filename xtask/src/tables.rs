@@ -4,32 +4,38 @@ use std::path::Path;
 
 use polars::prelude::*;
 
-/// A table under construction: named columns of equal length.
-#[derive(Default)]
-pub struct Table {
+/// A table under construction from a slice of rows: each column is a function of a row.
+pub struct Table<'a, R> {
+    rows: &'a [R],
     columns: Vec<Column>,
 }
 
-impl Table {
-    /// An empty table.
-    pub fn new() -> Table {
-        Table::default()
+impl<'a, R> Table<'a, R> {
+    /// A table with one row per element of `rows` and no columns yet.
+    pub fn of(rows: &'a [R]) -> Table<'a, R> {
+        Table {
+            rows,
+            columns: Vec::new(),
+        }
     }
 
     /// Adds a column of floats.
-    pub fn f64(mut self, name: &str, values: Vec<f64>) -> Table {
+    pub fn f64(mut self, name: &str, value: impl Fn(&R) -> f64) -> Self {
+        let values: Vec<f64> = self.rows.iter().map(value).collect();
         self.columns.push(Column::new(name.into(), values));
         self
     }
 
     /// Adds a column of strings.
-    pub fn str(mut self, name: &str, values: Vec<String>) -> Table {
+    pub fn str(mut self, name: &str, value: impl Fn(&R) -> String) -> Self {
+        let values: Vec<String> = self.rows.iter().map(value).collect();
         self.columns.push(Column::new(name.into(), values));
         self
     }
 
     /// Adds a column of unsigned integers.
-    pub fn u64(mut self, name: &str, values: Vec<u64>) -> Table {
+    pub fn u64(mut self, name: &str, value: impl Fn(&R) -> u64) -> Self {
+        let values: Vec<u64> = self.rows.iter().map(value).collect();
         self.columns.push(Column::new(name.into(), values));
         self
     }

@@ -116,30 +116,18 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
         _ => r.posture.dip,
     };
     std::fs::create_dir_all(&a.out)?;
-    let table = Table::new()
-        .str(
-            "model",
-            rows.iter().map(|_| model.file.name.clone()).collect(),
-        )
-        .str("muscle", rows.iter().map(|r| r.muscle.clone()).collect())
-        .str("joint", rows.iter().map(|r| r.joint.clone()).collect())
-        .f64("angle_deg", rows.iter().map(angle).collect())
-        .f64("mcp_deg", rows.iter().map(|r| r.posture.mcp).collect())
-        .f64("pip_deg", rows.iter().map(|r| r.posture.pip).collect())
-        .f64("dip_deg", rows.iter().map(|r| r.posture.dip).collect())
-        .f64("abd_deg", rows.iter().map(|r| r.posture.abd).collect())
-        .f64(
-            "moment_arm_torque_mm",
-            rows.iter().map(|r| r.by_torque_mm).collect(),
-        )
-        .f64(
-            "moment_arm_excursion_mm",
-            rows.iter().map(|r| r.by_excursion_mm).collect(),
-        )
-        .f64(
-            "moment_arm_energy_mm",
-            rows.iter().map(|r| r.by_energy_mm).collect(),
-        );
+    let table = Table::of(&rows)
+        .str("model", |_| model.file.name.clone())
+        .str("muscle", |r| r.muscle.clone())
+        .str("joint", |r| r.joint.clone())
+        .f64("angle_deg", angle)
+        .f64("mcp_deg", |r| r.posture.mcp)
+        .f64("pip_deg", |r| r.posture.pip)
+        .f64("dip_deg", |r| r.posture.dip)
+        .f64("abd_deg", |r| r.posture.abd)
+        .f64("moment_arm_torque_mm", |r| r.by_torque_mm)
+        .f64("moment_arm_excursion_mm", |r| r.by_excursion_mm)
+        .f64("moment_arm_energy_mm", |r| r.by_energy_mm);
     let parquet = a
         .out
         .join(format!("{}_moment_arms.parquet", model.file.name));

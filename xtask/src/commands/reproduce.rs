@@ -117,45 +117,21 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     std::fs::create_dir_all(&dir)?;
     let torque = |c: &Case, j: &str| c.joint_torques_nmm.get(j).copied().unwrap_or(f64::NAN);
     let tip = |c: &Case, k: usize| c.fingertip_force_n.map(|f| f[k]).unwrap_or(f64::NAN);
-    Table::new()
-        .str("model", cases.iter().map(|c| c.model.clone()).collect())
-        .str("posture", cases.iter().map(|c| c.posture.clone()).collect())
-        .f64("load_n", cases.iter().map(|c| c.load_n).collect())
-        .f64(
-            "medial_n",
-            cases.iter().map(|c| c.medial_tendon_n).collect(),
-        )
-        .f64(
-            "terminal_n",
-            cases.iter().map(|c| c.terminal_tendon_n).collect(),
-        )
-        .f64(
-            "mcp_flexion_torque_nmm",
-            cases.iter().map(|c| torque(c, "mcp_flexion")).collect(),
-        )
-        .f64(
-            "mcp_abduction_torque_nmm",
-            cases.iter().map(|c| torque(c, "mcp_abduction")).collect(),
-        )
-        .f64(
-            "pip_flexion_torque_nmm",
-            cases.iter().map(|c| torque(c, "pip_flexion")).collect(),
-        )
-        .f64(
-            "dip_flexion_torque_nmm",
-            cases.iter().map(|c| torque(c, "dip_flexion")).collect(),
-        )
-        .f64("tip_fx_n", cases.iter().map(|c| tip(c, 0)).collect())
-        .f64("tip_fy_n", cases.iter().map(|c| tip(c, 1)).collect())
-        .f64("tip_fz_n", cases.iter().map(|c| tip(c, 2)).collect())
-        .u64(
-            "iterations",
-            cases.iter().map(|c| c.iterations as u64).collect(),
-        )
-        .f64(
-            "max_residual_n",
-            cases.iter().map(|c| c.max_residual_n).collect(),
-        )
+    Table::of(&cases)
+        .str("model", |c| c.model.clone())
+        .str("posture", |c| c.posture.clone())
+        .f64("load_n", |c| c.load_n)
+        .f64("medial_n", |c| c.medial_tendon_n)
+        .f64("terminal_n", |c| c.terminal_tendon_n)
+        .f64("mcp_flexion_torque_nmm", |c| torque(c, "mcp_flexion"))
+        .f64("mcp_abduction_torque_nmm", |c| torque(c, "mcp_abduction"))
+        .f64("pip_flexion_torque_nmm", |c| torque(c, "pip_flexion"))
+        .f64("dip_flexion_torque_nmm", |c| torque(c, "dip_flexion"))
+        .f64("tip_fx_n", |c| tip(c, 0))
+        .f64("tip_fy_n", |c| tip(c, 1))
+        .f64("tip_fz_n", |c| tip(c, 2))
+        .u64("iterations", |c| c.iterations as u64)
+        .f64("max_residual_n", |c| c.max_residual_n)
         .write_parquet(&dir.join("equilibria.parquet"))?;
     let summary = serde_json::json!({
         "experiment": exp,
