@@ -16,7 +16,7 @@ use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
 use std::path::Path;
 
 use extensor_model::network::{Loads, Model, assemble};
-use extensor_model::skeleton::{Body, Posture, SkeletonPose};
+use extensor_model::skeleton::{Body, Posture, Pulley, SkeletonPose};
 use extensor_model::{Equilibrium, Scene, SceneSolver, SolverOptions, solve};
 use nalgebra::{Point3, Vector3};
 
@@ -123,6 +123,17 @@ impl Solved {
             .iter()
             .position(|n| n.name == name)
             .unwrap_or_else(|| panic!("{}: no node {name}", self.label))
+    }
+
+    /// A scene joint's centre and unit flexion axis.
+    fn joint(&self, name: &str) -> (Point3<f64>, Vector3<f64>) {
+        let j = self
+            .scene
+            .joints
+            .iter()
+            .find(|j| j.name == name)
+            .unwrap_or_else(|| panic!("{}: no joint {name}", self.label));
+        (Point3::from(j.center), Vector3::from(j.axis).normalize())
     }
 
     fn pos(&self, i: usize) -> Point3<f64> {
@@ -317,14 +328,7 @@ fn check_lateral_bands(s: &Solved) {
 /// end `b` toward its proximal end `a`, on the distal bone: negative when the element passes
 /// dorsal to the joint (an extensor).
 fn moment_arm(s: &Solved, joint: &str, a: usize, b: usize) -> f64 {
-    let j = s
-        .scene
-        .joints
-        .iter()
-        .find(|j| j.name == joint)
-        .expect("a joint");
-    let c = Point3::from(j.center);
-    let axis = Vector3::from(j.axis).normalize();
+    let (c, axis) = s.joint(joint);
     let (pa, pb) = (s.pos(a), s.pos(b));
     (pb - c).cross(&((pa - pb) / (pa - pb).norm())).dot(&axis)
 }
@@ -349,13 +353,7 @@ fn check_dorsal(s: &Solved) {
         ("dip_flexion", 6.0, &["terminal_tendon"]),
     ];
     for (joint, reach, strings) in checks {
-        let j = s
-            .scene
-            .joints
-            .iter()
-            .find(|j| j.name == joint)
-            .expect("a joint");
-        let c = Point3::from(j.center);
+        let (c, _) = s.joint(joint);
         for (e, &t) in s.scene.elements.iter().zip(&s.eq.readout.tensions) {
             let Some(string) = e.string.as_deref() else {
                 continue;
@@ -745,6 +743,15 @@ fn trivial_medial_tendon_carries_what_the_edc_pulls_alone() {
 
 /// Each flexor crosses the mid-plane of each of its pulleys between the pulley and the bone
 /// (dorsal to the pulley's axis), and takes its muscle's force to its insertion.
+fn pulley<'a>(model: &'a Model, name: &str) -> &'a Pulley {
+    model
+        .skeleton
+        .pulleys
+        .iter()
+        .find(|p| p.name == name)
+        .unwrap_or_else(|| panic!("no pulley {name}"))
+}
+
 fn check_flexor(s: &Solved, model: &Model, string: &str, pulleys: &[&str], insertion: &str) {
     let mut chain: Vec<usize> = Vec::new();
     for e in s
@@ -759,12 +766,7 @@ fn check_flexor(s: &Solved, model: &Model, string: &str, pulleys: &[&str], inser
         chain.push(e.b);
     }
     for name in pulleys {
-        let p = model
-            .skeleton
-            .pulleys
-            .iter()
-            .find(|p| p.name == *name)
-            .expect("a pulley");
+        let p = pulley(model, name);
         let frame = s.pose.pose(p.body);
         let local: Vec<Point3<f64>> = chain
             .iter()
@@ -844,30 +846,22 @@ fn flexors_stay_under_their_pulleys_with_the_mcp_abducted() {
                 .collect();
             let s = Solved::at(&model, name, &format!("abduction {abd}"), p, &loads);
             check_converged(&s);
-            for (node, pulley) in [
+            for (node, name_of_pulley) in [
                 ("fds.pulley_c", "c"),
                 ("fds.pulley_d", "d"),
                 ("fdp.pulley_c", "c"),
                 ("fdp.pulley_d", "d"),
                 ("fdp.pulley_e", "e"),
             ] {
-                let p = model
-                    .skeleton
-                    .pulleys
-                    .iter()
-                    .find(|q| q.name == pulley)
-                    .expect("a pulley");
-                let i = s
-                    .scene
-                    .nodes
-                    .iter()
-                    .position(|n| n.name == node)
-                    .expect("a waypoint");
-                let local = s.pose.pose(p.body).inverse_transform_point(&s.pos(i));
+                let p = pulley(&model, name_of_pulley);
+                let local = s
+                    .pose
+                    .pose(p.body)
+                    .inverse_transform_point(&s.pos(s.node(node)));
                 let half = 0.5 * p.length;
                 assert!(
                     (local.z - p.center[2]).abs() < half - 0.5,
-                    "{}: {node} at z = {:.2} mm, pulley {pulley} spans {:.1} +- {half}",
+                    "{}: {node} at z = {:.2} mm, pulley {name_of_pulley} spans {:.1} +- {half}",
                     s.label,
                     local.z,
                     p.center[2]
