@@ -1,11 +1,26 @@
 //! The command line: a scene written by `cargo xtask scene` solves with `cargo xtask solve`,
 //! and a bad scene makes `solve` exit non-zero, name the key at fault, and write nothing.
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 fn xtask() -> Command {
     Command::new(env!("CARGO_BIN_EXE_xtask"))
+}
+
+/// `cargo xtask scene --model MODEL --posture POSTURE EXTRA... --out OUT`.
+fn write_scene(model: &str, posture: &str, extra: &[&str], out: &Path) -> Output {
+    xtask()
+        .args(["scene", "--model", model, "--posture", posture])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
@@ -19,20 +34,7 @@ fn scene_then_solve_writes_a_converged_solution() {
     let dir = temp_dir("ok");
     let scene = dir.join("s.json");
     let out = dir.join("solved.json");
-    let st = xtask()
-        .args([
-            "scene",
-            "--model",
-            "demo",
-            "--posture",
-            "extension",
-            "--load",
-            "2.9",
-            "--out",
-        ])
-        .arg(&scene)
-        .status()
-        .unwrap();
+    let st = write_scene("demo", "extension", &["--load", "2.9"], &scene).status;
     assert!(st.success());
     let st = xtask()
         .arg("solve")
@@ -42,8 +44,7 @@ fn scene_then_solve_writes_a_converged_solution() {
         .status()
         .unwrap();
     assert!(st.success());
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v = read_json(&out);
     let sol = &v["solution"];
     assert_eq!(sol["converged"], true);
     assert!(sol["max_residual"].as_f64().unwrap() < 1e-6);
@@ -53,8 +54,7 @@ fn scene_then_solve_writes_a_converged_solution() {
         v["nodes"].as_array().unwrap().len()
     );
     // The input scene was left as it was.
-    let input: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    let input = read_json(&scene);
     assert!(input.get("solution").is_none());
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -63,23 +63,9 @@ fn scene_then_solve_writes_a_converged_solution() {
 fn bad_scene_exits_non_zero_names_the_key_and_writes_nothing() {
     let dir = temp_dir("bad");
     let scene = dir.join("s.json");
-    let st = xtask()
-        .args([
-            "scene",
-            "--model",
-            "demo",
-            "--posture",
-            "10,20,30",
-            "--load",
-            "1",
-            "--out",
-        ])
-        .arg(&scene)
-        .status()
-        .unwrap();
+    let st = write_scene("demo", "10,20,30", &["--load", "1"], &scene).status;
     assert!(st.success());
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    let mut v = read_json(&scene);
     v["elements"][4]["rest_length"] = (-2.0).into();
     let text = serde_json::to_string(&v).unwrap();
     std::fs::write(&scene, &text).unwrap();
@@ -106,36 +92,15 @@ fn bad_scene_exits_non_zero_names_the_key_and_writes_nothing() {
 #[test]
 fn unknown_posture_and_muscle_are_named() {
     let dir = temp_dir("args");
-    let res = xtask()
-        .args([
-            "scene",
-            "--model",
-            "demo",
-            "--posture",
-            "fist",
-            "--load",
-            "1",
-            "--out",
-        ])
-        .arg(dir.join("a.json"))
-        .output()
-        .unwrap();
+    let res = write_scene("demo", "fist", &["--load", "1"], &dir.join("a.json"));
     assert!(!res.status.success());
     assert!(String::from_utf8_lossy(&res.stderr).contains("unknown posture \"fist\""));
-    let res = xtask()
-        .args([
-            "scene",
-            "--model",
-            "demo",
-            "--posture",
-            "extension",
-            "--muscles",
-            "XYZ=2",
-            "--out",
-        ])
-        .arg(dir.join("b.json"))
-        .output()
-        .unwrap();
+    let res = write_scene(
+        "demo",
+        "extension",
+        &["--muscles", "XYZ=2"],
+        &dir.join("b.json"),
+    );
     assert!(!res.status.success());
     assert!(String::from_utf8_lossy(&res.stderr).contains("muscle \"XYZ\""));
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
@@ -177,20 +142,7 @@ fn every_model_and_study_posture_scenes_and_solves() {
     for model in ["full", "trivial"] {
         for posture in ["extension", "mid-flexion", "flexion"] {
             let scene = dir.join(format!("{model}-{posture}.json"));
-            let st = xtask()
-                .args([
-                    "scene",
-                    "--model",
-                    model,
-                    "--posture",
-                    posture,
-                    "--load",
-                    "2.9",
-                    "--out",
-                ])
-                .arg(&scene)
-                .status()
-                .unwrap();
+            let st = write_scene(model, posture, &["--load", "2.9"], &scene).status;
             assert!(st.success(), "scene {model} {posture}");
             let res = xtask().arg("solve").arg(&scene).output().unwrap();
             assert!(
@@ -198,8 +150,7 @@ fn every_model_and_study_posture_scenes_and_solves() {
                 "solve {model} {posture}: {}",
                 String::from_utf8_lossy(&res.stderr)
             );
-            let v: serde_json::Value =
-                serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+            let v = read_json(&scene);
             assert_eq!(v["solution"]["converged"], true);
             assert!(v["solution"]["max_residual"].as_f64().unwrap() < 1e-6);
             assert!(v["solution"]["joint_torques"]["pip_flexion"].is_number());
