@@ -43,16 +43,8 @@ impl<'a, R> Table<'a, R> {
     /// Writes the table to `path` as Parquet, through a temporary file and a rename.
     pub fn write_parquet(self, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
         let mut df = DataFrame::new_infer_height(self.columns)?;
-        let dir = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir)?;
-        let tmp = dir.join(format!(
-            ".{}.{}.tmp",
-            path.file_name().unwrap_or_default().to_string_lossy(),
-            std::process::id()
-        ));
+        let tmp = extensor_model::error::temporary_for(path, "")
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         let result = (|| -> Result<(), Box<dyn std::error::Error>> {
             let file = std::fs::File::create(&tmp)?;
             ParquetWriter::new(file).finish(&mut df)?;

@@ -90,6 +90,22 @@ pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(
     Ok((typed, value))
 }
 
+/// The temporary file, in `path`'s folder (created if missing), that an atomic write of
+/// `path` goes through before its rename: `.NAME.PID.tmp` followed by `suffix` (which keeps
+/// an extension a writer needs, e.g. `.png`).
+pub fn temporary_for(path: &std::path::Path, suffix: &str) -> std::io::Result<std::path::PathBuf> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    Ok(dir.join(format!(".{name}.{}.tmp{suffix}", std::process::id())))
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so
 /// that a failure never leaves a half-written file.
 pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), ModelError> {
@@ -98,16 +114,7 @@ pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), Mode
         path: path.display().to_string(),
         source,
     };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&dir).map_err(io)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let tmp = temporary_for(path, "").map_err(io)?;
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

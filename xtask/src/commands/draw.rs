@@ -353,13 +353,9 @@ fn file_tag(text: &str) -> String {
 
 /// Draws the PNG into a temporary file in the folder of `path` and returns its name.
 fn draw_png(path: &Path, pic: &Picture, layout: &render::Layout) -> Result<PathBuf, String> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out.png".into());
     // The extension must stay .png: the encoder picks the format from it.
-    let tmp = dir.join(format!(".{name}.{}.tmp.png", std::process::id()));
+    let tmp = extensor_model::error::temporary_for(path, ".png")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     let result = (|| {
         let root = BitMapBackend::new(&tmp, layout.size).into_drawing_area();
         render::render(&root, pic, layout)?;
