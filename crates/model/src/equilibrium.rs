@@ -47,11 +47,6 @@ impl SceneSolver {
         &self.system
     }
 
-    /// The Newton solver (for its pattern statistics).
-    pub fn newton(&self) -> &Newton {
-        &self.newton
-    }
-
     /// Solves `scene`, starting from `warm` (positions of every node, e.g. a previous
     /// equilibrium of a nearby scene) or from the scene's own positions.
     ///

@@ -244,11 +244,6 @@ impl Newton {
         self.hessian.solve(dir);
     }
 
-    /// The sparse Hessian (pattern size, factor size).
-    pub fn hessian(&self) -> &SparseHessian {
-        &self.hessian
-    }
-
     /// Minimises the energy of `system` from `x0`. `system` must have the topology this
     /// solver was built for.
     pub fn minimize(
