@@ -110,6 +110,31 @@ impl SceneSolver {
 }
 
 impl SceneSolver {
+    /// Exact derivatives of `eq`, an equilibrium of `scene` (same topology as this solver's),
+    /// along each of `directions` (see [`crate::sensitivity`]): one factorisation of the exact
+    /// Hessian, reusing this solver's sparse analysis, and one back-substitution each.
+    pub fn sensitivities(
+        &mut self,
+        scene: &Scene,
+        eq: &Equilibrium,
+        directions: &[crate::sensitivity::SceneDirection],
+        opts: &SolverOptions,
+    ) -> Result<crate::sensitivity::Sensitivities, ModelError> {
+        let system = System::new(scene);
+        if system.free_of_node != self.system.free_of_node
+            || system.elements.len() != self.system.elements.len()
+        {
+            self.newton = Newton::new(&system);
+        }
+        crate::sensitivity::sensitivities(
+            scene,
+            eq,
+            directions,
+            self.newton.hessian_mut(),
+            opts.regularization,
+        )
+    }
+
     /// A cold solve in stages of growing contact stiffness: kappa x 0.03 and x 0.3 to a loose
     /// tolerance, then the scene's own kappa to the asked tolerance. A stiff penalty makes
     /// nodes chatter on and off the surfaces while the network finds its shape; a soft one

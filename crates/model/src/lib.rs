@@ -48,6 +48,7 @@ pub mod moment_arm;
 pub mod network;
 pub mod readout;
 pub mod scene;
+pub mod sensitivity;
 pub mod skeleton;
 pub mod solver;
 pub mod wrench;

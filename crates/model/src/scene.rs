@@ -12,6 +12,20 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ModelError, parse_json, read_json, write_atomically};
 use crate::geometry::Shape;
+use crate::network::MAX_LENGTH_MM;
+
+/// Most nodes (and elements, loads) a scene may have.
+pub const MAX_SCENE_NODES: usize = 1_000_000;
+/// Most obstacles (and joints) a scene may have.
+pub const MAX_SCENE_OBSTACLES: usize = 10_000;
+/// Most contact pairs a scene may have.
+pub const MAX_SCENE_CONTACTS: usize = 10_000_000;
+/// Largest contact stiffness accepted (N/mm).
+pub const MAX_KAPPA: f64 = 1e7;
+/// Largest element stiffness accepted (N/mm).
+pub const MAX_STIFFNESS: f64 = 1e9;
+/// Largest muscle force accepted (N): a hundred times any finger muscle's.
+pub const MAX_FORCE: f64 = 1e4;
 
 /// A node of the network.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -208,17 +222,39 @@ impl Scene {
                 format!("is {:?}; expected {:?}", self.schema, Self::SCHEMA),
             );
         }
-        if !(self.kappa.is_finite() && self.kappa > 0.0) {
+        if !(self.kappa.is_finite() && self.kappa > 0.0 && self.kappa <= MAX_KAPPA) {
             return bad(
                 "kappa".into(),
-                format!("must be finite and > 0, is {}", self.kappa),
+                format!(
+                    "must be finite, > 0 and <= {MAX_KAPPA} N/mm, is {}",
+                    self.kappa
+                ),
             );
         }
+        for (what, count, max) in [
+            ("nodes", self.nodes.len(), MAX_SCENE_NODES),
+            ("elements", self.elements.len(), MAX_SCENE_NODES),
+            ("obstacles", self.obstacles.len(), MAX_SCENE_OBSTACLES),
+            ("contacts", self.contacts.len(), MAX_SCENE_CONTACTS),
+            ("loads", self.loads.len(), MAX_SCENE_NODES),
+            ("joints", self.joints.len(), MAX_SCENE_OBSTACLES),
+        ] {
+            if count > max {
+                return bad(
+                    what.into(),
+                    format!("{count} entries, more than the limit of {max}"),
+                );
+            }
+        }
+        let within = |v: &[f64; 3]| v.iter().all(|x| x.is_finite() && x.abs() <= MAX_LENGTH_MM);
         let n = self.nodes.len();
         let mut names = std::collections::HashMap::new();
         for (i, node) in self.nodes.iter().enumerate() {
-            if node.position.iter().any(|v| !v.is_finite()) {
-                return bad(format!("nodes[{i}].position"), "is not finite".into());
+            if !within(&node.position) {
+                return bad(
+                    format!("nodes[{i}].position"),
+                    format!("is not finite or beyond {MAX_LENGTH_MM} mm"),
+                );
             }
             if let Some(prev) = names.insert(node.name.as_str(), i) {
                 return bad(
@@ -244,16 +280,23 @@ impl Scene {
                     format!("joins node {} to itself", e.a),
                 );
             }
-            if !(e.rest_length.is_finite() && e.rest_length > 0.0) {
+            if !(e.rest_length.is_finite() && e.rest_length > 0.0 && e.rest_length <= MAX_LENGTH_MM)
+            {
                 return bad(
                     format!("elements[{i}].rest_length"),
-                    format!("must be finite and > 0, is {}", e.rest_length),
+                    format!(
+                        "must be finite, > 0 and <= {MAX_LENGTH_MM} mm, is {}",
+                        e.rest_length
+                    ),
                 );
             }
-            if !(e.stiffness.is_finite() && e.stiffness > 0.0) {
+            if !(e.stiffness.is_finite() && e.stiffness > 0.0 && e.stiffness <= MAX_STIFFNESS) {
                 return bad(
                     format!("elements[{i}].stiffness"),
-                    format!("must be finite and > 0, is {}", e.stiffness),
+                    format!(
+                        "must be finite, > 0 and <= {MAX_STIFFNESS} N/mm, is {}",
+                        e.stiffness
+                    ),
                 );
             }
         }
@@ -267,12 +310,12 @@ impl Scene {
             );
         }
         for (i, o) in self.obstacles.iter().enumerate() {
-            let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
+            let finite = within;
             let r = o.shape.radius();
-            if !(r.is_finite() && r > 0.0) {
+            if !(r.is_finite() && r > 0.0 && r <= MAX_LENGTH_MM) {
                 return bad(
                     format!("obstacles[{i}].radius"),
-                    format!("must be finite and > 0, is {r}"),
+                    format!("must be finite, > 0 and <= {MAX_LENGTH_MM} mm, is {r}"),
                 );
             }
             match &o.shape {
@@ -327,19 +370,30 @@ impl Scene {
                     ),
                 );
             }
-            if !(l.force.is_finite() && l.force >= 0.0) {
+            if !(l.force.is_finite() && l.force >= 0.0 && l.force <= MAX_FORCE) {
                 return bad(
                     format!("loads[{i}].force"),
-                    format!("must be finite and >= 0, is {}", l.force),
+                    format!("must be finite, >= 0 and <= {MAX_FORCE} N, is {}", l.force),
                 );
             }
-            if l.origin.iter().any(|v| !v.is_finite()) {
-                return bad(format!("loads[{i}].origin"), "is not finite".into());
+            if !within(&l.origin) {
+                return bad(
+                    format!("loads[{i}].origin"),
+                    format!("is not finite or beyond {MAX_LENGTH_MM} mm"),
+                );
             }
+        }
+        if let Some(tip) = &self.fingertip
+            && !within(&tip.point)
+        {
+            return bad(
+                "fingertip.point".into(),
+                format!("is not finite or beyond {MAX_LENGTH_MM} mm"),
+            );
         }
         for (i, j) in self.joints.iter().enumerate() {
             let norm = j.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if !(norm.is_finite() && norm > 0.0) || j.center.iter().any(|v| !v.is_finite()) {
+            if !(norm.is_finite() && norm > 0.0 && within(&j.center)) {
                 return bad(
                     format!("joints[{i}]"),
                     "center must be finite and axis finite and non-zero".into(),

@@ -18,10 +18,9 @@ const DRAPE_CLEARANCE: f64 = 0.01;
 
 /// Flattens a model at a posture, with the given muscle forces, into a scene.
 ///
-/// Rest lengths do not depend on the posture: a string's rest length (given, or its drape
-/// length at the reference posture over 1 + pre-strain) is shared among its spans in
-/// proportion to their drape lengths at the reference posture, and each span is divided into
-/// round(span rest length / element length) elements (at least one).
+/// Rest lengths and element counts come from the model's [`super::Layout`]: they do not
+/// depend on the posture, and the interior nodes start on the drape at `posture`. Errors
+/// name the muscle or the posture at fault.
 pub fn assemble(model: &Model, posture: Posture, loads: &Loads) -> Result<Scene, ModelError> {
     let f = &model.file;
     for (name, &force) in loads {
@@ -41,8 +40,10 @@ pub fn assemble(model: &Model, posture: Posture, loads: &Loads) -> Result<Scene,
             ));
         }
     }
+    posture
+        .check()
+        .map_err(|m| ModelError::invalid(&model.source, "posture", m))?;
     let pose = SkeletonPose::new(&model.skeleton, posture);
-    let reference = SkeletonPose::new(&model.skeleton, f.reference_posture);
     let local_obstacles = model.skeleton.local_obstacles();
     let place = |p: &SkeletonPose| -> Vec<Shape> {
         local_obstacles
@@ -51,7 +52,6 @@ pub fn assemble(model: &Model, posture: Posture, loads: &Loads) -> Result<Scene,
             .collect()
     };
     let shapes = place(&pose);
-    let ref_shapes = place(&reference);
     let obstacle_index: HashMap<&str, usize> = local_obstacles
         .iter()
         .enumerate()
@@ -60,11 +60,9 @@ pub fn assemble(model: &Model, posture: Posture, loads: &Loads) -> Result<Scene,
 
     let mut nodes: Vec<SceneNode> = Vec::new();
     let mut node_index: HashMap<&str, usize> = HashMap::new();
-    let mut ref_pos: HashMap<&str, Point3<f64>> = HashMap::new();
     for n in &f.nodes {
         let p = pose.to_global(n.body, &n.local);
         node_index.insert(n.name.as_str(), nodes.len());
-        ref_pos.insert(n.name.as_str(), reference.to_global(n.body, &n.local));
         nodes.push(SceneNode {
             name: n.name.clone(),
             position: p.into(),
@@ -88,44 +86,18 @@ pub fn assemble(model: &Model, posture: Posture, loads: &Loads) -> Result<Scene,
     }
     let mut contacts_of: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); nodes.len()];
     let mut elements = Vec::new();
-    for s in &f.strings {
+    for (s, layout) in f.strings.iter().zip(&model.layout.strings) {
         let obstacles: Vec<usize> = match &s.obstacles {
             Some(list) => list.iter().map(|o| obstacle_index[o.as_str()]).collect(),
             None => (0..local_obstacles.len()).collect(),
         };
-        let ref_obs: Vec<&Shape> = obstacles.iter().map(|&i| &ref_shapes[i]).collect();
         let cur_obs: Vec<&Shape> = obstacles.iter().map(|&i| &shapes[i]).collect();
-        let spans: Vec<(&str, &str)> = s
-            .path
-            .windows(2)
-            .map(|w| (w[0].as_str(), w[1].as_str()))
-            .collect();
-        let ref_lengths: Vec<f64> = spans
-            .iter()
-            .map(|(a, b)| polyline_length(&drape_dense(ref_pos[a], ref_pos[b], &ref_obs)))
-            .collect();
-        let drape_total: f64 = ref_lengths.iter().sum();
-        let total_rest = match (s.rest_length, s.pre_strain) {
-            (Some(l), _) => l,
-            (None, Some(e)) => drape_total / (1.0 + e),
-            (None, None) => unreachable!("validated"),
-        };
-        if drape_total <= 0.0 {
-            return Err(ModelError::invalid(
-                &model.source,
-                format!("string {:?}", s.name),
-                "its nodes coincide at the reference posture".to_string(),
-            ));
-        }
-        let target = s.element_length.unwrap_or(f.element_length);
-        let stiffness_per_length = s.youngs_modulus * s.area;
         let mut interior_count = 0;
-        for ((a, b), ref_len) in spans.iter().zip(&ref_lengths) {
-            let span_rest = total_rest * ref_len / drape_total;
-            let n_el = ((span_rest / target).round() as usize).max(1);
-            let rest = span_rest / n_el as f64;
-            let ia = node_index[a];
-            let ib = node_index[b];
+        for (span, w) in s.path.windows(2).enumerate() {
+            let n_el = layout.spans[span].elements;
+            let (rest, stiffness) = layout.element(span, s.youngs_modulus, s.area);
+            let ia = node_index[w[0].as_str()];
+            let ib = node_index[w[1].as_str()];
             let pa = Point3::from(nodes[ia].position);
             let pb = Point3::from(nodes[ib].position);
             let interior = drape(pa, pb, n_el, &cur_obs);
@@ -148,7 +120,7 @@ pub fn assemble(model: &Model, posture: Posture, loads: &Loads) -> Result<Scene,
                     a: w[0],
                     b: w[1],
                     rest_length: rest,
-                    stiffness: stiffness_per_length / rest,
+                    stiffness,
                     fiber: s.fiber,
                     string: Some(s.name.clone()),
                 });
@@ -238,7 +210,11 @@ fn push_out(mut p: Point3<f64>, obstacles: &[&Shape]) -> Point3<f64> {
 /// point inside an obstacle, which is pushed out to the surface, until no piece of it
 /// passes through an obstacle. Splitting keeps every piece on the side of the obstacle that
 /// its ends are on, where pushing out the points of one long chord could scatter them.
-fn drape_dense(a: Point3<f64>, b: Point3<f64>, obstacles: &[&Shape]) -> Vec<Point3<f64>> {
+pub(super) fn drape_dense(
+    a: Point3<f64>,
+    b: Point3<f64>,
+    obstacles: &[&Shape],
+) -> Vec<Point3<f64>> {
     let mut out = vec![a];
     wrap(a, b, obstacles, 0, &mut out);
     out.push(b);
@@ -277,7 +253,7 @@ fn wrap(
     wrap(m, b, obstacles, depth + 1, out);
 }
 
-fn polyline_length(pts: &[Point3<f64>]) -> f64 {
+pub(super) fn polyline_length(pts: &[Point3<f64>]) -> f64 {
     pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 

@@ -1,9 +1,15 @@
 //! String networks: model files, parameter files, validation, and assembly into scenes.
 
 mod assemble;
+mod layout;
 mod model;
 mod params;
+mod patch;
 
 pub use assemble::{Loads, assemble};
+pub use layout::{
+    Layout, MAX_ELEMENTS, MAX_ELEMENTS_PER_STRING, MAX_LENGTH_MM, SpanLayout, StringLayout,
+};
 pub use model::{Model, ModelFile, ModelMuscle, ModelNode, ModelString};
-pub use params::{BoneParams, Params, PulleyParams, StringParams};
+pub use params::{BoneParams, Params, PulleyParams, StringParams, morph_bone};
+pub use patch::{ScenePatch, set_loads};

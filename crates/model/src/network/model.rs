@@ -3,8 +3,16 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::layout::{Layout, MAX_LENGTH_MM, check_length};
 use crate::error::{ModelError, read_json};
-use crate::skeleton::{Body, Posture, SkeletonSpec};
+use crate::skeleton::{Body, Posture, SkeletonPose, SkeletonSpec};
+
+/// Most named nodes, strings or muscles a model file may have.
+pub const MAX_NAMED: usize = 100_000;
+
+/// How deep a fixed node may lie inside a bone, pulley or head at the reference posture (mm):
+/// an attachment lies on the surface.
+const FIXED_NODE_DEPTH_TOLERANCE: f64 = 1e-6;
 
 /// A named node of a model: a fixed attachment, a junction of strings, a muscle end or a
 /// drape waypoint. Its position is given in the local frame of a bone (the initial drape),
@@ -115,6 +123,9 @@ pub struct Model {
     pub skeleton: SkeletonSpec,
     /// Where the model was read from (for messages).
     pub source: String,
+    /// How its strings are divided into elements, and their rest lengths (mm): fixed when the
+    /// model is loaded, changed by parameter files only in the rest lengths.
+    pub layout: Layout,
 }
 
 impl ModelFile {
@@ -129,25 +140,34 @@ impl Model {
         let skeleton_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&file.skeleton);
         let (skeleton, _): (SkeletonSpec, _) = read_json(&skeleton_path)?;
         validate_skeleton(&skeleton, &skeleton_path.display().to_string())?;
-        let model = Model {
+        let mut model = Model {
             file,
             skeleton,
             source: path.display().to_string(),
+            layout: Layout::default(),
         };
         model.validate()?;
+        model.layout = Layout::of(&model)?;
         Ok(model)
     }
 
     /// Builds a model from in-memory parts, and validates it.
     pub fn from_parts(file: ModelFile, skeleton: SkeletonSpec) -> Result<Model, ModelError> {
         validate_skeleton(&skeleton, "<skeleton>")?;
-        let model = Model {
+        let mut model = Model {
             file,
             skeleton,
             source: "<model>".into(),
+            layout: Layout::default(),
         };
         model.validate()?;
+        model.layout = Layout::of(&model)?;
         Ok(model)
+    }
+
+    /// The index of a string by name in the model file (and its layout).
+    pub fn string_index(&self, name: &str) -> Option<usize> {
+        self.file.strings.iter().position(|s| s.name == name)
     }
 
     /// Checks names, numbers and connectivity; errors name the string or node at fault.
@@ -160,17 +180,32 @@ impl Model {
                 format!("is {:?}; expected {:?}", f.schema, ModelFile::SCHEMA),
             );
         }
-        if !(f.kappa.is_finite() && f.kappa > 0.0) {
+        if !(f.kappa.is_finite() && f.kappa > 0.0 && f.kappa <= MAX_KAPPA) {
             return bad(
                 "kappa".into(),
-                format!("must be finite and > 0, is {}", f.kappa),
+                format!(
+                    "must be finite, > 0 and <= {MAX_KAPPA} N/mm, is {}",
+                    f.kappa
+                ),
             );
         }
-        if !(f.element_length.is_finite() && f.element_length > 0.0) {
-            return bad(
-                "element_length".into(),
-                format!("must be finite and > 0, is {}", f.element_length),
-            );
+        if let Err(m) = check_length(f.element_length) {
+            return bad("element_length".into(), m);
+        }
+        if let Err(m) = f.reference_posture.check() {
+            return bad("reference_posture".into(), m);
+        }
+        for (what, count) in [
+            ("nodes", f.nodes.len()),
+            ("strings", f.strings.len()),
+            ("muscles", f.muscles.len()),
+        ] {
+            if count > MAX_NAMED {
+                return bad(
+                    what.into(),
+                    format!("{count} entries, more than the limit of {MAX_NAMED}"),
+                );
+            }
         }
         let mut nodes: HashMap<&str, &ModelNode> = HashMap::new();
         for n in &f.nodes {
@@ -178,6 +213,15 @@ impl Model {
                 return bad(
                     format!("node {:?}", n.name),
                     "local position is not finite".into(),
+                );
+            }
+            if n.local.iter().any(|v| v.abs() > MAX_LENGTH_MM) {
+                return bad(
+                    format!("node {:?}, local", n.name),
+                    format!(
+                        "{:?} is beyond the limit of {MAX_LENGTH_MM} mm from its bone",
+                        n.local
+                    ),
                 );
             }
             if n.fixed && n.body == Body::Ground {
@@ -229,25 +273,25 @@ impl Model {
                         .push(s.path[k - 1].as_str());
                 }
             }
-            for (key, v) in [("youngs_modulus", s.youngs_modulus), ("area", s.area)] {
-                if !(v.is_finite() && v > 0.0) {
+            for (key, v, max) in [
+                ("youngs_modulus", s.youngs_modulus, MAX_YOUNGS_MODULUS),
+                ("area", s.area, MAX_AREA),
+            ] {
+                if !(v.is_finite() && v > 0.0 && v <= max) {
                     return bad(
                         format!("{loc}, {key}"),
-                        format!("must be finite and > 0, is {v}"),
+                        format!("must be finite, > 0 and <= {max}, is {v}"),
                     );
                 }
             }
             match (s.rest_length, s.pre_strain) {
-                (Some(l), None) if !(l.is_finite() && l > 0.0) => {
-                    return bad(
-                        format!("{loc}, rest_length"),
-                        format!("must be finite and > 0, is {l}"),
-                    );
+                (Some(l), None) if check_length(l).is_err() => {
+                    return bad(format!("{loc}, rest_length"), check_length(l).unwrap_err());
                 }
-                (None, Some(e)) if !(e.is_finite() && e > -1.0) => {
+                (None, Some(e)) if !(e.is_finite() && e > -0.9 && e < 10.0) => {
                     return bad(
                         format!("{loc}, pre_strain"),
-                        format!("must be finite and > -1, is {e}"),
+                        format!("must be finite, > -0.9 and < 10, is {e}"),
                     );
                 }
                 (Some(_), Some(_)) | (None, None) => {
@@ -259,12 +303,9 @@ impl Model {
                 _ => {}
             }
             if let Some(l) = s.element_length
-                && !(l.is_finite() && l > 0.0)
+                && let Err(m) = check_length(l)
             {
-                return bad(
-                    format!("{loc}, element_length"),
-                    format!("must be finite and > 0, is {l}"),
-                );
+                return bad(format!("{loc}, element_length"), m);
             }
             if let Some(obs) = &s.obstacles {
                 for o in obs {
@@ -312,6 +353,12 @@ impl Model {
             if m.origin.iter().any(|v| !v.is_finite()) {
                 return bad(format!("{loc}, origin"), "is not finite".into());
             }
+            if m.origin.iter().any(|v| v.abs() > MAX_LENGTH_MM) {
+                return bad(
+                    format!("{loc}, origin"),
+                    format!("{:?} is beyond the limit of {MAX_LENGTH_MM} mm", m.origin),
+                );
+            }
             // The muscle's force must reach an attachment through the strings.
             let mut seen: HashSet<&str> = HashSet::from([m.node.as_str()]);
             let mut queue = VecDeque::from([m.node.as_str()]);
@@ -337,11 +384,61 @@ impl Model {
                 );
             }
         }
+        self.check_fixed_nodes()
+    }
+
+    /// No fixed node may lie inside a bone, head or pulley at the reference posture: an
+    /// attachment is on the surface of its bone, and a node inside one would be pushed out
+    /// by a penalty force that no anatomy has.
+    fn check_fixed_nodes(&self) -> Result<(), ModelError> {
+        let pose = SkeletonPose::new(&self.skeleton, self.file.reference_posture);
+        let obstacles: Vec<_> = self
+            .skeleton
+            .local_obstacles()
+            .into_iter()
+            .map(|(name, body, shape)| (name, shape.transformed(pose.pose(body))))
+            .collect();
+        for n in self.file.nodes.iter().filter(|n| n.fixed) {
+            let p = pose.to_global(n.body, &n.local);
+            for (name, shape) in &obstacles {
+                if let Some(pen) = shape.penetration(&p)
+                    && pen.depth > FIXED_NODE_DEPTH_TOLERANCE
+                {
+                    return Err(ModelError::invalid(
+                        &self.source,
+                        format!("node {:?}", n.name),
+                        format!(
+                            "this fixed node lies {:.4} mm inside {name} at the reference posture",
+                            pen.depth
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(())
     }
 }
 
-/// Checks the numbers of a skeleton file.
+pub use crate::scene::MAX_KAPPA;
+
+/// Largest Young's modulus accepted (MPa): steel is 2e5.
+pub const MAX_YOUNGS_MODULUS: f64 = 1e6;
+
+/// Largest cross-section accepted (mm²).
+pub const MAX_AREA: f64 = 1e4;
+
+/// Largest bone length accepted (mm).
+pub const MAX_BONE_LENGTH: f64 = 500.0;
+
+/// Largest bone, head or pulley radius accepted (mm).
+pub const MAX_RADIUS: f64 = 50.0;
+
+/// Checks the numbers of a skeleton file, and that they make a finger: every dimension
+/// finite, positive and below [`MAX_BONE_LENGTH`] / [`MAX_RADIUS`]; each bone longer than the
+/// two joint heads at its ends (else they overlap: the MCP head, or the metacarpal's base cap,
+/// at its proximal end, its own head or tip cap at the distal end); each shaft no thicker than
+/// the heads at its ends; each pulley thinner than the shaft of its bone, within its bone's
+/// reach along the axis, and not buried inside the shaft.
 pub(crate) fn validate_skeleton(s: &SkeletonSpec, file: &str) -> Result<(), ModelError> {
     let bad = |loc: String, msg: String| Err(ModelError::invalid(file, loc, msg));
     if s.schema != SkeletonSpec::SCHEMA {
@@ -352,17 +449,67 @@ pub(crate) fn validate_skeleton(s: &SkeletonSpec, file: &str) -> Result<(), Mode
     }
     for body in Body::BONES {
         let d = s.dims(body).expect("bone");
-        for (key, v) in [
-            ("length", Some(d.length)),
-            ("radius", Some(d.radius)),
-            ("head_radius", d.head_radius),
+        for (key, v, max) in [
+            ("length", Some(d.length), MAX_BONE_LENGTH),
+            ("radius", Some(d.radius), MAX_RADIUS),
+            ("head_radius", d.head_radius, MAX_RADIUS),
         ] {
             if let Some(v) = v
-                && !(v.is_finite() && v > 0.0)
+                && !(v.is_finite() && v > 0.0 && v <= max)
             {
                 return bad(
                     format!("{body}.{key}"),
-                    format!("must be finite and > 0, is {v}"),
+                    format!("must be finite, > 0 and <= {max} mm, is {v}"),
+                );
+            }
+        }
+    }
+    // The head at each end of each bone: (radius, what it is).
+    let head = |b: Body| {
+        let d = s.dims(b).expect("bone");
+        d.head_radius.unwrap_or(d.radius)
+    };
+    let ends = [
+        (
+            Body::Metacarpal,
+            (s.metacarpal.radius, "its base cap"),
+            (head(Body::Metacarpal), "the MCP head"),
+        ),
+        (
+            Body::Proximal,
+            (head(Body::Metacarpal), "the MCP head"),
+            (head(Body::Proximal), "the PIP head"),
+        ),
+        (
+            Body::Middle,
+            (head(Body::Proximal), "the PIP head"),
+            (head(Body::Middle), "the DIP head"),
+        ),
+        (
+            Body::Distal,
+            (head(Body::Middle), "the DIP head"),
+            (s.distal.radius, "its tip cap"),
+        ),
+    ];
+    for (body, (r0, n0), (r1, n1)) in ends {
+        let d = s.dims(body).expect("bone");
+        if d.length <= r0 + r1 {
+            return bad(
+                format!("{body}.length"),
+                format!(
+                    "{} mm is not longer than {n0} ({r0} mm) and {n1} ({r1} mm) together: they would overlap",
+                    d.length
+                ),
+            );
+        }
+        for (r, name) in [(r0, n0), (r1, n1)] {
+            if d.radius > r && !name.ends_with("cap") {
+                return bad(
+                    format!("{body}.radius"),
+                    format!(
+                        "the shaft ({} mm) is thicker than {name} ({r} mm) at its end",
+                        d.radius
+                    ),
                 );
             }
         }
@@ -376,19 +523,68 @@ pub(crate) fn validate_skeleton(s: &SkeletonSpec, file: &str) -> Result<(), Mode
         if p.body == Body::Ground {
             return bad(format!("{loc}.body"), "a pulley is fixed to a bone".into());
         }
-        for (key, v) in [("length", p.length), ("radius", p.radius)] {
-            if !(v.is_finite() && v > 0.0) {
+        for (key, v, max) in [
+            ("length", p.length, MAX_BONE_LENGTH),
+            ("radius", p.radius, MAX_RADIUS),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
                 return bad(
                     format!("{loc}.{key}"),
-                    format!("must be finite and > 0, is {v}"),
+                    format!("must be finite, > 0 and <= {max} mm, is {v}"),
                 );
             }
         }
         let norm = p.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !(norm.is_finite() && norm > 0.0) || p.center.iter().any(|v| !v.is_finite()) {
+        if !(norm.is_finite() && norm > 0.0)
+            || p.center
+                .iter()
+                .any(|v| !(v.is_finite() && v.abs() <= MAX_BONE_LENGTH))
+        {
             return bad(
                 loc,
-                "center must be finite and axis finite and non-zero".into(),
+                format!(
+                    "center must be finite (within {MAX_BONE_LENGTH} mm of its bone) and axis finite and non-zero"
+                ),
+            );
+        }
+        let d = s.dims(p.body).expect("a bone");
+        if p.radius >= d.radius {
+            return bad(
+                format!("{loc}.radius"),
+                format!(
+                    "{} mm is not thinner than the shaft of its bone, the {} ({} mm)",
+                    p.radius, p.body, d.radius
+                ),
+            );
+        }
+        let (lo, hi) = if p.body == Body::Metacarpal {
+            (-d.length, 0.0)
+        } else {
+            (0.0, d.length)
+        };
+        let x = p.center[0];
+        let radial = (p.center[1].powi(2) + p.center[2].powi(2)).sqrt();
+        let (_, (r0, _), (r1, _)) = ends[Body::BONES
+            .iter()
+            .position(|b| *b == p.body)
+            .expect("a bone")];
+        if x < lo - r0 || x > hi + r1 {
+            return bad(
+                format!("{loc}.center"),
+                format!(
+                    "x = {x} mm is beyond its bone, which with its heads reaches from {} to {} mm",
+                    lo - r0,
+                    hi + r1
+                ),
+            );
+        }
+        if x > lo && x < hi && radial + p.radius <= d.radius {
+            return bad(
+                loc.clone(),
+                format!(
+                    "lies inside the shaft of the {} ({radial:.2} mm from its axis, radius {} mm, shaft radius {} mm): no string can touch it",
+                    p.body, p.radius, d.radius
+                ),
             );
         }
     }

@@ -4,8 +4,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::Model;
+use super::layout::StringLayout;
 use crate::error::{ModelError, read_json};
-use crate::skeleton::Body;
+use crate::skeleton::{Body, BoneDims};
 
 /// Overrides of one string's (or one structure's) material and length.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -93,6 +94,14 @@ impl Params {
 
     /// The model with these overrides applied (and validated again). `file` names the
     /// parameter file in errors.
+    ///
+    /// Rest lengths are those of the model's [`super::Layout`], fixed on the model's own
+    /// skeleton: a `rest_length` replaces a string's, a `pre_strain` is measured against its
+    /// drape on that skeleton, and a bone or pulley override moves no rest length. Element
+    /// counts never change. When a bone's length or shaft radius changes, what is attached
+    /// to it follows (see [`morph_bone`]): its pulleys and the model's nodes given in its
+    /// frame keep their place along the bone in proportion to its length and their distance
+    /// from its surface.
     pub fn apply(&self, model: &Model, file: &str) -> Result<Model, ModelError> {
         let mut out = model.clone();
         let unknown = |key: String, what: &str| {
@@ -107,8 +116,14 @@ impl Params {
         }
         for (name, p) in &self.structures {
             let mut any = false;
-            for s in out.file.strings.iter_mut().filter(|s| &s.structure == name) {
-                apply_string(s, p);
+            for (s, layout) in out
+                .file
+                .strings
+                .iter_mut()
+                .zip(out.layout.strings.iter_mut())
+                .filter(|(s, _)| &s.structure == name)
+            {
+                apply_string(s, layout, p);
                 any = true;
             }
             if !any {
@@ -116,24 +131,38 @@ impl Params {
             }
         }
         for (name, p) in &self.strings {
-            match out.file.strings.iter_mut().find(|s| &s.name == name) {
-                Some(s) => apply_string(s, p),
+            match out
+                .file
+                .strings
+                .iter_mut()
+                .zip(out.layout.strings.iter_mut())
+                .find(|(s, _)| &s.name == name)
+            {
+                Some((s, layout)) => apply_string(s, layout, p),
                 None => return unknown(format!("strings.{name}"), "string"),
             }
         }
         for (body, p) in &self.bones {
-            let Some(d) = out.skeleton.dims_mut(*body) else {
+            let Some(old) = out.skeleton.dims(*body).copied() else {
                 return unknown(format!("bones.{body}"), "bone");
             };
+            let mut new = old;
             if let Some(v) = p.length {
-                d.length = v;
+                new.length = v;
             }
             if let Some(v) = p.radius {
-                d.radius = v;
+                new.radius = v;
             }
             if let Some(v) = p.head_radius {
-                d.head_radius = Some(v);
+                new.head_radius = Some(v);
             }
+            if !(new.length.is_finite() && new.length > 0.0 && new.radius.is_finite()) {
+                // validate_skeleton below names the key; skip the morph of a broken bone.
+                *out.skeleton.dims_mut(*body).expect("a bone") = new;
+                continue;
+            }
+            morph_bone(&mut out, *body, &old, &new);
+            *out.skeleton.dims_mut(*body).expect("a bone") = new;
         }
         for (name, p) in &self.pulleys {
             match out.skeleton.pulleys.iter_mut().find(|q| &q.name == name) {
@@ -148,11 +177,57 @@ impl Params {
         super::model::validate_skeleton(&out.skeleton, file)?;
         out.source = format!("{} with {file}", model.source);
         out.validate()?;
+        for (s, layout) in out.file.strings.iter().zip(&out.layout.strings) {
+            super::layout::check_length(layout.rest_length).map_err(|m| {
+                ModelError::invalid(
+                    file,
+                    format!("string {:?}", s.name),
+                    format!("rest length {m}"),
+                )
+            })?;
+        }
         Ok(out)
     }
 }
 
-fn apply_string(s: &mut super::ModelString, p: &StringParams) {
+/// Moves what is attached to `body` when its dimensions change from `old` to `new`: every
+/// model node given in its frame and every pulley fixed to it. Along the bone (its local x),
+/// a point between the bone's ends keeps its fraction of the length, and one beyond an end
+/// moves with that end; across it, a point keeps its distance from the shaft's surface (its
+/// distance from the axis changes by the change of shaft radius). A head radius change moves
+/// nothing. Muscle origins are in the ground frame and do not move.
+pub fn morph_bone(model: &mut Model, body: Body, old: &BoneDims, new: &BoneDims) {
+    let (lo, hi, lo_new, hi_new) = if body == Body::Metacarpal {
+        (-old.length, 0.0, -new.length, 0.0)
+    } else {
+        (0.0, old.length, 0.0, new.length)
+    };
+    let dr = new.radius - old.radius;
+    let morph = |p: &mut [f64; 3]| {
+        let x = p[0];
+        p[0] = if x < lo {
+            x - lo + lo_new
+        } else if x > hi {
+            x - hi + hi_new
+        } else {
+            lo_new + (x - lo) * (hi_new - lo_new) / (hi - lo)
+        };
+        let rho = (p[1] * p[1] + p[2] * p[2]).sqrt();
+        if rho > 0.0 && rho + dr > 0.0 {
+            let scale = (rho + dr) / rho;
+            p[1] *= scale;
+            p[2] *= scale;
+        }
+    };
+    for n in model.file.nodes.iter_mut().filter(|n| n.body == body) {
+        morph(&mut n.local);
+    }
+    for q in model.skeleton.pulleys.iter_mut().filter(|q| q.body == body) {
+        morph(&mut q.center);
+    }
+}
+
+fn apply_string(s: &mut super::ModelString, layout: &mut StringLayout, p: &StringParams) {
     if let Some(v) = p.youngs_modulus {
         s.youngs_modulus = v;
     }
@@ -162,9 +237,11 @@ fn apply_string(s: &mut super::ModelString, p: &StringParams) {
     if let Some(v) = p.rest_length {
         s.rest_length = Some(v);
         s.pre_strain = None;
+        layout.rest_length = v;
     }
     if let Some(v) = p.pre_strain {
         s.pre_strain = Some(v);
         s.rest_length = None;
+        layout.rest_length = layout.drape_length / (1.0 + v);
     }
 }

@@ -28,6 +28,31 @@ impl Posture {
         }
     }
 
+    /// The range of each angle a finger can take (deg): MCP flexion -45 to 110 (hyperextension
+    /// to full flexion), PIP -20 to 120, DIP -30 to 100, MCP ab/adduction -30 to 30; a
+    /// posture outside them is an input error, not a solve.
+    pub const RANGES: [(&'static str, f64, f64); 4] = [
+        ("mcp", -45.0, 110.0),
+        ("pip", -20.0, 120.0),
+        ("dip", -30.0, 100.0),
+        ("abd", -30.0, 30.0),
+    ];
+
+    /// Checks every angle against [`Posture::RANGES`]; the error names the angle.
+    pub fn check(&self) -> Result<(), String> {
+        for ((name, lo, hi), v) in Self::RANGES
+            .iter()
+            .zip([self.mcp, self.pip, self.dip, self.abd])
+        {
+            if !(v.is_finite() && v >= *lo && v <= *hi) {
+                return Err(format!(
+                    "{name} = {v} deg is outside the range a finger can take ({lo} to {hi} deg)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Parses `MCP,PIP,DIP[,ABD]` in degrees.
     pub fn parse_angles(text: &str) -> Result<Posture, String> {
         let values: Result<Vec<f64>, _> = text.split(',').map(|s| s.trim().parse()).collect();
@@ -37,12 +62,14 @@ impl Posture {
                 "posture {text:?}: expected three or four finite angles MCP,PIP,DIP[,ABD] in degrees"
             ));
         }
-        Ok(Posture {
+        let p = Posture {
             mcp: v[0],
             pip: v[1],
             dip: v[2],
             abd: v.get(3).copied().unwrap_or(0.0),
-        })
+        };
+        p.check().map_err(|m| format!("posture {text:?}: {m}"))?;
+        Ok(p)
     }
 }
 

@@ -106,6 +106,12 @@ impl Newton {
         }
     }
 
+    /// The Hessian's pattern and factorisation, for other uses of the same network (the
+    /// sensitivities).
+    pub fn hessian_mut(&mut self) -> &mut SparseHessian {
+        &mut self.hessian
+    }
+
     /// Whether `x` is a stable equilibrium: the exact Hessian (slack elements contributing
     /// nothing) plus a shift of `opts.regularization` times its largest diagonal entry is
     /// positive definite. A saddle (a band balanced on the crest of a bone, that a nudge

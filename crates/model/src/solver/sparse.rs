@@ -231,6 +231,23 @@ impl SparseHessian {
         }
     }
 
+    /// `out = A v` for the assembled matrix A (with any shifts added since assembly), by
+    /// free node; the factorisation does not change A.
+    pub fn multiply(&self, v: &[Vector3<f64>], out: &mut [Vector3<f64>]) {
+        for o in out.iter_mut() {
+            *o = Vector3::zeros();
+        }
+        for k in 0..self.n {
+            let ok = self.perm[k];
+            out[ok] += self.diag[k] * v[ok];
+            for s in self.a_ptr[k]..self.a_ptr[k + 1] {
+                let oi = self.perm[self.a_col[s]];
+                out[ok] += self.a_val[s] * v[oi];
+                out[oi] += self.a_val[s].tr_mul(&v[ok]);
+            }
+        }
+    }
+
     /// Largest diagonal entry of the assembled matrix.
     pub fn max_diagonal(&self) -> f64 {
         self.diag

@@ -16,7 +16,7 @@ fn base_model() -> serde_json::Value {
         "nodes": [
             {"name": "m", "body": "metacarpal", "local": [-30.0, 5.0, 0.0]},
             {"name": "j", "body": "proximal", "local": [5.0, 4.6, 0.0]},
-            {"name": "ins", "body": "middle", "local": [4.0, 3.5, 0.0], "fixed": true}
+            {"name": "ins", "body": "middle", "local": [4.0, 4.0, 0.0], "fixed": true}
         ],
         "strings": [
             {"name": "tendon", "structure": "extensor_medial_band", "path": ["m", "j", "ins"],

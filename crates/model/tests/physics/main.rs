@@ -5,5 +5,7 @@ mod bad_input;
 mod common;
 mod cross_check;
 mod derivatives;
+mod parameters;
+mod sensitivity;
 mod torques;
 mod virtual_work;
