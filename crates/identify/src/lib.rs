@@ -1,0 +1,159 @@
+//! Identification of the extensor network's parameters from measured strains.
+//!
+//! The study fitted the Young's moduli and rest lengths of the bands and the radius of
+//! pulley b so that the model's strains of the extensor medial band, the ulnar lateral band
+//! and the terminal tendon match cadaver measurements, by a particle swarm (35 particles,
+//! 15 iterations). This crate does that ([`swarm`]), then refines the swarm's best point by
+//! Levenberg-Marquardt with the exact Jacobian of the equilibria ([`refine`]).
+//!
+//! - [`data`]: the strain CSV format and its reader;
+//! - [`experiment`]: which parameters are free and within which bounds, the vector <->
+//!   parameter file map;
+//! - [`problem`]: a parameter vector's predictions, cost and Jacobian;
+//! - [`synth`]: synthetic strain data from known parameters.
+//!
+//! No file I/O: callers read files and pass their text.
+
+pub mod data;
+pub mod error;
+pub mod experiment;
+pub mod problem;
+pub mod refine;
+pub mod swarm;
+pub mod synth;
+
+use extensor_model::SceneSolver;
+use extensor_model::network::Params;
+use rayon::prelude::*;
+
+pub use data::StrainData;
+pub use error::IdentifyError;
+pub use experiment::IdentifyExperiment;
+pub use problem::{Prediction, Problem, SolveStats, WarmStarts};
+pub use refine::Refinement;
+pub use swarm::{IterationRecord, SwarmResult, SwarmSettings};
+
+/// A particle's evaluation that failed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FailureRecord {
+    /// Swarm iteration (0 = the initial evaluation).
+    pub iteration: usize,
+    /// Particle index.
+    pub particle: usize,
+    /// The parameter vector.
+    pub x: Vec<f64>,
+    /// The condition that failed.
+    pub condition: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// The result of an identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identification {
+    /// The swarm.
+    pub swarm: SwarmResult,
+    /// The swarm's solver figures.
+    pub swarm_stats: SolveStats,
+    /// Every failed evaluation of the swarm.
+    pub failures: Vec<FailureRecord>,
+    /// The refinement, unless disabled.
+    pub refinement: Option<Refinement>,
+    /// The identified point: the refined one, else the swarm's best.
+    pub best: Vec<f64>,
+    /// What it predicts (evaluated from the base model's solutions).
+    pub prediction: Prediction,
+    /// Its parameter overrides for the model file.
+    pub params: Params,
+}
+
+/// Runs the swarm (particles evaluated in parallel with rayon; each particle warm-starts
+/// every condition from its own previous solution), then the refinement unless the
+/// experiment disables it. `on_evaluation` is called after each particle's evaluation (from
+/// any thread), `on_iteration` after each swarm iteration. Errors if every particle of the
+/// initial swarm fails.
+pub fn identify(
+    problem: &Problem,
+    on_evaluation: &(dyn Fn() + Sync),
+    mut on_iteration: impl FnMut(&IterationRecord),
+) -> Result<Identification, IdentifyError> {
+    let settings = &problem.experiment.swarm;
+    let mut warm: Vec<WarmStarts> = vec![problem.fresh_warm_starts(); settings.particles];
+    let mut stats = SolveStats::default();
+    let mut failures = Vec::new();
+    let mut first_failure: Option<String> = None;
+    let swarm = swarm::minimize(
+        &problem.bounds(),
+        settings,
+        problem.experiment.seed,
+        |iteration, positions| {
+            let results: Vec<Result<Prediction, problem::Failure>> = positions
+                .par_iter()
+                .zip(warm.par_iter_mut())
+                .map_init(
+                    || None::<SceneSolver>,
+                    |solver, (x, w)| {
+                        let r = problem.evaluate(x, w, solver);
+                        on_evaluation();
+                        r
+                    },
+                )
+                .collect();
+            results
+                .into_iter()
+                .enumerate()
+                .map(|(particle, r)| match r {
+                    Ok(p) => {
+                        stats.add(&p.stats);
+                        p.cost
+                    }
+                    Err(f) => {
+                        stats.add(&f.stats);
+                        first_failure.get_or_insert_with(|| {
+                            format!("condition {}: {}", f.condition, f.reason)
+                        });
+                        failures.push(FailureRecord {
+                            iteration,
+                            particle,
+                            x: positions[particle].clone(),
+                            condition: f.condition,
+                            reason: f.reason,
+                        });
+                        f64::INFINITY
+                    }
+                })
+                .collect()
+        },
+        &mut on_iteration,
+    );
+    if !swarm.best_cost.is_finite() {
+        return Err(IdentifyError::AllFailed(first_failure.unwrap_or_default()));
+    }
+    let refinement = problem
+        .experiment
+        .refine
+        .enabled
+        .then(|| refine::refine(problem, &swarm.best, &problem.experiment.refine));
+    let best = match &refinement {
+        Some(r) if r.cost <= swarm.best_cost => r.x.clone(),
+        _ => swarm.best.clone(),
+    };
+    let mut solver = None;
+    let prediction = problem
+        .evaluate(&best, &mut problem.fresh_warm_starts(), &mut solver)
+        .map_err(|f| {
+            IdentifyError::AllFailed(format!(
+                "the identified point does not solve condition {}: {}",
+                f.condition, f.reason
+            ))
+        })?;
+    Ok(Identification {
+        params: problem.params(&best),
+        swarm,
+        swarm_stats: stats,
+        failures,
+        refinement,
+        best,
+        prediction,
+    })
+}

@@ -1,0 +1,373 @@
+//! The identification problem: a model, its free parameters, and the measured strains it
+//! must predict.
+//!
+//! A parameter vector becomes a parameter file (see [`IdentifyExperiment::to_params`]) over
+//! the base parameters, applied to the model; each loading condition's scene, assembled
+//! once, takes the new numbers in place ([`ScenePatch`]: the free parameters move no bone),
+//! and is solved warm from the particle's own previous solution of that condition. The
+//! predicted strain of a row is the strain of its structure: the total stretch of the
+//! structure's elements over their total rest length ([`structure_strain`]).
+
+use extensor_model::network::{Model, Params, ScenePatch, assemble};
+use extensor_model::scene::Scene;
+use extensor_model::sensitivity::{Parameter, SceneDirection, structure_strain};
+use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
+use nalgebra::Point3;
+
+use crate::data::StrainData;
+use crate::error::IdentifyError;
+use crate::experiment::{IdentifyExperiment, merge_params};
+
+/// One loading condition, assembled.
+#[derive(Debug, Clone)]
+struct Case {
+    scene: Scene,
+    patch: ScenePatch,
+    /// The base model's equilibrium: the first warm start of every particle.
+    nominal: Vec<Point3<f64>>,
+    /// Rows of the data measured in this condition (indices into the data's rows).
+    rows: Vec<usize>,
+}
+
+/// The identification problem.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// The model as loaded from its file.
+    pub model: Model,
+    /// The base parameter overrides (empty when none).
+    pub base: Params,
+    /// The model with the base overrides.
+    pub base_model: Model,
+    /// The experiment.
+    pub experiment: IdentifyExperiment,
+    /// The measurements.
+    pub data: StrainData,
+    /// Solver settings.
+    pub opts: SolverOptions,
+    cases: Vec<Case>,
+    /// Residual weights, one per row: 1/SD where the data give an SD, else 1.
+    weights: Vec<f64>,
+}
+
+/// Solver figures of a batch of solves.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct SolveStats {
+    /// Equilibria solved (converged).
+    pub solves: usize,
+    /// Solves that failed (each is retried from the nominal solution, then cold, before it
+    /// counts as a failure of the evaluation).
+    pub failures: usize,
+    /// Newton iterations over all solves.
+    pub iterations: usize,
+    /// The most iterations of one solve.
+    pub max_iterations: usize,
+    /// The largest final residual force of a converged solve (N).
+    pub worst_residual_n: f64,
+}
+
+impl SolveStats {
+    /// Adds another batch's figures.
+    pub fn add(&mut self, o: &SolveStats) {
+        self.solves += o.solves;
+        self.failures += o.failures;
+        self.iterations += o.iterations;
+        self.max_iterations = self.max_iterations.max(o.max_iterations);
+        self.worst_residual_n = self.worst_residual_n.max(o.worst_residual_n);
+    }
+
+    fn record(&mut self, eq: &Equilibrium) {
+        self.solves += 1;
+        self.iterations += eq.minimum.iterations;
+        self.max_iterations = self.max_iterations.max(eq.minimum.iterations);
+        self.worst_residual_n = self.worst_residual_n.max(eq.minimum.max_residual);
+    }
+}
+
+/// A particle's (or any point's) warm starts: its last solution of each condition.
+pub type WarmStarts = Vec<Option<Vec<Point3<f64>>>>;
+
+/// What one parameter vector predicts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prediction {
+    /// Predicted strain per row of the data.
+    pub strains: Vec<f64>,
+    /// The cost (see [`Problem::cost`]).
+    pub cost: f64,
+    /// Solver figures.
+    pub stats: SolveStats,
+}
+
+/// An evaluation that could not be done: which condition failed and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    /// The condition's id.
+    pub condition: String,
+    /// What the solver (or the parameters) said.
+    pub reason: String,
+    /// Solver figures up to the failure.
+    pub stats: SolveStats,
+}
+
+impl Problem {
+    /// Assembles every condition of `data` on the base model and solves it cold. Errors if
+    /// the base model does not solve a condition (the swarm's warm starts come from these).
+    pub fn new(
+        model: Model,
+        base: Params,
+        experiment: IdentifyExperiment,
+        data: StrainData,
+        opts: SolverOptions,
+    ) -> Result<Problem, IdentifyError> {
+        let base_model = base.apply(&model, "base parameters")?;
+        let mut cases = Vec::with_capacity(data.conditions.len());
+        for (ci, c) in data.conditions.iter().enumerate() {
+            let scene = assemble(&base_model, c.posture, &c.loads)?;
+            let patch = ScenePatch::new(&base_model, &scene)?;
+            let eq = SceneSolver::new(&scene)
+                .solve(&scene, None, &opts)
+                .map_err(|e| {
+                    IdentifyError::data(
+                        &data.file,
+                        0,
+                        None,
+                        format!("condition {:?}: the base model does not solve: {e}", c.id),
+                    )
+                })?;
+            let rows = (0..data.rows.len())
+                .filter(|&r| data.rows[r].condition == ci)
+                .collect();
+            cases.push(Case {
+                scene,
+                patch,
+                nominal: eq.positions,
+                rows,
+            });
+        }
+        let weights = data
+            .rows
+            .iter()
+            .map(|r| r.sd.map_or(1.0, |s| 1.0 / s))
+            .collect();
+        Ok(Problem {
+            model,
+            base,
+            base_model,
+            experiment,
+            data,
+            opts,
+            cases,
+            weights,
+        })
+    }
+
+    /// Number of loading conditions.
+    pub fn n_conditions(&self) -> usize {
+        self.cases.len()
+    }
+
+    /// Empty warm starts (every condition starts from the base model's solution).
+    pub fn fresh_warm_starts(&self) -> WarmStarts {
+        vec![None; self.cases.len()]
+    }
+
+    /// The bounds of the free parameters.
+    pub fn bounds(&self) -> Vec<[f64; 2]> {
+        self.experiment.free.iter().map(|p| p.bounds).collect()
+    }
+
+    /// The parameter overrides of `x` for the model file (the base overrides included).
+    pub fn params(&self, x: &[f64]) -> Params {
+        merge_params(&self.base, &self.experiment.to_params(&self.base_model, x))
+    }
+
+    /// The model at `x`.
+    pub fn model_at(&self, x: &[f64]) -> Result<Model, ModelError> {
+        self.params(x).apply(&self.model, "free parameters")
+    }
+
+    /// The weighted root-mean-square error of predictions against the data:
+    /// sqrt(sum_i (w_i (predicted_i - measured_i))^2 / N), w_i = 1/SD_i where the data give
+    /// an SD, else 1 (then it is the RMSE of the strains).
+    pub fn cost(&self, predicted: &[f64]) -> f64 {
+        let n = self.data.rows.len() as f64;
+        let s: f64 = self.residuals(predicted).iter().map(|r| r * r).sum();
+        (s / n).sqrt()
+    }
+
+    /// The unweighted RMSE of the strains.
+    pub fn rmse(&self, predicted: &[f64]) -> f64 {
+        let n = self.data.rows.len() as f64;
+        let s: f64 = self
+            .data
+            .rows
+            .iter()
+            .zip(predicted)
+            .map(|(r, p)| (p - r.strain).powi(2))
+            .sum();
+        (s / n).sqrt()
+    }
+
+    /// Weighted residuals w_i (predicted_i - measured_i).
+    pub fn residuals(&self, predicted: &[f64]) -> Vec<f64> {
+        self.data
+            .rows
+            .iter()
+            .zip(predicted)
+            .zip(&self.weights)
+            .map(|((r, p), w)| w * (p - r.strain))
+            .collect()
+    }
+
+    /// The residual weights (1/SD or 1).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Solves condition `c` with `model`, warm from `warm` (or the nominal solution), retrying
+    /// from the nominal solution and then cold before giving up.
+    fn solve_case(
+        &self,
+        c: usize,
+        model: &Model,
+        warm: Option<&[Point3<f64>]>,
+        solver: &mut Option<SceneSolver>,
+        stats: &mut SolveStats,
+    ) -> Result<(Scene, Equilibrium), String> {
+        let case = &self.cases[c];
+        let mut scene = case.scene.clone();
+        case.patch
+            .apply(model, &mut scene)
+            .map_err(|e| e.to_string())?;
+        let solver = solver.get_or_insert_with(|| SceneSolver::new(&scene));
+        let nominal = case.nominal.as_slice();
+        let mut attempts: Vec<Option<&[Point3<f64>]>> = Vec::new();
+        if let Some(w) = warm {
+            attempts.push(Some(w));
+        }
+        attempts.push(Some(nominal));
+        attempts.push(None);
+        let mut last = String::new();
+        for start in attempts {
+            match solver.solve(&scene, start, &self.opts) {
+                Ok(eq) => {
+                    stats.record(&eq);
+                    return Ok((scene, eq));
+                }
+                Err(e) => {
+                    stats.failures += 1;
+                    last = e.to_string();
+                }
+            }
+        }
+        Err(last)
+    }
+
+    /// Predicts every row at `x`, updating the warm starts. `solver` is reused between calls
+    /// (one per thread); it holds no state that changes a result.
+    pub fn evaluate(
+        &self,
+        x: &[f64],
+        warm: &mut WarmStarts,
+        solver: &mut Option<SceneSolver>,
+    ) -> Result<Prediction, Failure> {
+        let mut stats = SolveStats::default();
+        let model = self.model_at(x).map_err(|e| Failure {
+            condition: "-".into(),
+            reason: e.to_string(),
+            stats,
+        })?;
+        let mut strains = vec![f64::NAN; self.data.rows.len()];
+        for (c, w) in warm.iter_mut().enumerate() {
+            let (scene, eq) = self
+                .solve_case(c, &model, w.as_deref(), solver, &mut stats)
+                .map_err(|reason| Failure {
+                    condition: self.data.conditions[c].id.clone(),
+                    reason,
+                    stats,
+                })?;
+            for &r in &self.cases[c].rows {
+                strains[r] =
+                    structure_strain(&scene, &eq.readout.strains, &self.data.rows[r].structure)
+                        .expect("rows name structures of the model");
+            }
+            *w = Some(eq.positions);
+        }
+        let cost = self.cost(&strains);
+        Ok(Prediction {
+            strains,
+            cost,
+            stats,
+        })
+    }
+
+    /// Predicts every row at `x` and the Jacobian of the predictions with respect to the free
+    /// parameters (one row per data row, one column per free parameter), by the exact
+    /// sensitivities of each condition's equilibrium.
+    pub fn evaluate_with_jacobian(
+        &self,
+        x: &[f64],
+        warm: &mut WarmStarts,
+        solver: &mut Option<SceneSolver>,
+    ) -> Result<(Prediction, Vec<Vec<f64>>), Failure> {
+        let mut stats = SolveStats::default();
+        let fail = |condition: String, reason: String, stats: SolveStats| Failure {
+            condition,
+            reason,
+            stats,
+        };
+        let model = self
+            .model_at(x)
+            .map_err(|e| fail("-".into(), e.to_string(), stats))?;
+        let n_free = self.experiment.free.len();
+        let mut strains = vec![f64::NAN; self.data.rows.len()];
+        let mut jac = vec![vec![0.0; n_free]; self.data.rows.len()];
+        let groups: Vec<Vec<Parameter>> = self
+            .experiment
+            .free
+            .iter()
+            .map(|p| p.sensitivity_parameters())
+            .collect();
+        for (c, w) in warm.iter_mut().enumerate() {
+            let id = self.data.conditions[c].id.clone();
+            let (scene, eq) = self
+                .solve_case(c, &model, w.as_deref(), solver, &mut stats)
+                .map_err(|r| fail(id.clone(), r, stats))?;
+            let mut directions: Vec<SceneDirection> = Vec::new();
+            let mut owner: Vec<usize> = Vec::new();
+            for (j, g) in groups.iter().enumerate() {
+                for p in g {
+                    directions.push(
+                        p.direction(&model, &scene)
+                            .map_err(|e| fail(id.clone(), e.to_string(), stats))?,
+                    );
+                    owner.push(j);
+                }
+            }
+            let sens = solver
+                .as_mut()
+                .expect("solve_case made one")
+                .sensitivities(&scene, &eq, &directions, &self.opts)
+                .map_err(|e| fail(id.clone(), e.to_string(), stats))?;
+            for &r in &self.cases[c].rows {
+                let structure = &self.data.rows[r].structure;
+                strains[r] = structure_strain(&scene, &eq.readout.strains, structure)
+                    .expect("a structure of the model");
+                for (d, &j) in sens.derivatives.iter().zip(&owner) {
+                    jac[r][j] += d
+                        .structure_strain(&scene, &eq.readout.strains, structure)
+                        .expect("a structure of the model");
+                }
+            }
+            *w = Some(eq.positions);
+        }
+        let cost = self.cost(&strains);
+        Ok((
+            Prediction {
+                strains,
+                cost,
+                stats,
+            },
+            jac,
+        ))
+    }
+}

@@ -1,0 +1,172 @@
+//! Levenberg-Marquardt refinement of the swarm's best point, with the exact Jacobian.
+//!
+//! Minimises S(x) = sum_i r_i(x)^2 (the swarm's cost is sqrt(S / N)) from the swarm's best
+//! point inside the same bounds. Each step solves
+//!
+//! ```text
+//! (J^T J + lambda diag(J^T J)) dx = -J^T r
+//! ```
+//!
+//! (Marquardt's scaling; D. W. Marquardt, J. SIAM 11(2):431-441, 1963), projects x + dx
+//! onto the bounds and is accepted only if S decreases, so the refinement never increases
+//! the cost; lambda is divided by 3 after an accepted step and multiplied by 10 after a
+//! rejected one. J comes from the equilibria's sensitivities ([`Problem::evaluate_with_jacobian`]),
+//! not from finite differences. It stops when an accepted step lowers the cost by less than
+//! `relative_tolerance` of it, when the cost is below `absolute_tolerance`, when lambda
+//! exceeds 1e16 (no step along which S decreases: a minimum to the Jacobian's accuracy), or
+//! after `max_iterations`.
+
+use extensor_model::SceneSolver;
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::experiment::RefineSettings;
+use crate::problem::{Prediction, Problem, SolveStats, WarmStarts};
+
+/// Why the refinement stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RefineStop {
+    /// An accepted step lowered the cost by less than the relative tolerance.
+    RelativeTolerance,
+    /// The cost fell below the absolute tolerance.
+    AbsoluteTolerance,
+    /// No step lowered the cost, however damped.
+    NoDecrease,
+    /// The iteration limit.
+    MaxIterations,
+    /// The starting point could not be evaluated.
+    StartFailed,
+}
+
+/// The refinement's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Refinement {
+    /// The refined point.
+    pub x: Vec<f64>,
+    /// Its cost (same definition as the swarm's).
+    pub cost: f64,
+    /// The cost at the start (the swarm's best, re-evaluated).
+    pub start_cost: f64,
+    /// Iterations (accepted or rejected steps).
+    pub iterations: usize,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Cost after each iteration (the start first).
+    pub history: Vec<f64>,
+    /// Equilibrium solves, with their figures.
+    pub stats: SolveStats,
+    /// Why it stopped.
+    pub stop: RefineStop,
+}
+
+/// Refines `start` (inside the problem's bounds).
+pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Refinement {
+    let bounds = problem.bounds();
+    let mut solver: Option<SceneSolver> = None;
+    let mut warm: WarmStarts = problem.fresh_warm_starts();
+    let mut stats = SolveStats::default();
+    let mut x = start.to_vec();
+    let evaluated = problem.evaluate_with_jacobian(&x, &mut warm, &mut solver);
+    let (mut current, mut jac) = match evaluated {
+        Ok((p, j)) => {
+            stats.add(&p.stats);
+            (p, j)
+        }
+        Err(f) => {
+            stats.add(&f.stats);
+            return Refinement {
+                x,
+                cost: f64::INFINITY,
+                start_cost: f64::INFINITY,
+                iterations: 0,
+                accepted: 0,
+                history: Vec::new(),
+                stats,
+                stop: RefineStop::StartFailed,
+            };
+        }
+    };
+    let start_cost = current.cost;
+    let mut history = vec![current.cost];
+    let n = x.len();
+    let mut lambda: Option<f64> = None;
+    let mut accepted = 0;
+    let mut stop = RefineStop::MaxIterations;
+    let mut iterations = 0;
+    if current.cost <= settings.absolute_tolerance {
+        stop = RefineStop::AbsoluteTolerance;
+    } else {
+        for _ in 0..settings.max_iterations {
+            iterations += 1;
+            let r = DVector::from_vec(problem.residuals(&current.strains));
+            let w = problem.weights();
+            let j = DMatrix::from_fn(r.len(), n, |i, k| w[i] * jac[i][k]);
+            let jtj = j.transpose() * &j;
+            let g = j.transpose() * &r;
+            let max_diag = (0..n).map(|k| jtj[(k, k)]).fold(0.0, f64::max).max(1e-300);
+            let lam = *lambda.get_or_insert(settings.initial_damping * max_diag);
+            let mut a = jtj.clone();
+            for k in 0..n {
+                a[(k, k)] += lam * jtj[(k, k)].max(1e-12 * max_diag);
+            }
+            let step = a.cholesky().map(|c| c.solve(&(-&g)));
+            let trial: Option<Vec<f64>> = step.map(|dx| {
+                (0..n)
+                    .map(|k| (x[k] + dx[k]).clamp(bounds[k][0], bounds[k][1]))
+                    .collect()
+            });
+            let mut trial_warm = warm.clone();
+            let outcome: Option<(Prediction, Vec<Vec<f64>>, Vec<f64>)> = trial.and_then(|t| {
+                match problem.evaluate_with_jacobian(&t, &mut trial_warm, &mut solver) {
+                    Ok((p, jt)) => {
+                        stats.add(&p.stats);
+                        Some((p, jt, t))
+                    }
+                    Err(f) => {
+                        stats.add(&f.stats);
+                        None
+                    }
+                }
+            });
+            match outcome {
+                Some((p, jt, t)) if p.cost < current.cost => {
+                    let gain = (current.cost - p.cost) / current.cost;
+                    x = t;
+                    current = p;
+                    jac = jt;
+                    warm = trial_warm;
+                    accepted += 1;
+                    lambda = Some(lam / 3.0);
+                    history.push(current.cost);
+                    if current.cost <= settings.absolute_tolerance {
+                        stop = RefineStop::AbsoluteTolerance;
+                        break;
+                    }
+                    if gain < settings.relative_tolerance {
+                        stop = RefineStop::RelativeTolerance;
+                        break;
+                    }
+                }
+                _ => {
+                    history.push(current.cost);
+                    lambda = Some(lam * 10.0);
+                    if lam * 10.0 > 1e16 * max_diag {
+                        stop = RefineStop::NoDecrease;
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    Refinement {
+        x,
+        cost: current.cost,
+        start_cost,
+        iterations,
+        accepted,
+        history,
+        stats,
+        stop,
+    }
+}

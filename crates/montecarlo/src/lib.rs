@@ -1,0 +1,18 @@
+//! The study's robustness experiment: perturbed parameter sets of the extensor network,
+//! each solved in the study's postures under its loads, and every fibre's force read out.
+//!
+//! - [`experiment`]: the experiment file (sets, seed, ranges, postures, loads, bundles);
+//! - [`perturb`]: what is perturbed and the draws of one set (seeded per set);
+//! - [`study`]: the nominal solutions, the solves (rayon, warm-started), the read-outs.
+//!
+//! Results are plain rows; writing them is the caller's (xtask's) job.
+
+pub mod error;
+pub mod experiment;
+pub mod perturb;
+pub mod study;
+
+pub use error::MonteCarloError;
+pub use experiment::{MonteCarloExperiment, Ranges};
+pub use perturb::{Perturbable, Perturbed, Quantity};
+pub use study::{BundleMean, CaseFailure, CaseStats, FiberForce, SetResult, Study};

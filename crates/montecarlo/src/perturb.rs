@@ -1,0 +1,190 @@
+//! Perturbed parameter sets: which quantities move, and the draws of one set.
+//!
+//! Set k draws every quantity, in a fixed order (the experiment's structures in the order
+//! listed, their strings in model order; then the bones proximal to distal, length, shaft
+//! radius, head radius), uniformly on [-range, +range] about its nominal value, from ChaCha8
+//! seeded with the experiment's seed on stream k. So set k is the same in a run of 20 sets
+//! or of 60, and whatever the number of threads.
+//!
+//! What follows a bone (see [`extensor_model::network::morph_bone`]): a bone's pulleys and
+//! the nodes given in its frame keep their fraction of its length and their distance from
+//! its surface; rest lengths do not follow (they are properties of the tissue, drawn on
+//! their own).
+
+use extensor_model::network::{Model, Params};
+use extensor_model::skeleton::Body;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use serde::Serialize;
+
+use crate::error::MonteCarloError;
+use crate::experiment::MonteCarloExperiment;
+
+/// A quantity the Monte Carlo perturbs.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub enum Quantity {
+    /// A string's Young's modulus (MPa).
+    YoungsModulus(String),
+    /// A string's rest length (mm).
+    RestLength(String),
+    /// A bone's length (mm).
+    BoneLength(Body),
+    /// A bone's shaft radius (mm).
+    BoneRadius(Body),
+    /// A bone's head radius (mm).
+    HeadRadius(Body),
+}
+
+impl Quantity {
+    /// Its name in tables: `E.string.NAME`, `L.string.NAME`, `bone.BONE.length`,
+    /// `bone.BONE.radius`, `bone.BONE.head_radius`.
+    pub fn name(&self) -> String {
+        match self {
+            Quantity::YoungsModulus(s) => format!("E.string.{s}"),
+            Quantity::RestLength(s) => format!("L.string.{s}"),
+            Quantity::BoneLength(b) => format!("bone.{b}.length"),
+            Quantity::BoneRadius(b) => format!("bone.{b}.radius"),
+            Quantity::HeadRadius(b) => format!("bone.{b}.head_radius"),
+        }
+    }
+
+    /// Its unit.
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Quantity::YoungsModulus(_) => "MPa",
+            _ => "mm",
+        }
+    }
+}
+
+/// One quantity of one set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Perturbed {
+    /// What.
+    pub quantity: Quantity,
+    /// Its nominal value.
+    pub nominal: f64,
+    /// The draw, in [-range, range].
+    pub delta: f64,
+}
+
+impl Perturbed {
+    /// The perturbed value.
+    pub fn value(&self) -> f64 {
+        self.nominal + self.delta
+    }
+}
+
+/// A quantity with its nominal value and range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Perturbable {
+    /// What.
+    pub quantity: Quantity,
+    /// Nominal value (of the base model).
+    pub nominal: f64,
+    /// Half-width of the uniform draw.
+    pub range: f64,
+}
+
+/// Every quantity `exp` perturbs on `model` (the base model), in draw order.
+pub fn perturbables(
+    exp: &MonteCarloExperiment,
+    model: &Model,
+) -> Result<Vec<Perturbable>, MonteCarloError> {
+    let r = &exp.ranges;
+    let mut out = Vec::new();
+    let strings_of = |structure: &str| -> Result<Vec<usize>, MonteCarloError> {
+        let v: Vec<usize> = (0..model.file.strings.len())
+            .filter(|&i| model.file.strings[i].structure == structure)
+            .collect();
+        if v.is_empty() {
+            return Err(MonteCarloError::Mismatch(format!(
+                "the experiment perturbs structure {structure:?}, which {} does not have",
+                model.source
+            )));
+        }
+        Ok(v)
+    };
+    for s in &r.youngs_modulus_structures {
+        for i in strings_of(s)? {
+            let st = &model.file.strings[i];
+            out.push(Perturbable {
+                quantity: Quantity::YoungsModulus(st.name.clone()),
+                nominal: st.youngs_modulus,
+                range: r.youngs_modulus_mpa,
+            });
+        }
+    }
+    for s in &r.rest_length_structures {
+        for i in strings_of(s)? {
+            out.push(Perturbable {
+                quantity: Quantity::RestLength(model.file.strings[i].name.clone()),
+                nominal: model.layout.strings[i].rest_length,
+                range: r.rest_length_mm,
+            });
+        }
+    }
+    for body in Body::BONES {
+        let d = model.skeleton.dims(body).expect("a bone");
+        out.push(Perturbable {
+            quantity: Quantity::BoneLength(body),
+            nominal: d.length,
+            range: r.bone_length_mm,
+        });
+        out.push(Perturbable {
+            quantity: Quantity::BoneRadius(body),
+            nominal: d.radius,
+            range: r.bone_radius_mm,
+        });
+        if let Some(h) = d.head_radius {
+            out.push(Perturbable {
+                quantity: Quantity::HeadRadius(body),
+                nominal: h,
+                range: r.bone_radius_mm,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The draws of set `set` (see the module docs).
+pub fn draw(perturbables: &[Perturbable], seed: u64, set: usize) -> Vec<Perturbed> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(set as u64);
+    perturbables
+        .iter()
+        .map(|p| {
+            let u: f64 = rng.random();
+            Perturbed {
+                quantity: p.quantity.clone(),
+                nominal: p.nominal,
+                delta: p.range * (2.0 * u - 1.0),
+            }
+        })
+        .collect()
+}
+
+/// The parameter overrides of a set: `base` with every perturbed value set.
+pub fn params_of(base: &Params, set: &[Perturbed]) -> Params {
+    let mut p = base.clone();
+    p.schema = Params::SCHEMA.to_string();
+    for q in set {
+        let v = q.value();
+        match &q.quantity {
+            Quantity::YoungsModulus(s) => {
+                p.strings.entry(s.clone()).or_default().youngs_modulus = Some(v);
+            }
+            Quantity::RestLength(s) => {
+                let e = p.strings.entry(s.clone()).or_default();
+                e.rest_length = Some(v);
+                e.pre_strain = None;
+            }
+            Quantity::BoneLength(b) => {
+                p.bones.entry(*b).or_default().length = Some(v);
+            }
+            Quantity::BoneRadius(b) => p.bones.entry(*b).or_default().radius = Some(v),
+            Quantity::HeadRadius(b) => p.bones.entry(*b).or_default().head_radius = Some(v),
+        }
+    }
+    p
+}

@@ -1,0 +1,422 @@
+//! Solving the perturbed sets: every set in every posture under every load, in parallel.
+//!
+//! Each (set, posture, load) is warm-started from the nominal model's solution of that
+//! posture and load: the model's layout fixes the nodes and elements (see
+//! [`extensor_model::network::Layout`]), so every set has the same topology and the
+//! nominal positions are a start for all of them.
+//!
+//! # The force of a fibre
+//!
+//! A fibre's force is the tension of its string's middle element: the element whose
+//! midpoint is nearest the string's middle by rest length (for an even count, the mean of the
+//! two equally near). Along a fibre that touches nothing the tension is the same in every
+//! element; the middle keeps clear of the junctions where a fibre meets its bands.
+
+use std::collections::BTreeMap;
+
+use extensor_model::network::{Loads, Model, Params, assemble, set_loads};
+use extensor_model::scene::Scene;
+use extensor_model::skeleton::Posture;
+use extensor_model::{Equilibrium, SceneSolver, SolverOptions};
+use nalgebra::Point3;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::MonteCarloError;
+use crate::experiment::MonteCarloExperiment;
+use crate::perturb::{Perturbable, Perturbed, draw, params_of, perturbables};
+
+/// One fibre of a bundle: its string and the elements whose tensions give its force.
+#[derive(Debug, Clone, PartialEq)]
+struct Fiber {
+    bundle: String,
+    number: u32,
+    elements: Vec<usize>,
+}
+
+/// The force of one fibre in one set, posture and load.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FiberForce {
+    /// The set (0-based).
+    pub set_id: usize,
+    /// Posture name.
+    pub posture: String,
+    /// Load on each muscle (N).
+    pub load_n: f64,
+    /// The bundle (structure).
+    pub structure: String,
+    /// Fibre number.
+    pub fiber: u32,
+    /// Its force (N).
+    pub force_n: f64,
+}
+
+/// A bundle's mean fibre force in one set, posture and load.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BundleMean {
+    /// The set.
+    pub set_id: usize,
+    /// Posture name.
+    pub posture: String,
+    /// Load (N).
+    pub load_n: f64,
+    /// The bundle.
+    pub bundle: String,
+    /// Mean over its fibres (N).
+    pub mean_force_n: f64,
+}
+
+/// Solver figures of one solve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseStats {
+    /// The set (`None` for the nominal model).
+    pub set_id: Option<usize>,
+    /// Posture name.
+    pub posture: String,
+    /// Load (N).
+    pub load_n: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Final residual force (N).
+    pub max_residual_n: f64,
+    /// Whether the equilibrium is stable.
+    pub stable: Option<bool>,
+}
+
+/// A solve that failed: what is needed to rerun it.
+#[derive(Debug, Clone)]
+pub struct CaseFailure {
+    /// The set.
+    pub set_id: usize,
+    /// Posture name.
+    pub posture: String,
+    /// Load (N).
+    pub load_n: f64,
+    /// Why.
+    pub reason: String,
+    /// The scene that failed (with its starting positions), to save and rerun.
+    pub scene: Box<Scene>,
+}
+
+/// One set's results.
+#[derive(Debug, Clone)]
+pub struct SetResult {
+    /// The set.
+    pub set_id: usize,
+    /// Its draws.
+    pub perturbed: Vec<Perturbed>,
+    /// Fibre forces (posture, load, bundle, fibre order).
+    pub fibers: Vec<FiberForce>,
+    /// Bundle means.
+    pub bundles: Vec<BundleMean>,
+    /// Solver figures of each solve.
+    pub stats: Vec<CaseStats>,
+    /// Solves that failed.
+    pub failures: Vec<CaseFailure>,
+}
+
+/// A prepared study: the base model, the draws' definitions and the nominal solutions.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The model as loaded from its file.
+    pub model: Model,
+    /// The base parameter overrides (e.g. identified ones).
+    pub base: Params,
+    /// The model with them.
+    pub base_model: Model,
+    /// The experiment.
+    pub experiment: MonteCarloExperiment,
+    /// Postures by name, in the experiment's order.
+    pub postures: Vec<(String, Posture)>,
+    /// Solver settings.
+    pub opts: SolverOptions,
+    /// What is perturbed.
+    pub perturbables: Vec<Perturbable>,
+    /// The nominal equilibria, per posture then load.
+    pub nominal: Vec<Vec<Equilibrium>>,
+    /// The nominal scenes, per posture then load.
+    pub nominal_scenes: Vec<Vec<Scene>>,
+    fibers: Vec<Fiber>,
+}
+
+impl Study {
+    /// Prepares the study and solves the nominal model cold in every posture and load.
+    pub fn new(
+        model: Model,
+        base: Params,
+        experiment: MonteCarloExperiment,
+        postures: Vec<(String, Posture)>,
+        opts: SolverOptions,
+    ) -> Result<Study, MonteCarloError> {
+        let base_model = base.apply(&model, "base parameters")?;
+        for m in &experiment.muscles {
+            if !base_model.file.muscles.iter().any(|x| &x.name == m) {
+                return Err(MonteCarloError::Mismatch(format!(
+                    "the model has no muscle {m:?}"
+                )));
+            }
+        }
+        let perturbables = perturbables(&experiment, &base_model)?;
+        let mut nominal = Vec::new();
+        let mut nominal_scenes = Vec::new();
+        let mut fibers = Vec::new();
+        for (pname, posture) in &postures {
+            let mut eqs = Vec::new();
+            let mut scenes = Vec::new();
+            for &load in &experiment.loads_n {
+                let scene = assemble(&base_model, *posture, &loads(&experiment, load))?;
+                let eq = SceneSolver::new(&scene)
+                    .solve(&scene, None, &opts)
+                    .map_err(|e| {
+                        MonteCarloError::Mismatch(format!(
+                            "the nominal model does not solve at {pname}, {load} N: {e}"
+                        ))
+                    })?;
+                if fibers.is_empty() {
+                    fibers = find_fibers(&scene, &experiment.bundles)?;
+                }
+                eqs.push(eq);
+                scenes.push(scene);
+            }
+            nominal.push(eqs);
+            nominal_scenes.push(scenes);
+        }
+        Ok(Study {
+            model,
+            base,
+            base_model,
+            experiment,
+            postures,
+            opts,
+            perturbables,
+            nominal,
+            nominal_scenes,
+            fibers,
+        })
+    }
+
+    /// The draws of set `set`.
+    pub fn draws(&self, set: usize) -> Vec<Perturbed> {
+        draw(&self.perturbables, self.experiment.seed, set)
+    }
+
+    /// The parameter overrides of set `set`, for the model file.
+    pub fn set_params(&self, set: usize) -> Params {
+        params_of(&self.base, &self.draws(set))
+    }
+
+    /// Fibre forces and bundle means of one equilibrium.
+    fn read(
+        &self,
+        set_id: usize,
+        posture: &str,
+        load: f64,
+        eq: &Equilibrium,
+    ) -> (Vec<FiberForce>, Vec<BundleMean>) {
+        let mut fibers = Vec::with_capacity(self.fibers.len());
+        let mut sums: BTreeMap<&str, (f64, usize)> = BTreeMap::new();
+        for f in &self.fibers {
+            let force = f
+                .elements
+                .iter()
+                .map(|&e| eq.readout.tensions[e])
+                .sum::<f64>()
+                / f.elements.len() as f64;
+            let s = sums.entry(f.bundle.as_str()).or_default();
+            s.0 += force;
+            s.1 += 1;
+            fibers.push(FiberForce {
+                set_id,
+                posture: posture.to_string(),
+                load_n: load,
+                structure: f.bundle.clone(),
+                fiber: f.number,
+                force_n: force,
+            });
+        }
+        let bundles = self
+            .experiment
+            .bundles
+            .iter()
+            .map(|b| {
+                let (sum, n) = sums[b.as_str()];
+                BundleMean {
+                    set_id,
+                    posture: posture.to_string(),
+                    load_n: load,
+                    bundle: b.clone(),
+                    mean_force_n: sum / n as f64,
+                }
+            })
+            .collect();
+        (fibers, bundles)
+    }
+
+    /// Fibre forces and bundle means of the nominal model, with set id `usize::MAX`.
+    pub fn nominal_forces(&self) -> (Vec<FiberForce>, Vec<BundleMean>) {
+        let mut f = Vec::new();
+        let mut b = Vec::new();
+        for (pi, (pname, _)) in self.postures.iter().enumerate() {
+            for (li, &load) in self.experiment.loads_n.iter().enumerate() {
+                let (ff, bb) = self.read(usize::MAX, pname, load, &self.nominal[pi][li]);
+                f.extend(ff);
+                b.extend(bb);
+            }
+        }
+        (f, b)
+    }
+
+    /// Solves one set in every posture and load. A set whose draws give an impossible finger
+    /// is an error; a solve that fails is recorded in the result.
+    pub fn run_set(
+        &self,
+        set_id: usize,
+        solver: &mut Option<SceneSolver>,
+    ) -> Result<SetResult, MonteCarloError> {
+        let perturbed = self.draws(set_id);
+        let params = params_of(&self.base, &perturbed);
+        let model = params
+            .apply(&self.model, &format!("set {set_id}"))
+            .map_err(|source| MonteCarloError::ImpossibleSet {
+                set: set_id,
+                source,
+            })?;
+        let mut out = SetResult {
+            set_id,
+            perturbed,
+            fibers: Vec::new(),
+            bundles: Vec::new(),
+            stats: Vec::new(),
+            failures: Vec::new(),
+        };
+        for (pi, (pname, posture)) in self.postures.iter().enumerate() {
+            let mut scene = assemble(
+                &model,
+                *posture,
+                &loads(&self.experiment, self.experiment.loads_n[0]),
+            )
+            .map_err(|source| MonteCarloError::ImpossibleSet {
+                set: set_id,
+                source,
+            })?;
+            for (li, &load) in self.experiment.loads_n.iter().enumerate() {
+                set_loads(&mut scene, &loads(&self.experiment, load))?;
+                let warm: &[Point3<f64>] = &self.nominal[pi][li].positions;
+                let solver = solver.get_or_insert_with(|| SceneSolver::new(&scene));
+                match solver.solve(&scene, Some(warm), &self.opts) {
+                    Ok(eq) => {
+                        out.stats.push(CaseStats {
+                            set_id: Some(set_id),
+                            posture: pname.clone(),
+                            load_n: load,
+                            iterations: eq.minimum.iterations,
+                            max_residual_n: eq.minimum.max_residual,
+                            stable: eq.minimum.stable,
+                        });
+                        let (f, b) = self.read(set_id, pname, load, &eq);
+                        out.fibers.extend(f);
+                        out.bundles.extend(b);
+                    }
+                    Err(e) => {
+                        let mut failed = scene.clone();
+                        for (node, p) in failed.nodes.iter_mut().zip(warm) {
+                            node.position = [p.x, p.y, p.z];
+                        }
+                        out.failures.push(CaseFailure {
+                            set_id,
+                            posture: pname.clone(),
+                            load_n: load,
+                            reason: e.to_string(),
+                            scene: Box::new(failed),
+                        });
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Solves the sets `set_ids` in parallel (rayon), in order of the ids given.
+    /// `on_set` is called after each set (from any thread). Stops at the first impossible
+    /// set.
+    pub fn run(
+        &self,
+        set_ids: &[usize],
+        on_set: &(dyn Fn() + Sync),
+    ) -> Result<Vec<SetResult>, MonteCarloError> {
+        set_ids
+            .par_iter()
+            .map_init(
+                || None::<SceneSolver>,
+                |solver, &k| {
+                    let r = self.run_set(k, solver);
+                    on_set();
+                    r
+                },
+            )
+            .collect()
+    }
+}
+
+/// The loads of `exp` at `load` N: its muscles at the load, the model's others at 0.
+fn loads(exp: &MonteCarloExperiment, load: f64) -> Loads {
+    exp.muscles.iter().map(|m| (m.clone(), load)).collect()
+}
+
+/// The fibres of each bundle, in bundle then fibre-number order, with their middle elements.
+fn find_fibers(scene: &Scene, bundles: &[String]) -> Result<Vec<Fiber>, MonteCarloError> {
+    let mut out = Vec::new();
+    for b in bundles {
+        // Elements of each string of the bundle, in scene order (which is path order).
+        let mut strings: BTreeMap<u32, (String, Vec<usize>)> = BTreeMap::new();
+        for (i, e) in scene.elements.iter().enumerate() {
+            if &e.structure == b {
+                let number = e.fiber.ok_or_else(|| {
+                    MonteCarloError::Mismatch(format!(
+                        "bundle {b:?}: element {i} has no fibre number"
+                    ))
+                })?;
+                let entry = strings
+                    .entry(number)
+                    .or_insert_with(|| (e.string.clone().unwrap_or_default(), Vec::new()));
+                if entry.0 != e.string.clone().unwrap_or_default() {
+                    return Err(MonteCarloError::Mismatch(format!(
+                        "bundle {b:?}: fibre {number} is two strings ({} and {:?})",
+                        entry.0, e.string
+                    )));
+                }
+                entry.1.push(i);
+            }
+        }
+        if strings.is_empty() {
+            return Err(MonteCarloError::Mismatch(format!(
+                "the model has no fibre bundle {b:?}"
+            )));
+        }
+        for (number, (_, elements)) in strings {
+            let rest: Vec<f64> = elements
+                .iter()
+                .map(|&e| scene.elements[e].rest_length)
+                .collect();
+            let total: f64 = rest.iter().sum();
+            let mut start = 0.0;
+            let mut distance: Vec<(f64, usize)> = Vec::new();
+            for (k, r) in rest.iter().enumerate() {
+                distance.push(((start + r / 2.0 - total / 2.0).abs(), elements[k]));
+                start += r;
+            }
+            let nearest = distance.iter().map(|d| d.0).fold(f64::INFINITY, f64::min);
+            let middle: Vec<usize> = distance
+                .iter()
+                .filter(|d| d.0 <= nearest + 1e-9 * total)
+                .map(|d| d.1)
+                .collect();
+            out.push(Fiber {
+                bundle: b.clone(),
+                number,
+                elements: middle,
+            });
+        }
+    }
+    Ok(out)
+}
