@@ -4,7 +4,9 @@
 //! live in the libraries.
 
 mod commands;
+mod figures;
 mod paths;
+mod progress;
 mod provenance;
 mod tables;
 
@@ -30,6 +32,10 @@ enum Command {
     Draw(commands::draw::DrawArgs),
     /// Moment arms of each muscle over a range of postures (Parquet, JSON, SVG).
     MomentArms(commands::moment_arms::MomentArmArgs),
+    /// Make the synthetic strain target from known parameters.
+    SynthStrains(commands::synth::SynthArgs),
+    /// Fit the free parameters to measured strains (particle swarm, then Levenberg-Marquardt).
+    Identify(commands::identify::IdentifyArgs),
     /// Rerun the study end to end.
     ReproducePaper(commands::reproduce::ReproduceArgs),
 }
@@ -41,6 +47,8 @@ fn main() -> ExitCode {
         Command::Solve(a) => commands::solve::run(a),
         Command::Draw(a) => commands::draw::run(a),
         Command::MomentArms(a) => commands::moment_arms::run(a),
+        Command::SynthStrains(a) => commands::synth::run(a),
+        Command::Identify(a) => commands::identify::run(a),
         Command::ReproducePaper(a) => commands::reproduce::run(a),
     };
     match result {

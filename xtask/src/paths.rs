@@ -26,3 +26,20 @@ pub fn model(name_or_path: &str) -> PathBuf {
 pub fn postures() -> PathBuf {
     root().join("data/postures.json")
 }
+
+/// A path named in an experiment file: absolute as given, else relative to the repository
+/// root.
+pub fn in_repo(path: &str) -> PathBuf {
+    let p = PathBuf::from(path);
+    if p.is_absolute() { p } else { root().join(p) }
+}
+
+/// A default file of the repository (`experiments/identify.json`, ...).
+pub fn default_file(relative: &str) -> PathBuf {
+    root().join(relative)
+}
+
+/// Reads a text file, with an error that names it.
+pub fn read_text(path: &Path) -> Result<String, String> {
+    std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
+}

@@ -118,7 +118,7 @@ impl Default for RefineSettings {
         RefineSettings {
             enabled: true,
             max_iterations: 40,
-            relative_tolerance: 1e-10,
+            relative_tolerance: 1e-6,
             absolute_tolerance: 1e-12,
             initial_damping: 1e-3,
         }
@@ -315,10 +315,13 @@ impl IdentifyExperiment {
     }
 
     /// The vector that `params` stands for, relative to `model`: the inverse of
-    /// [`IdentifyExperiment::to_params`]. A tied parameter takes the mean of its targets;
-    /// a parameter the file does not set takes the model's value.
-    pub fn from_params(&self, model: &Model, params: &Params) -> Vec<f64> {
-        self.free
+    /// [`IdentifyExperiment::to_params`], read off `model` with `params` applied (so a
+    /// pre-strain or a structure-wide override counts too). A tied parameter takes the mean
+    /// of its targets.
+    pub fn from_params(&self, model: &Model, params: &Params) -> Result<Vec<f64>, extensor_model::ModelError> {
+        let applied = params.apply(model, "parameters")?;
+        Ok(self
+            .free
             .iter()
             .map(|fp| {
                 let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
@@ -326,13 +329,7 @@ impl IdentifyExperiment {
                     FreeKind::YoungsModulus => mean(
                         fp.structures
                             .iter()
-                            .map(|s| {
-                                params
-                                    .structures
-                                    .get(s)
-                                    .and_then(|q| q.youngs_modulus)
-                                    .unwrap_or_else(|| structure_modulus(model, s))
-                            })
+                            .map(|s| structure_modulus(&applied, s))
                             .collect(),
                     ),
                     FreeKind::RestLength => mean(
@@ -340,39 +337,31 @@ impl IdentifyExperiment {
                             .iter()
                             .map(|s| {
                                 let i = model.string_index(s).expect("checked");
-                                let base = model.layout.strings[i].rest_length;
-                                params
-                                    .strings
-                                    .get(s)
-                                    .and_then(|q| q.rest_length)
-                                    .unwrap_or(base)
-                                    - base
+                                applied.layout.strings[i].rest_length - model.layout.strings[i].rest_length
                             })
                             .collect(),
                     ),
                     FreeKind::PulleyRadius => {
                         let name = fp.pulley.as_deref().expect("checked");
-                        params
+                        applied
+                            .skeleton
                             .pulleys
-                            .get(name)
-                            .and_then(|q| q.radius)
-                            .unwrap_or_else(|| {
-                                model
-                                    .skeleton
-                                    .pulleys
-                                    .iter()
-                                    .find(|q| q.name == name)
-                                    .map_or(f64::NAN, |q| q.radius)
-                            })
+                            .iter()
+                            .find(|q| q.name == name)
+                            .map_or(f64::NAN, |q| q.radius)
                     }
                 }
             })
-            .collect()
+            .collect())
     }
 
     /// The model's own values of the free parameters (MPa, mm shift 0, mm).
     pub fn nominal(&self, model: &Model) -> Vec<f64> {
-        self.from_params(model, &Params::default())
+        let none = Params {
+            schema: Params::SCHEMA.to_string(),
+            ..Params::default()
+        };
+        self.from_params(model, &none).expect("the model itself applies")
     }
 
     /// The free parameters' names, in order.

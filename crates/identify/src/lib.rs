@@ -29,7 +29,7 @@ use rayon::prelude::*;
 pub use data::StrainData;
 pub use error::IdentifyError;
 pub use experiment::IdentifyExperiment;
-pub use problem::{Prediction, Problem, SolveStats, WarmStarts};
+pub use problem::{Prediction, Problem, SolveStats, Warm, WarmStarts};
 pub use refine::Refinement;
 pub use swarm::{IterationRecord, SwarmResult, SwarmSettings};
 
@@ -55,6 +55,8 @@ pub struct Identification {
     pub swarm: SwarmResult,
     /// The swarm's solver figures.
     pub swarm_stats: SolveStats,
+    /// The swarm's solver figures per iteration (the initial evaluation first).
+    pub iteration_stats: Vec<SolveStats>,
     /// Every failed evaluation of the swarm.
     pub failures: Vec<FailureRecord>,
     /// The refinement, unless disabled.
@@ -68,7 +70,7 @@ pub struct Identification {
 }
 
 /// Runs the swarm (particles evaluated in parallel with rayon; each particle warm-starts
-/// every condition from its own previous solution), then the refinement unless the
+/// every condition from the nearest solution of the previous iteration), then the refinement unless the
 /// experiment disables it. `on_evaluation` is called after each particle's evaluation (from
 /// any thread), `on_iteration` after each swarm iteration. Errors if every particle of the
 /// initial swarm fails.
@@ -82,14 +84,22 @@ pub fn identify(
     let mut stats = SolveStats::default();
     let mut failures = Vec::new();
     let mut first_failure: Option<String> = None;
+    let mut iteration_stats = Vec::with_capacity(settings.iterations + 1);
     let swarm = swarm::minimize(
         &problem.bounds(),
         settings,
         problem.experiment.seed,
         |iteration, positions| {
+            // Each particle starts every condition from the nearest solution of the last
+            // iteration (its own or another particle's): known before this iteration starts,
+            // so the choice does not depend on the order of evaluation.
+            let mut next: Vec<WarmStarts> = positions
+                .iter()
+                .map(|x| problem.nearest_warm_starts(x, &warm))
+                .collect();
             let results: Vec<Result<Prediction, problem::Failure>> = positions
                 .par_iter()
-                .zip(warm.par_iter_mut())
+                .zip(next.par_iter_mut())
                 .map_init(
                     || None::<SceneSolver>,
                     |solver, (x, w)| {
@@ -99,6 +109,15 @@ pub fn identify(
                     },
                 )
                 .collect();
+            warm = next;
+            let mut this = SolveStats::default();
+            for r in &results {
+                match r {
+                    Ok(p) => this.add(&p.stats),
+                    Err(f) => this.add(&f.stats),
+                }
+            }
+            iteration_stats.push(this);
             results
                 .into_iter()
                 .enumerate()
@@ -151,6 +170,7 @@ pub fn identify(
         params: problem.params(&best),
         swarm,
         swarm_stats: stats,
+        iteration_stats,
         failures,
         refinement,
         best,

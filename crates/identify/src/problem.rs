@@ -10,7 +10,7 @@
 
 use extensor_model::network::{Model, Params, ScenePatch, assemble};
 use extensor_model::scene::Scene;
-use extensor_model::sensitivity::{Parameter, SceneDirection, structure_strain};
+use extensor_model::sensitivity::{SceneDirection, structure_strain};
 use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
 use nalgebra::Point3;
 
@@ -83,8 +83,18 @@ impl SolveStats {
     }
 }
 
+/// A solution kept as a warm start: the equilibrium of one condition at parameter vector
+/// `at`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warm {
+    /// Every node's position (mm).
+    pub positions: Vec<Point3<f64>>,
+    /// The free parameters it was solved at.
+    pub at: Vec<f64>,
+}
+
 /// A particle's (or any point's) warm starts: its last solution of each condition.
-pub type WarmStarts = Vec<Option<Vec<Point3<f64>>>>;
+pub type WarmStarts = Vec<Option<Warm>>;
 
 /// What one parameter vector predicts.
 #[derive(Debug, Clone, PartialEq)]
@@ -170,6 +180,28 @@ impl Problem {
         vec![None; self.cases.len()]
     }
 
+    /// For each condition, the warm start among `candidates` (several points' warm starts)
+    /// solved nearest to `x`, distances measured in units of each parameter's range.
+    pub fn nearest_warm_starts(&self, x: &[f64], candidates: &[WarmStarts]) -> WarmStarts {
+        let bounds = self.bounds();
+        let distance = |at: &[f64]| -> f64 {
+            at.iter()
+                .zip(x)
+                .zip(&bounds)
+                .map(|((a, b), [lo, hi])| ((a - b) / (hi - lo)).powi(2))
+                .sum()
+        };
+        (0..self.cases.len())
+            .map(|c| {
+                candidates
+                    .iter()
+                    .filter_map(|w| w[c].as_ref())
+                    .min_by(|a, b| distance(&a.at).total_cmp(&distance(&b.at)))
+                    .cloned()
+            })
+            .collect()
+    }
+
     /// The bounds of the free parameters.
     pub fn bounds(&self) -> Vec<[f64; 2]> {
         self.experiment.free.iter().map(|p| p.bounds).collect()
@@ -223,13 +255,57 @@ impl Problem {
         &self.weights
     }
 
-    /// Solves condition `c` with `model`, warm from `warm` (or the nominal solution), retrying
-    /// from the nominal solution and then cold before giving up.
+    /// The directions of the free parameters on `scene` (assembled from `model`): one per
+    /// free parameter, the sum of those of the model-level parameters it ties together.
+    fn free_directions(&self, model: &Model, scene: &Scene) -> Result<Vec<SceneDirection>, ModelError> {
+        self.experiment
+            .free
+            .iter()
+            .map(|fp| {
+                let mut d = SceneDirection::default();
+                for p in fp.sensitivity_parameters() {
+                    let e = p.direction(model, scene)?;
+                    d.stiffness.extend(e.stiffness);
+                    d.rest_length.extend(e.rest_length);
+                    d.force.extend(e.force);
+                    d.radius.extend(e.radius);
+                }
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// A first-order prediction of the equilibrium of condition `c` at `x` from a solution
+    /// at another point: x* + sum_j (dx*/dp_j) (x_j - at_j), by the exact sensitivities at
+    /// that solution. `None` where they are not defined (a saddle).
+    fn predict(&self, c: usize, warm: &Warm, x: &[f64], solver: &mut SceneSolver) -> Option<Vec<Point3<f64>>> {
+        let model = self.model_at(&warm.at).ok()?;
+        let case = &self.cases[c];
+        let mut scene = case.scene.clone();
+        case.patch.apply(&model, &mut scene).ok()?;
+        let dirs = self.free_directions(&model, &scene).ok()?;
+        let dx = solver
+            .position_derivatives(&scene, &warm.positions, &dirs, &self.opts, false)
+            .ok()?;
+        let mut out = warm.positions.clone();
+        for (d, (xj, aj)) in dx.iter().zip(x.iter().zip(&warm.at)) {
+            let step = xj - aj;
+            for (p, v) in out.iter_mut().zip(d) {
+                *p += v * step;
+            }
+        }
+        out.iter().all(|p| p.coords.iter().all(|v| v.is_finite())).then_some(out)
+    }
+
+    /// Solves condition `c` with `model` (the model at `x`), warm from a prediction out of
+    /// `warm` (the particle's last solution of it), retrying from that solution itself,
+    /// from the base model's, and cold, before giving up.
     fn solve_case(
         &self,
         c: usize,
         model: &Model,
-        warm: Option<&[Point3<f64>]>,
+        x: &[f64],
+        warm: Option<&Warm>,
         solver: &mut Option<SceneSolver>,
         stats: &mut SolveStats,
     ) -> Result<(Scene, Equilibrium), String> {
@@ -239,12 +315,15 @@ impl Problem {
             .apply(model, &mut scene)
             .map_err(|e| e.to_string())?;
         let solver = solver.get_or_insert_with(|| SceneSolver::new(&scene));
-        let nominal = case.nominal.as_slice();
+        let predicted = warm.and_then(|w| self.predict(c, w, x, solver));
         let mut attempts: Vec<Option<&[Point3<f64>]>> = Vec::new();
-        if let Some(w) = warm {
-            attempts.push(Some(w));
+        if let Some(p) = &predicted {
+            attempts.push(Some(p));
         }
-        attempts.push(Some(nominal));
+        if let Some(w) = warm {
+            attempts.push(Some(&w.positions));
+        }
+        attempts.push(Some(&case.nominal));
         attempts.push(None);
         let mut last = String::new();
         for start in attempts {
@@ -279,7 +358,7 @@ impl Problem {
         let mut strains = vec![f64::NAN; self.data.rows.len()];
         for (c, w) in warm.iter_mut().enumerate() {
             let (scene, eq) = self
-                .solve_case(c, &model, w.as_deref(), solver, &mut stats)
+                .solve_case(c, &model, x, w.as_ref(), solver, &mut stats)
                 .map_err(|reason| Failure {
                     condition: self.data.conditions[c].id.clone(),
                     reason,
@@ -290,7 +369,10 @@ impl Problem {
                     structure_strain(&scene, &eq.readout.strains, &self.data.rows[r].structure)
                         .expect("rows name structures of the model");
             }
-            *w = Some(eq.positions);
+            *w = Some(Warm {
+                positions: eq.positions,
+                at: x.to_vec(),
+            });
         }
         let cost = self.cost(&strains);
         Ok(Prediction {
@@ -321,28 +403,14 @@ impl Problem {
         let n_free = self.experiment.free.len();
         let mut strains = vec![f64::NAN; self.data.rows.len()];
         let mut jac = vec![vec![0.0; n_free]; self.data.rows.len()];
-        let groups: Vec<Vec<Parameter>> = self
-            .experiment
-            .free
-            .iter()
-            .map(|p| p.sensitivity_parameters())
-            .collect();
         for (c, w) in warm.iter_mut().enumerate() {
             let id = self.data.conditions[c].id.clone();
             let (scene, eq) = self
-                .solve_case(c, &model, w.as_deref(), solver, &mut stats)
+                .solve_case(c, &model, x, w.as_ref(), solver, &mut stats)
                 .map_err(|r| fail(id.clone(), r, stats))?;
-            let mut directions: Vec<SceneDirection> = Vec::new();
-            let mut owner: Vec<usize> = Vec::new();
-            for (j, g) in groups.iter().enumerate() {
-                for p in g {
-                    directions.push(
-                        p.direction(&model, &scene)
-                            .map_err(|e| fail(id.clone(), e.to_string(), stats))?,
-                    );
-                    owner.push(j);
-                }
-            }
+            let directions = self
+                .free_directions(&model, &scene)
+                .map_err(|e| fail(id.clone(), e.to_string(), stats))?;
             let sens = solver
                 .as_mut()
                 .expect("solve_case made one")
@@ -352,13 +420,16 @@ impl Problem {
                 let structure = &self.data.rows[r].structure;
                 strains[r] = structure_strain(&scene, &eq.readout.strains, structure)
                     .expect("a structure of the model");
-                for (d, &j) in sens.derivatives.iter().zip(&owner) {
-                    jac[r][j] += d
+                for (j, d) in sens.derivatives.iter().enumerate() {
+                    jac[r][j] = d
                         .structure_strain(&scene, &eq.readout.strains, structure)
                         .expect("a structure of the model");
                 }
             }
-            *w = Some(eq.positions);
+            *w = Some(Warm {
+                positions: eq.positions,
+                at: x.to_vec(),
+            });
         }
         let cost = self.cost(&strains);
         Ok((

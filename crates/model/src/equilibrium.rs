@@ -120,12 +120,7 @@ impl SceneSolver {
         directions: &[crate::sensitivity::SceneDirection],
         opts: &SolverOptions,
     ) -> Result<crate::sensitivity::Sensitivities, ModelError> {
-        let system = System::new(scene);
-        if system.free_of_node != self.system.free_of_node
-            || system.elements.len() != self.system.elements.len()
-        {
-            self.newton = Newton::new(&system);
-        }
+        self.ensure_topology(scene);
         crate::sensitivity::sensitivities(
             scene,
             eq,
@@ -133,6 +128,37 @@ impl SceneSolver {
             self.newton.hessian_mut(),
             opts.regularization,
         )
+    }
+
+    /// The derivatives of every node's position at `positions` (an equilibrium of `scene`)
+    /// along each of `directions` (see [`crate::sensitivity::position_derivatives`]).
+    pub fn position_derivatives(
+        &mut self,
+        scene: &Scene,
+        positions: &[Point3<f64>],
+        directions: &[crate::sensitivity::SceneDirection],
+        opts: &SolverOptions,
+        strict: bool,
+    ) -> Result<Vec<Vec<nalgebra::Vector3<f64>>>, ModelError> {
+        self.ensure_topology(scene);
+        crate::sensitivity::position_derivatives(
+            scene,
+            positions,
+            directions,
+            self.newton.hessian_mut(),
+            opts.regularization,
+            strict,
+        )
+    }
+
+    fn ensure_topology(&mut self, scene: &Scene) {
+        let system = System::new(scene);
+        if system.free_of_node != self.system.free_of_node
+            || system.elements.len() != self.system.elements.len()
+        {
+            self.newton = Newton::new(&system);
+            self.system = system;
+        }
     }
 
     /// A cold solve in stages of growing contact stiffness: kappa x 0.03 and x 0.3 to a loose

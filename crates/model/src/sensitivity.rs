@@ -338,12 +338,32 @@ pub fn sensitivities(
     hessian: &mut SparseHessian,
     regularization: f64,
 ) -> Result<Sensitivities, ModelError> {
-    let system = System::new(scene);
-    let x: Vec<Point3<f64>> = system
-        .node_of_free
+    let dx = position_derivatives(scene, &eq.positions, directions, hessian, regularization, true)?;
+    let derivatives = dx
         .iter()
-        .map(|&i| eq.positions[i])
+        .zip(directions)
+        .map(|(dx, dir)| readout_derivative(scene, &eq.positions, dx, dir))
         .collect();
+    Ok(Sensitivities {
+        derivatives,
+        kinks: kinks(scene, &eq.positions),
+    })
+}
+
+/// The derivatives of every node's position (mm per unit, zero for fixed nodes) at the
+/// equilibrium `positions` of `scene` along each of `directions` (see [`sensitivities`]).
+/// With `strict`, a direction acting on a node nothing holds is an error; without, that
+/// node is left where it is (for predicting a warm start, where a rough guess will do).
+pub fn position_derivatives(
+    scene: &Scene,
+    positions: &[Point3<f64>],
+    directions: &[SceneDirection],
+    hessian: &mut SparseHessian,
+    regularization: f64,
+    strict: bool,
+) -> Result<Vec<Vec<Vector3<f64>>>, ModelError> {
+    let system = System::new(scene);
+    let x: Vec<Point3<f64>> = system.node_of_free.iter().map(|&i| positions[i]).collect();
     hessian.assemble(&system, &x, ContactCurvature::Exact, 0.0, Contacts::All);
     let scale = hessian.max_diagonal().max(1e-12);
     let shift = regularization.max(1e-12) * scale;
@@ -356,21 +376,24 @@ pub fn sensitivities(
              the derivatives are not defined",
         ));
     }
-    let held = held_nodes(scene, &system, &eq.positions);
-    let mut derivatives = Vec::with_capacity(directions.len());
+    let held = held_nodes(scene, &system, positions);
+    let mut out = Vec::with_capacity(directions.len());
     for (k, dir) in directions.iter().enumerate() {
-        let mut rhs = explicit_gradient_change(scene, &system, &eq.positions, dir);
-        for (f, r) in rhs.iter().enumerate() {
+        let mut rhs = explicit_gradient_change(scene, &system, positions, dir);
+        for (f, r) in rhs.iter_mut().enumerate() {
             if !held[f] && r.norm() > 0.0 {
-                return Err(ModelError::invalid(
-                    "<scene>",
-                    format!("direction {k}"),
-                    format!(
-                        "acts on node {:?}, which nothing holds (a slack string): the \
-                         equilibrium has no derivative there",
-                        scene.nodes[system.node_of_free[f]].name
-                    ),
-                ));
+                if strict {
+                    return Err(ModelError::invalid(
+                        "<scene>",
+                        format!("direction {k}"),
+                        format!(
+                            "acts on node {:?}, which nothing holds (a slack string): the \
+                             equilibrium has no derivative there",
+                            scene.nodes[system.node_of_free[f]].name
+                        ),
+                    ));
+                }
+                *r = Vector3::zeros();
             }
         }
         for r in &mut rhs {
@@ -381,12 +404,9 @@ pub fn sensitivities(
         for (f, &i) in system.node_of_free.iter().enumerate() {
             dx[i] = rhs[f];
         }
-        derivatives.push(readout_derivative(scene, &eq.positions, &dx, dir));
+        out.push(dx);
     }
-    Ok(Sensitivities {
-        derivatives,
-        kinks: kinks(scene, &eq.positions),
-    })
+    Ok(out)
 }
 
 /// Solves H x = b in place with the factorisation of H + shift I: the solve, then two steps

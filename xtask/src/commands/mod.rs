@@ -1,10 +1,12 @@
 //! One module per `cargo xtask` command.
 
 pub mod draw;
+pub mod identify;
 pub mod moment_arms;
 pub mod reproduce;
 pub mod scene;
 pub mod solve;
+pub mod synth;
 
 /// What a command returns: an exit code, or an error to print.
 pub type CmdResult = Result<std::process::ExitCode, Box<dyn std::error::Error>>;

@@ -1,0 +1,223 @@
+//! The identification on the real full model: it recovers parameters it generated data
+//! from, the refinement never raises the cost, the result does not depend on the number of
+//! threads, and bad strain files get errors that name the line and column.
+
+use std::path::Path;
+
+use extensor_identify::data::StrainData;
+use extensor_identify::experiment::{FreeKind, FreeParameter, IdentifyExperiment, RefineSettings};
+use extensor_identify::synth::{Protocol, synthesize};
+use extensor_identify::{Problem, SwarmSettings, identify};
+use extensor_model::SolverOptions;
+use extensor_model::network::{Model, Params};
+use extensor_model::skeleton::Posture;
+
+fn model() -> Model {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/models");
+    Model::load(&dir.join("full.json")).unwrap()
+}
+
+const STRUCTURES: [&str; 3] = ["extensor_medial_band", "ulnar_lateral_band", "terminal_tendon"];
+
+/// The reduced problem of the tests: E of the medial band, E of both lateral bands (one
+/// value) and pulley b's radius, against the three study structures in mid-flexion and
+/// flexion under EDC alone, UI alone and all four muscles at 2.9 N (6 conditions, 18 rows).
+fn experiment(particles: usize, iterations: usize, refine: bool) -> IdentifyExperiment {
+    IdentifyExperiment {
+        schema: "extensor-experiment/1".into(),
+        name: "test".into(),
+        description: String::new(),
+        model: "full".into(),
+        params: None,
+        data: "<synthetic>".into(),
+        seed: 17,
+        free: vec![
+            FreeParameter {
+                kind: FreeKind::YoungsModulus,
+                structures: vec!["extensor_medial_band".into()],
+                strings: vec![],
+                pulley: None,
+                bounds: [65.0, 157.0],
+            },
+            FreeParameter {
+                kind: FreeKind::YoungsModulus,
+                structures: vec!["ulnar_lateral_band".into(), "radial_lateral_band".into()],
+                strings: vec![],
+                pulley: None,
+                bounds: [65.0, 157.0],
+            },
+            FreeParameter {
+                kind: FreeKind::PulleyRadius,
+                structures: vec![],
+                strings: vec![],
+                pulley: Some("b".into()),
+                bounds: [1.0, 3.0],
+            },
+        ],
+        swarm: SwarmSettings {
+            particles,
+            iterations,
+            ..SwarmSettings::default()
+        },
+        refine: RefineSettings {
+            enabled: refine,
+            ..RefineSettings::default()
+        },
+    }
+}
+
+fn protocol() -> Protocol {
+    Protocol {
+        postures: vec![
+            ("mid-flexion".into(), Posture::new(45.0, 45.0, 10.0)),
+            ("flexion".into(), Posture::new(90.0, 90.0, 80.0)),
+        ],
+        patterns: vec![
+            ("EDC".into(), vec!["EDC".into()]),
+            ("UI".into(), vec!["UI".into()]),
+            ("all".into(), ["EDC", "UI", "RI", "LU"].iter().map(|s| s.to_string()).collect()),
+        ],
+        loads_n: vec![2.9],
+        structures: STRUCTURES.iter().map(|s| s.to_string()).collect(),
+    }
+}
+
+const TRUTH: [f64; 3] = [92.0, 121.0, 2.4];
+
+fn problem(exp: IdentifyExperiment, noise: f64) -> Problem {
+    let base = model();
+    let truth = exp.to_params(&base, &TRUTH).apply(&base, "truth").unwrap();
+    let opts = SolverOptions::default();
+    let data = synthesize(&truth, &protocol(), noise, 5, &opts, vec!["source: test".into()]).unwrap();
+    // Through the CSV text, as a user's file would come.
+    let muscles: Vec<&str> = base.file.muscles.iter().map(|m| m.name.as_str()).collect();
+    let structures: Vec<&str> = base.file.strings.iter().map(|s| s.structure.as_str()).collect();
+    let text = data.to_csv(&muscles);
+    let data = StrainData::parse(&text, "synthetic.csv", &structures, &muscles).unwrap();
+    assert!(data.is_synthetic());
+    Problem::new(base, Params::default(), exp, data, opts).unwrap()
+}
+
+/// Strains made by known parameters are fitted back: the swarm gets near, the refinement
+/// (Levenberg-Marquardt on the exact Jacobian) recovers the moduli to 0.1 % and the radius
+/// to 1 µm, and the RMSE falls below 1e-7 (the data carry no noise; the floor is the
+/// solver's 1e-6 N tolerance over the bands' stiffness, ~1e-8 in strain).
+#[test]
+fn fits_back_the_parameters_it_was_generated_from() {
+    let p = problem(experiment(12, 6, true), 0.0);
+    let id = identify(&p, &|| {}, |_| {}).unwrap();
+    let r = id.refinement.as_ref().unwrap();
+    assert!(r.cost <= r.start_cost, "the refinement raised the cost: {r:?}");
+    assert!(r.history.windows(2).all(|w| w[1] <= w[0]), "{:?}", r.history);
+    assert!(id.prediction.cost < 1e-7, "RMSE {}", id.prediction.cost);
+    for (k, (got, want)) in id.best.iter().zip(TRUTH).enumerate() {
+        let tol = if k == 2 { 1e-3 } else { 1e-3 * want };
+        assert!((got - want).abs() < tol, "parameter {k}: {got} vs {want}");
+    }
+}
+
+/// With Gaussian noise of SD s on every strain, the best fit's RMSE is the noise level:
+/// about s sqrt((N - p) / N) for N = 18 rows and p = 3 parameters (0.91 s), within the
+/// sampling spread of 18 draws (a relative SD of about 1/sqrt(2 N) = 17 %).
+#[test]
+fn with_noise_the_rmse_approaches_the_noise_level() {
+    let s = 2e-4;
+    let p = problem(experiment(12, 6, true), s);
+    let id = identify(&p, &|| {}, |_| {}).unwrap();
+    let rmse = id.prediction.cost;
+    assert!(rmse > 0.5 * s && rmse < 1.4 * s, "RMSE {rmse} for noise {s}");
+}
+
+/// The same seed on one thread and on two gives bit-identical swarms, refinements and
+/// parameters.
+#[test]
+fn one_and_two_threads_give_the_same_identification() {
+    let run = |threads: usize| {
+        let p = problem(experiment(6, 3, true), 0.0);
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| identify(&p, &|| {}, |_| {}).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.swarm, b.swarm);
+    assert_eq!(a.refinement, b.refinement);
+    assert_eq!(a.best, b.best);
+    assert_eq!(a.prediction, b.prediction);
+}
+
+/// The vector <-> parameter file map, both ways.
+#[test]
+fn parameter_vectors_and_files_map_both_ways() {
+    let base = model();
+    let mut exp = experiment(1, 0, false);
+    exp.free.push(FreeParameter {
+        kind: FreeKind::RestLength,
+        structures: vec![],
+        strings: vec!["ulnar_lateral_band".into(), "radial_lateral_band".into()],
+        pulley: None,
+        bounds: [-3.0, 3.0],
+    });
+    exp.check_against(&base, "exp.json").unwrap();
+    let x = [101.5, 77.25, 2.125, -0.75];
+    let params = exp.to_params(&base, &x);
+    let back = exp.from_params(&base, &params).unwrap();
+    for (a, b) in back.iter().zip(x) {
+        assert!((a - b).abs() < 1e-12, "{back:?} vs {x:?}");
+    }
+    let i = base.string_index("radial_lateral_band").unwrap();
+    assert_eq!(
+        params.strings["radial_lateral_band"].rest_length,
+        Some(base.layout.strings[i].rest_length - 0.75)
+    );
+    assert_eq!(params.pulleys["b"].radius, Some(2.125));
+    assert_eq!(exp.nominal(&base), vec![114.03, 157.02, 2.0, 0.0]);
+}
+
+fn parse(text: &str) -> Result<StrainData, String> {
+    let base = model();
+    let muscles: Vec<&str> = base.file.muscles.iter().map(|m| m.name.as_str()).collect();
+    let structures: Vec<&str> = base.file.strings.iter().map(|s| s.structure.as_str()).collect();
+    StrainData::parse(text, "lab.csv", &structures, &muscles).map_err(|e| e.to_string())
+}
+
+const HEADER: &str = "condition,mcp_deg,pip_deg,dip_deg,EDC_n,UI_n,structure,strain";
+
+/// Each kind of bad strain file: an error naming the file, the line and the column.
+#[test]
+fn bad_strain_files_name_the_line_and_column() {
+    let good = format!("# source: a lab\n{HEADER}\nc1,10,10,10,2.9,0,extensor_medial_band,0.01\n");
+    let d = parse(&good).unwrap();
+    assert_eq!(d.rows.len(), 1);
+    assert_eq!(d.conditions[0].loads["EDC"], 2.9);
+    assert_eq!(d.conditions[0].loads["LU"], 0.0);
+    assert_eq!(d.metadata["source"], "a lab");
+    let cases = [
+        ("", "line 0", "empty file"),
+        (&*format!("{HEADER}\n"), "line 0", "no measurements"),
+        ("condition,mcp_deg,pip_deg,structure,strain\nc,1,1,x,0.1\n", "column dip_deg", "missing"),
+        (&*format!("{HEADER},XYZ_n\n"), "column XYZ_n", "unknown column"),
+        (&*format!("{HEADER}\nc1,10,10,10,2.9,0,hood,0.01\n"), "line 2, column structure", "not a structure"),
+        (&*format!("{HEADER}\nc1,10,10,10,abc,0,extensor_medial_band,0.01\n"), "line 2, column EDC_n", "not a number"),
+        (&*format!("{HEADER}\nc1,10,10,10,-1,0,extensor_medial_band,0.01\n"), "line 2, column EDC_n", "negative"),
+        (&*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,1.5\n"), "line 2, column strain", "outside (-1, 1)"),
+        (&*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,NaN\n"), "line 2, column strain", "not a finite"),
+        (&*format!("{HEADER}\nc1,10,400,10,1,0,extensor_medial_band,0.01\n"), "line 2", "cannot be taken"),
+        (
+            &*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,0.01\nc1,10,20,10,1,0,terminal_tendon,0.01\n"),
+            "line 3",
+            "another posture",
+        ),
+        (
+            &*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,0.01\nc1,10,10,10,1,0,extensor_medial_band,0.02\n"),
+            "line 3, column structure",
+            "measured twice",
+        ),
+        (&*format!("{HEADER}\nc1,10,10,10,1,0\n"), "line 2", "malformed"),
+    ];
+    for (text, at, what) in cases {
+        let e = parse(text).unwrap_err();
+        assert!(e.starts_with("lab.csv: ") && e.contains(at) && e.contains(what), "{e:?} should name {at:?} and say {what:?}");
+    }
+}

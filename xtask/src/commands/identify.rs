@@ -1,0 +1,328 @@
+//! `cargo xtask identify`: fit the model's free parameters to measured strains.
+//!
+//! Writes DIR/identification.json (parameters, RMSE of the swarm and of the refinement,
+//! seed, swarm settings and history, the data file with its hash and whether it is
+//! synthetic, measured and predicted strain per row, solver figures), DIR/identified_params.json
+//! (an `extensor-params/1` file every other command takes with `--params`) and the figure
+//! DIR/figures/strain_fit.{svg,png}.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args;
+use extensor_identify::data::StrainData;
+use extensor_identify::{Identification, IdentifyExperiment, Problem, identify};
+use extensor_model::SolverOptions;
+use extensor_model::network::{Model, Params};
+use serde_json::json;
+
+use super::CmdResult;
+use crate::figures;
+use crate::paths;
+use crate::progress;
+use crate::provenance::{InputFile, Provenance, write_summary};
+
+/// Arguments of `cargo xtask identify`.
+#[derive(Args, Clone)]
+pub struct IdentifyArgs {
+    /// Strain data (CSV, data/strains/README.md); default: the experiment's.
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// The experiment (default experiments/identify.json).
+    #[arg(long)]
+    pub experiment: Option<PathBuf>,
+    /// Base parameter overrides applied before the free parameters (default: the
+    /// experiment's, if any).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// The swarm's seed (default: the experiment's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Output folder.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    /// The study's swarm alone, without the Levenberg-Marquardt refinement.
+    #[arg(long)]
+    pub no_refine: bool,
+}
+
+/// What a finished identification hands to the caller (reproduce-paper's report).
+pub struct Outcome {
+    /// The summary written to identification.json.
+    pub summary: serde_json::Value,
+    /// The identified parameter file.
+    pub params_path: PathBuf,
+    /// Equilibrium solves.
+    pub solves: usize,
+}
+
+/// Runs the command.
+pub fn run(a: IdentifyArgs) -> CmdResult {
+    let outcome = execute(&a)?;
+    let s = &outcome.summary;
+    eprintln!(
+        "identify: RMSE {:.3e} (swarm {:.3e}), {} solves, {:.1} s; wrote {} and {}",
+        s["rmse"].as_f64().unwrap_or(f64::NAN),
+        s["swarm"]["rmse"].as_f64().unwrap_or(f64::NAN),
+        outcome.solves,
+        s["timing"]["wall_s"].as_f64().unwrap_or(f64::NAN),
+        a.out.join("identification.json").display(),
+        outcome.params_path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Everything an identification reads, checked.
+pub struct Inputs {
+    /// The experiment and its file.
+    pub experiment: IdentifyExperiment,
+    /// Input files with their hashes.
+    pub files: Vec<InputFile>,
+    /// The model as loaded.
+    pub model: Model,
+    /// The base overrides.
+    pub base: Params,
+    /// The strain data.
+    pub data: StrainData,
+}
+
+/// Reads and checks the experiment, model, base parameters and data of `a`.
+pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
+    let exp_path = a
+        .experiment
+        .clone()
+        .unwrap_or_else(|| paths::default_file("experiments/identify.json"));
+    let exp_name = exp_path.display().to_string();
+    let mut experiment = IdentifyExperiment::parse(&paths::read_text(&exp_path)?, &exp_name)?;
+    if let Some(s) = a.seed {
+        experiment.seed = s;
+    }
+    if a.no_refine {
+        experiment.refine.enabled = false;
+    }
+    let model_path = paths::model(&experiment.model);
+    let model = Model::load(&model_path)?;
+    let params_path = a
+        .params
+        .clone()
+        .or_else(|| experiment.params.as_deref().map(paths::in_repo));
+    let base = match &params_path {
+        Some(p) => Params::read(p)?,
+        None => Params {
+            schema: Params::SCHEMA.into(),
+            ..Params::default()
+        },
+    };
+    let base_model = base.apply(&model, &params_path.as_ref().map_or("-".into(), |p| p.display().to_string()))?;
+    experiment.check_against(&base_model, &exp_name)?;
+    let data_path = a.data.clone().unwrap_or_else(|| paths::in_repo(&experiment.data));
+    let muscles: Vec<&str> = model.file.muscles.iter().map(|m| m.name.as_str()).collect();
+    let mut structures: Vec<&str> = model.file.strings.iter().map(|s| s.structure.as_str()).collect();
+    structures.sort_unstable();
+    structures.dedup();
+    let data = StrainData::parse(
+        &paths::read_text(&data_path)?,
+        &data_path.display().to_string(),
+        &structures,
+        &muscles,
+    )?;
+    let mut files = vec![
+        InputFile::of("experiment", &exp_path)?,
+        InputFile::of("model", &model_path)?,
+        InputFile::of("data", &data_path)?,
+    ];
+    if let Some(p) = &params_path {
+        files.push(InputFile::of("params", p)?);
+    }
+    Ok(Inputs {
+        experiment,
+        files,
+        model,
+        base,
+        data,
+    })
+}
+
+/// Runs the identification of `a` and writes its files; returns the summary.
+pub fn execute(a: &IdentifyArgs) -> Result<Outcome, Box<dyn std::error::Error>> {
+    let start = Instant::now();
+    let inputs = inputs(a)?;
+    let synthetic = inputs.data.is_synthetic();
+    let opts = SolverOptions::default();
+    let problem = Problem::new(
+        inputs.model.clone(),
+        inputs.base.clone(),
+        inputs.experiment.clone(),
+        inputs.data.clone(),
+        opts,
+    )?;
+    let settings = &problem.experiment.swarm;
+    let bar = progress::bar(
+        "identify",
+        (settings.particles * (settings.iterations + 1)) as u64,
+    );
+    let id = identify(&problem, &|| bar.inc(1), |rec| {
+        bar.set_message(format!("best cost {:.3e}", rec.best_cost))
+    })?;
+    bar.finish_and_clear();
+    let mut solver = None;
+    let swarm_prediction = problem
+        .evaluate(&id.swarm.best, &mut problem.fresh_warm_starts(), &mut solver)
+        .map_err(|f| format!("the swarm's best point does not solve condition {}: {}", f.condition, f.reason))?;
+    let wall = start.elapsed().as_secs_f64();
+    let summary = summary(&problem, &inputs, &id, &swarm_prediction, synthetic, wall, &opts);
+    let figures_dir = a.out.join("figures");
+    std::fs::create_dir_all(&figures_dir).map_err(|e| format!("{}: {e}", figures_dir.display()))?;
+    let params_path = a.out.join("identified_params.json");
+    let params_text = serde_json::to_string_pretty(&id.params)? + "\n";
+    figures::strain_fit::draw(&figures_dir.join("strain_fit"), &fit_figure(&problem, &id, synthetic))?;
+    extensor_model::error::write_atomically(&params_path, params_text.as_bytes())?;
+    write_summary(&a.out.join("identification.json"), &summary)?;
+    let solves = id.swarm_stats.solves + id.refinement.as_ref().map_or(0, |r| r.stats.solves);
+    Ok(Outcome {
+        summary,
+        params_path,
+        solves,
+    })
+}
+
+fn fit_figure(problem: &Problem, id: &Identification, synthetic: bool) -> figures::strain_fit::StrainFit {
+    let d = &problem.data;
+    figures::strain_fit::StrainFit {
+        title: format!(
+            "Identification: measured vs predicted strain ({}; RMSE {:.2e})",
+            if synthetic { "SYNTHETIC strain target" } else { d.file.as_str() },
+            problem.rmse(&id.prediction.strains)
+        ),
+        points: d
+            .rows
+            .iter()
+            .zip(&id.prediction.strains)
+            .map(|(r, p)| figures::strain_fit::FitPoint {
+                structure: r.structure.clone(),
+                condition: d.conditions[r.condition].id.clone(),
+                measured: r.strain,
+                predicted: *p,
+                sd: r.sd,
+            })
+            .collect(),
+        swarm_best_cost: id.swarm.history.iter().map(|h| h.best_cost).collect(),
+        refine_cost: id.refinement.as_ref().map_or_else(Vec::new, |r| r.history.clone()),
+    }
+}
+
+fn summary(
+    problem: &Problem,
+    inputs: &Inputs,
+    id: &Identification,
+    swarm_prediction: &extensor_identify::Prediction,
+    synthetic: bool,
+    wall: f64,
+    opts: &SolverOptions,
+) -> serde_json::Value {
+    let exp = &problem.experiment;
+    let nominal = exp.nominal(&problem.base_model);
+    let parameters: Vec<serde_json::Value> = exp
+        .free
+        .iter()
+        .enumerate()
+        .map(|(k, fp)| {
+            json!({
+                "name": fp.name(),
+                "kind": fp.kind,
+                "structures": fp.structures,
+                "strings": fp.strings,
+                "pulley": fp.pulley,
+                "unit": fp.unit(),
+                "value": id.best[k],
+                "swarm_value": id.swarm.best[k],
+                "nominal": nominal[k],
+                "bounds": fp.bounds,
+            })
+        })
+        .collect();
+    let d = &problem.data;
+    let conditions: Vec<serde_json::Value> = d
+        .rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let c = &d.conditions[r.condition];
+            json!({
+                "condition": c.id,
+                "line": r.line,
+                "posture_deg": c.posture,
+                "loads_n": c.loads,
+                "structure": r.structure,
+                "measured": r.strain,
+                "sd": r.sd,
+                "predicted": id.prediction.strains[i],
+                "predicted_by_swarm": swarm_prediction.strains[i],
+            })
+        })
+        .collect();
+    let mut stats = id.swarm_stats;
+    if let Some(r) = &id.refinement {
+        stats.add(&r.stats);
+    }
+    let weighted = problem.weights().iter().any(|w| *w != 1.0);
+    json!({
+        "schema": "extensor-identification/1",
+        "parameters": parameters,
+        "rmse": problem.rmse(&id.prediction.strains),
+        "cost": id.prediction.cost,
+        "cost_definition": if weighted {
+            "sqrt(mean(((predicted - measured) / sd)^2)) over all rows"
+        } else {
+            "sqrt(mean((predicted - measured)^2)) over all rows (the RMSE of the strains)"
+        },
+        "seed": exp.seed,
+        "swarm": {
+            "particles": exp.swarm.particles,
+            "iterations": exp.swarm.iterations,
+            "settings": exp.swarm,
+            "evaluations": id.swarm.evaluations,
+            "best_cost_per_iteration": id.swarm.history.iter().map(|h| h.best_cost).collect::<Vec<_>>(),
+            "failures_per_iteration": id.swarm.history.iter().map(|h| h.failures).collect::<Vec<_>>(),
+            "rmse": problem.rmse(&swarm_prediction.strains),
+            "cost": id.swarm.best_cost,
+            "solver": id.swarm_stats,
+            "solver_per_iteration": id.iteration_stats,
+            "failures": id.failures,
+        },
+        "refinement": id.refinement.as_ref().map(|r| json!({
+            "rmse": problem.rmse(&id.prediction.strains),
+            "cost": r.cost,
+            "start_cost": r.start_cost,
+            "iterations": r.iterations,
+            "accepted_steps": r.accepted,
+            "solves": r.stats.solves,
+            "stop": r.stop,
+            "cost_per_iteration": r.history,
+            "settings": exp.refine,
+        })),
+        "data": {
+            "path": d.file,
+            "sha256": inputs.files.iter().find(|f| f.role == "data").map(|f| f.sha256.clone()),
+            "synthetic": synthetic,
+            "rows": d.rows.len(),
+            "conditions": d.conditions.len(),
+            "metadata": d.metadata,
+        },
+        "model": problem.model.source,
+        "inputs": inputs.files,
+        "conditions": conditions,
+        "solver": {
+            "method": "newton",
+            "tolerance_n": opts.tolerance,
+            "solves": stats.solves,
+            "failed_attempts": stats.failures,
+            "iterations": stats.iterations,
+            "max_iterations": stats.max_iterations,
+            "worst_residual_n": stats.worst_residual_n,
+        },
+        "timing": {"wall_s": wall},
+        "provenance": Provenance::now(),
+    })
+}

@@ -1,0 +1,116 @@
+//! `cargo xtask synth-strains`: the synthetic strain target, made by the model itself from
+//! known ("truth") parameters (see data/strains/README.md).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use extensor_identify::synth::{Protocol, synthesize};
+use extensor_model::SolverOptions;
+use extensor_model::network::{Model, Params};
+use serde::Deserialize;
+
+use super::CmdResult;
+use super::scene::resolve_posture;
+use crate::paths;
+use crate::provenance::InputFile;
+
+/// Arguments of `cargo xtask synth-strains`.
+#[derive(Args)]
+pub struct SynthArgs {
+    /// The protocol (default experiments/synthetic_strains.json).
+    #[arg(long)]
+    pub experiment: Option<PathBuf>,
+    /// The truth parameter file (default: the experiment's).
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
+    /// Where to write the CSV (default: the experiment's, data/strains/synthetic.csv).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Seed of the noise (default: the experiment's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Standard deviation of Gaussian noise added to every strain (default: the experiment's).
+    #[arg(long)]
+    pub noise: Option<f64>,
+}
+
+/// The protocol file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SynthExperiment {
+    schema: String,
+    name: String,
+    #[serde(default)]
+    #[allow(dead_code)]
+    description: String,
+    model: String,
+    truth: String,
+    out: String,
+    seed: u64,
+    noise_sd: f64,
+    postures: Vec<String>,
+    patterns: BTreeMap<String, Vec<String>>,
+    loads_n: Vec<f64>,
+    structures: Vec<String>,
+}
+
+/// Runs the command.
+pub fn run(a: SynthArgs) -> CmdResult {
+    let exp_path = a
+        .experiment
+        .clone()
+        .unwrap_or_else(|| paths::default_file("experiments/synthetic_strains.json"));
+    let text = paths::read_text(&exp_path)?;
+    let exp: SynthExperiment =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", exp_path.display()))?;
+    if exp.schema != "extensor-experiment/1" {
+        return Err(format!("{}: key `schema`: expected \"extensor-experiment/1\"", exp_path.display()).into());
+    }
+    let truth_path = a.truth.clone().unwrap_or_else(|| paths::in_repo(&exp.truth));
+    let out = a.out.clone().unwrap_or_else(|| paths::in_repo(&exp.out));
+    let seed = a.seed.unwrap_or(exp.seed);
+    let noise = a.noise.unwrap_or(exp.noise_sd);
+    if !(noise.is_finite() && (0.0..0.5).contains(&noise)) {
+        return Err(format!("--noise {noise}: must be a standard deviation of strain in [0, 0.5)").into());
+    }
+    let model_path = paths::model(&exp.model);
+    let model = Model::load(&model_path)?;
+    let truth = Params::read(&truth_path)?.apply(&model, &truth_path.display().to_string())?;
+    let mut postures = Vec::new();
+    for p in &exp.postures {
+        postures.push((p.clone(), resolve_posture(p)?));
+    }
+    let protocol = Protocol {
+        postures,
+        patterns: exp.patterns.iter().map(|(k, v)| (k.clone(), v.clone())).collect(),
+        loads_n: exp.loads_n.clone(),
+        structures: exp.structures.clone(),
+    };
+    let truth_file = InputFile::of("truth", &truth_path)?;
+    let comments = vec![
+        format!("source: synthetic strains made by the model itself ({}), not cadaver measurements", exp.name),
+        format!(
+            "model: data/models/{}.json (sha256 {})",
+            exp.model,
+            InputFile::of("model", &model_path)?.sha256
+        ),
+        format!("truth: {} (sha256 {})", exp.truth, truth_file.sha256),
+        "protocol: experiments/synthetic_strains.json".to_string(),
+        format!("seed: {seed}"),
+        format!("noise_sd: {noise}"),
+        "regenerate: cargo xtask synth-strains".to_string(),
+        "strain of a structure: total stretch of its elements over their total rest length".to_string(),
+    ];
+    let data = synthesize(&truth, &protocol, noise, seed, &SolverOptions::default(), comments)?;
+    let muscles: Vec<&str> = model.file.muscles.iter().map(|m| m.name.as_str()).collect();
+    extensor_model::error::write_atomically(&out, data.to_csv(&muscles).as_bytes())?;
+    eprintln!(
+        "wrote {}: {} rows, {} conditions (synthetic, seed {seed}, noise SD {noise})",
+        out.display(),
+        data.rows.len(),
+        data.conditions.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}

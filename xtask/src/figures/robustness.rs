@@ -1,0 +1,283 @@
+//! The solver robustness study: how many Newton iterations the converged solves took and how
+//! small their final residual force was, per group of solves (e.g. study ranges, wide ranges).
+
+use std::error::Error;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use super::style::{self, Figure, LegendItem, Mark};
+
+/// One group of solves: its name, the Newton iterations of each converged solve, the final
+/// residual force of each converged solve (N), and how many solves failed to converge.
+pub type RobustnessGroup = (String, Vec<u32>, Vec<f64>, usize);
+
+/// What the robustness figure shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobustnessFigure {
+    /// Title at the top.
+    pub title: String,
+    /// The groups, e.g. `("study ranges", iterations, residuals_n, failures)`.
+    pub groups: Vec<RobustnessGroup>,
+}
+
+/// The solver's convergence tolerance on the largest free-node residual force (N), drawn on
+/// the residual histogram.
+pub const TOLERANCE_N: f64 = 1e-6;
+
+const WIDTH: u32 = 1500;
+const PANEL_H: u32 = 560;
+/// Histogram bins per decade of residual.
+const BINS_PER_DECADE: f64 = 4.0;
+/// At most this many iteration bins (wider bins beyond).
+const MAX_ITER_BINS: u32 = 40;
+
+fn group_color(i: usize) -> RGBColor {
+    style::PALETTE[i % style::PALETTE.len()]
+}
+
+struct Plot<'a> {
+    f: &'a RobustnessFigure,
+    legend: Vec<LegendItem>,
+}
+
+/// Draws the robustness figure to `STEM.svg` and `STEM.png` (see [`style::render`]).
+///
+/// Two panels: the histogram of Newton iterations, and the histogram of log10 of the final
+/// residual force with the convergence tolerance marked; each group's bars side by side in
+/// its colour. The legend gives each group's number of converged and failed solves (and of
+/// residuals that cannot go on a log axis, which are left out). An empty figure still
+/// renders, with notes.
+pub fn draw(stem: &Path, f: &RobustnessFigure) -> Result<(), Box<dyn Error>> {
+    let mut legend: Vec<LegendItem> = f
+        .groups
+        .iter()
+        .enumerate()
+        .map(|(i, (name, iters, res, failed))| {
+            let skipped = res.iter().filter(|r| !(r.is_finite() && **r > 0.0)).count();
+            let mut label = format!(
+                "{name}: {} converged, {failed} failed",
+                iters.len().max(res.len())
+            );
+            if skipped > 0 {
+                label.push_str(&format!(
+                    " ({skipped} residuals <= 0 or not finite, not shown)"
+                ));
+            }
+            LegendItem::new(Mark::Bar(group_color(i)), label)
+        })
+        .collect();
+    legend.push(LegendItem::new(
+        Mark::Dashed(BLACK),
+        format!("convergence tolerance {TOLERANCE_N:.0e} N"),
+    ));
+    let height = style::TITLE_HEIGHT + style::legend_height(&legend, WIDTH) + PANEL_H;
+    style::render(stem, (WIDTH, height), &Plot { f, legend })
+}
+
+impl Figure for Plot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let body = style::draw_title(root, &self.f.title)?;
+        let body = style::draw_legend_strip(&body, &self.legend)?;
+        let panels = body.split_evenly((1, 2));
+        self.iterations(&panels[0])?;
+        self.residuals(&panels[1])?;
+        Ok(())
+    }
+}
+
+/// Draws side-by-side histogram bars: `counts[g][j]` over bin `j` = [`edge0 + j*w`,
+/// `edge0 + (j+1)*w`).
+fn bars<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    counts: &[Vec<u32>],
+    edge0: f64,
+    w: f64,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let g = counts.len().max(1) as f64;
+    let inner = 0.9 * w;
+    for (gi, c) in counts.iter().enumerate() {
+        let col = group_color(gi);
+        chart.draw_series(c.iter().enumerate().filter(|(_, n)| **n > 0).map(|(j, n)| {
+            let x0 = edge0 + j as f64 * w + 0.05 * w + gi as f64 * inner / g;
+            Rectangle::new([(x0, 0.0), (x0 + inner / g, *n as f64)], col.filled())
+        }))?;
+    }
+    Ok(())
+}
+
+fn max_count(counts: &[Vec<u32>]) -> f64 {
+    counts.iter().flatten().copied().max().unwrap_or(0).max(1) as f64
+}
+
+impl Plot<'_> {
+    fn iterations<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let area = style::draw_caption(area, "Newton iterations of the converged solves")?;
+        let all = self.f.groups.iter().flat_map(|g| g.1.iter().copied());
+        let (lo, hi) = all.fold((u32::MAX, 0), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        let empty = lo > hi;
+        let (lo, hi) = if empty { (0, 10) } else { (lo, hi) };
+        let (lo, hi) = (lo as u64, hi as u64);
+        let w = (hi - lo + 1).div_ceil(MAX_ITER_BINS as u64).max(1);
+        let nbins = (hi - lo) / w + 1;
+        let counts: Vec<Vec<u32>> = self
+            .f
+            .groups
+            .iter()
+            .map(|g| {
+                let mut c = vec![0u32; nbins as usize];
+                for v in &g.1 {
+                    c[((*v as u64 - lo) / w) as usize] += 1;
+                }
+                c
+            })
+            .collect();
+        let edge0 = lo as f64 - 0.5;
+        let edge1 = edge0 + (nbins * w) as f64;
+        let pad = 0.03 * (edge1 - edge0);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(style::MARGIN)
+            .x_label_area_size(style::X_LABEL_AREA)
+            .y_label_area_size(style::Y_LABEL_AREA)
+            .build_cartesian_2d(edge0 - pad..edge1 + pad, 0.0..max_count(&counts) * 1.08)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_desc(if w == 1 {
+                "Newton iterations".to_string()
+            } else {
+                format!("Newton iterations (bins of {w})")
+            })
+            .y_desc("solves")
+            .label_style(style::text(style::TICK_SIZE))
+            .axis_desc_style(style::text(style::LABEL_SIZE))
+            .bold_line_style(style::GRID_GREY)
+            .light_line_style(WHITE)
+            .x_labels(12)
+            .y_labels(8)
+            .x_label_formatter(&|v| {
+                if (v - v.round()).abs() < 1e-9 {
+                    format!("{}", v.round() as i64)
+                } else {
+                    String::new()
+                }
+            })
+            .y_label_formatter(&|v| {
+                if (v - v.round()).abs() < 1e-9 {
+                    format!("{}", v.round() as i64)
+                } else {
+                    String::new()
+                }
+            })
+            .draw()?;
+        if empty {
+            style::draw_chart_note(chart.plotting_area(), "no converged solve")?;
+            return Ok(());
+        }
+        bars(&mut chart, &counts, edge0, w as f64)
+    }
+
+    fn residuals<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let area = style::draw_caption(area, "final residual force of the converged solves")?;
+        let logs: Vec<Vec<f64>> = self
+            .f
+            .groups
+            .iter()
+            .map(|g| {
+                g.2.iter()
+                    .filter(|r| r.is_finite() && **r > 0.0)
+                    .map(|r| r.log10())
+                    .collect()
+            })
+            .collect();
+        let ext = style::finite_extent(logs.iter().flatten().copied());
+        let tol = TOLERANCE_N.log10();
+        let (lo, hi) = ext.unwrap_or((tol - 4.0, tol));
+        let w = 1.0 / BINS_PER_DECADE;
+        let edge0 = (lo / w).floor() * w;
+        let nbins = (((hi - edge0) / w).floor() as usize + 1).max(1);
+        let counts: Vec<Vec<u32>> = logs
+            .iter()
+            .map(|l| {
+                let mut c = vec![0u32; nbins];
+                for v in l {
+                    let j = (((v - edge0) / w).floor().max(0.0) as usize).min(nbins - 1);
+                    c[j] += 1;
+                }
+                c
+            })
+            .collect();
+        let edge1 = edge0 + nbins as f64 * w;
+        let (xlo, xhi) = (edge0.min(tol) - 0.25, edge1.max(tol) + 0.25);
+        let span = xhi - xlo;
+        let mut chart = ChartBuilder::on(&area)
+            .margin(style::MARGIN)
+            .x_label_area_size(style::X_LABEL_AREA)
+            .y_label_area_size(style::Y_LABEL_AREA)
+            .build_cartesian_2d(xlo..xhi, 0.0..max_count(&counts) * 1.08)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_desc("largest residual force (N, log scale)")
+            .y_desc("solves")
+            .label_style(style::text(style::TICK_SIZE))
+            .axis_desc_style(style::text(style::LABEL_SIZE))
+            .bold_line_style(style::GRID_GREY)
+            .light_line_style(WHITE)
+            .x_labels(12)
+            .y_labels(8)
+            .x_label_formatter(&|v| {
+                if (v - v.round()).abs() < 1e-9 {
+                    format!("1e{}", v.round() as i64)
+                } else if span < 2.0 {
+                    format!("{:.1e}", 10f64.powf(*v))
+                } else {
+                    String::new()
+                }
+            })
+            .y_label_formatter(&|v| {
+                if (v - v.round()).abs() < 1e-9 {
+                    format!("{}", v.round() as i64)
+                } else {
+                    String::new()
+                }
+            })
+            .draw()?;
+        let ytop = max_count(&counts) * 1.08;
+        chart.draw_series(std::iter::once(DashedPathElement::new(
+            vec![(tol, 0.0), (tol, ytop)],
+            8,
+            5,
+            BLACK.stroke_width(2),
+        )))?;
+        if ext.is_none() {
+            style::draw_chart_note(chart.plotting_area(), "no residual to show")?;
+            return Ok(());
+        }
+        bars(&mut chart, &counts, edge0, w)
+    }
+}

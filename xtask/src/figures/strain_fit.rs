@@ -1,0 +1,339 @@
+//! The identification's fit: measured against predicted strain, one panel per structure, and
+//! the cost of the particle swarm (then of the refinement) per iteration.
+
+use std::error::Error;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use super::style::{self, Figure, LegendItem, Mark};
+
+/// One measured strain and the model's prediction of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitPoint {
+    /// The structure whose strain is measured, e.g. `extensor_medial_band`.
+    pub structure: String,
+    /// The loading condition, e.g. `EDC 2.9 N` (points of one condition share a colour).
+    pub condition: String,
+    /// Measured strain (dimensionless, 0.01 = 1 %).
+    pub measured: f64,
+    /// Strain the identified model predicts (dimensionless).
+    pub predicted: f64,
+    /// Standard deviation of the measured strain (dimensionless), drawn as a horizontal bar
+    /// of +-1 SD; `None` where not known.
+    pub sd: Option<f64>,
+}
+
+/// What the fit figure shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StrainFit {
+    /// Title, drawn large at the top (say here whether the target is synthetic).
+    pub title: String,
+    /// The fitted strains.
+    pub points: Vec<FitPoint>,
+    /// Best cost of the swarm after each iteration (the cost's own units, > 0 for the log
+    /// axis; others are skipped).
+    pub swarm_best_cost: Vec<f64>,
+    /// Cost after each iteration of the local refinement that follows the swarm; may be empty.
+    pub refine_cost: Vec<f64>,
+}
+
+const PANEL_W: u32 = 440;
+const PANEL_H: u32 = 450;
+const COLS_MAX: usize = 4;
+const SWARM: RGBColor = RGBColor(31, 119, 180);
+const REFINE: RGBColor = RGBColor(230, 100, 0);
+
+struct Plot<'a> {
+    fit: &'a StrainFit,
+    structures: Vec<String>,
+    conditions: Vec<String>,
+    cols: usize,
+    legend: Vec<LegendItem>,
+}
+
+fn first_appearance<'a>(names: impl Iterator<Item = &'a String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in names {
+        if !out.contains(n) {
+            out.push(n.clone());
+        }
+    }
+    out
+}
+
+fn condition_color(i: usize) -> RGBColor {
+    style::PALETTE[i % style::PALETTE.len()]
+}
+
+/// Draws the fit figure to `STEM.svg` and `STEM.png` (see [`style::render`]).
+///
+/// One scatter panel per structure (in order of first appearance): x the measured, y the
+/// predicted strain, both in percent over the same range, the identity line dashed, +-1 SD of
+/// the measurement as a horizontal bar, points coloured by condition, the panel's RMSE (in
+/// percent strain) in its caption. A last panel shows the cost per iteration on a log axis:
+/// the swarm's best cost, then the refinement continuing the x axis in another colour.
+/// Non-finite values are skipped; an empty fit still renders, with notes.
+pub fn draw(stem: &Path, fit: &StrainFit) -> Result<(), Box<dyn Error>> {
+    let structures = first_appearance(fit.points.iter().map(|p| &p.structure));
+    let conditions = first_appearance(fit.points.iter().map(|p| &p.condition));
+    let panels = structures.len() + 1;
+    let cols = panels.min(COLS_MAX);
+    let rows = panels.div_ceil(cols);
+    let width = (cols as u32 * PANEL_W)
+        .max(900)
+        .max(style::title_width(&fit.title));
+    let mut legend: Vec<LegendItem> = conditions
+        .iter()
+        .enumerate()
+        .map(|(i, c)| LegendItem::new(Mark::Dot(condition_color(i)), c.clone()))
+        .collect();
+    legend.push(LegendItem::new(
+        Mark::Dashed(style::REFERENCE_GREY),
+        "predicted = measured",
+    ));
+    if fit
+        .points
+        .iter()
+        .any(|p| p.sd.is_some_and(|s| s.is_finite()))
+    {
+        legend.push(LegendItem::new(
+            Mark::Line(style::NOTE_GREY, 2),
+            "measured \u{b1} 1 SD",
+        ));
+    }
+    let height = style::TITLE_HEIGHT + rows as u32 * PANEL_H + style::legend_height(&legend, width);
+    let plot = Plot {
+        fit,
+        structures,
+        conditions,
+        cols,
+        legend,
+    };
+    style::render(stem, (width, height), &plot)
+}
+
+impl Figure for Plot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let body = style::draw_title(root, &self.fit.title)?;
+        let (_, h) = body.dim_in_pixel();
+        let legend_h = style::legend_height(&self.legend, body.dim_in_pixel().0);
+        let (grid, legend) = body.split_vertically(h.saturating_sub(legend_h));
+        style::draw_legend_strip(&legend, &self.legend)?;
+        let panels = self.structures.len() + 1;
+        let rows = panels.div_ceil(self.cols);
+        let areas = grid.split_evenly((rows, self.cols));
+        for (s, area) in self.structures.iter().zip(areas.iter()) {
+            self.scatter(area, s)?;
+        }
+        self.cost(&areas[self.structures.len()])?;
+        Ok(())
+    }
+}
+
+impl Plot<'_> {
+    fn scatter<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        structure: &str,
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let pts: Vec<&FitPoint> = self
+            .fit
+            .points
+            .iter()
+            .filter(|p| {
+                p.structure == structure && p.measured.is_finite() && p.predicted.is_finite()
+            })
+            .collect();
+        let rmse = if pts.is_empty() {
+            f64::NAN
+        } else {
+            (pts.iter()
+                .map(|p| (p.predicted - p.measured).powi(2))
+                .sum::<f64>()
+                / pts.len() as f64)
+                .sqrt()
+        };
+        let caption = if rmse.is_finite() {
+            format!(
+                "{}  (RMSE {} %)",
+                structure,
+                style::short_number(100.0 * rmse)
+            )
+        } else {
+            structure.to_string()
+        };
+        let area = style::draw_caption(area, &caption)?;
+        let sd = |p: &FitPoint| p.sd.filter(|s| s.is_finite()).map_or(0.0, f64::abs);
+        let extent = style::finite_extent(pts.iter().flat_map(|p| {
+            [p.measured - sd(p), p.measured + sd(p), p.predicted].map(|v| 100.0 * v)
+        }));
+        // Strains are >= 0: start at 0 unless something is negative.
+        let (lo, hi) = match extent {
+            Some((lo, hi)) => (lo.min(0.0), hi),
+            None => (0.0, 3.0),
+        };
+        let (lo, hi) = style::padded(Some((lo, hi)), (0.0, 3.0), 0.06, 0.1);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(style::MARGIN)
+            .x_label_area_size(style::X_LABEL_AREA)
+            .y_label_area_size(style::Y_LABEL_AREA)
+            .build_cartesian_2d(lo..hi, lo..hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("measured strain (%)")
+            .y_desc("predicted strain (%)")
+            .label_style(style::text(style::TICK_SIZE))
+            .axis_desc_style(style::text(style::LABEL_SIZE))
+            .bold_line_style(style::GRID_GREY)
+            .light_line_style(WHITE)
+            .x_labels(6)
+            .y_labels(6)
+            .x_label_formatter(&|v| style::tick_label(*v, hi - lo))
+            .y_label_formatter(&|v| style::tick_label(*v, hi - lo))
+            .draw()?;
+        chart.draw_series(std::iter::once(DashedPathElement::new(
+            vec![(lo, lo), (hi, hi)],
+            8,
+            5,
+            style::REFERENCE_GREY.stroke_width(2),
+        )))?;
+        if pts.is_empty() {
+            style::draw_chart_note(chart.plotting_area(), "no data")?;
+            return Ok(());
+        }
+        for p in &pts {
+            let ci = self
+                .conditions
+                .iter()
+                .position(|c| *c == p.condition)
+                .unwrap_or(0);
+            let col = condition_color(ci);
+            let (x, y) = (100.0 * p.measured, 100.0 * p.predicted);
+            let s = 100.0 * sd(p);
+            if s > 0.0 {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(x - s, y), (x + s, y)],
+                    col.stroke_width(2),
+                )))?;
+                for xe in [x - s, x + s] {
+                    chart.draw_series(std::iter::once(
+                        EmptyElement::at((xe, y))
+                            + PathElement::new(vec![(0, -5), (0, 5)], col.stroke_width(2)),
+                    ))?;
+                }
+            }
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((x, y))
+                    + Circle::new((0, 0), 6, col.filled())
+                    + Circle::new((0, 0), 6, WHITE.stroke_width(1)),
+            ))?;
+        }
+        Ok(())
+    }
+
+    fn cost<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let area = style::draw_caption(area, "cost per iteration")?;
+        let ns = self.fit.swarm_best_cost.len();
+        let swarm: Vec<(f64, f64)> = self
+            .fit
+            .swarm_best_cost
+            .iter()
+            .enumerate()
+            .map(|(i, c)| ((i + 1) as f64, *c))
+            .filter(|(_, c)| c.is_finite() && *c > 0.0)
+            .collect();
+        let refine: Vec<(f64, f64)> = self
+            .fit
+            .refine_cost
+            .iter()
+            .enumerate()
+            .map(|(i, c)| ((ns + i + 1) as f64, *c))
+            .filter(|(_, c)| c.is_finite() && *c > 0.0)
+            .collect();
+        let n = (ns + self.fit.refine_cost.len()).max(1) as f64;
+        let (ylo, yhi) = match style::finite_extent(swarm.iter().chain(&refine).map(|p| p.1)) {
+            Some((lo, hi)) => {
+                let (lo, hi) = (lo.log10(), hi.log10());
+                let pad = (0.08 * (hi - lo)).max(0.15);
+                (10f64.powf(lo - pad), 10f64.powf(hi + pad))
+            }
+            None => (1e-3, 1.0),
+        };
+        let mut chart = ChartBuilder::on(&area)
+            .margin(style::MARGIN)
+            .x_label_area_size(style::X_LABEL_AREA)
+            .y_label_area_size(style::Y_LABEL_AREA)
+            .build_cartesian_2d(0.5..n + 0.5, (ylo..yhi).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("iteration")
+            .y_desc("cost")
+            .label_style(style::text(style::TICK_SIZE))
+            .axis_desc_style(style::text(style::LABEL_SIZE))
+            .bold_line_style(style::GRID_GREY)
+            .light_line_style(WHITE)
+            .x_labels(8)
+            .y_labels(6)
+            .x_label_formatter(&|v| {
+                if (v - v.round()).abs() < 1e-9 {
+                    format!("{}", v.round() as i64)
+                } else {
+                    String::new()
+                }
+            })
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()?;
+        if swarm.is_empty() && refine.is_empty() {
+            style::draw_chart_note(chart.plotting_area(), "no cost recorded")?;
+            return Ok(());
+        }
+        for (pts, col, label) in [
+            (&swarm, SWARM, format!("swarm best ({} iterations)", ns)),
+            (
+                &refine,
+                REFINE,
+                format!("refinement ({} iterations)", self.fit.refine_cost.len()),
+            ),
+        ] {
+            if pts.is_empty() {
+                continue;
+            }
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), col.stroke_width(2)))?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], col.stroke_width(3))
+                });
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, col.filled())))?;
+        }
+        // The refinement starts where the swarm ended: join them.
+        if let (Some(a), Some(b)) = (swarm.last(), refine.first()) {
+            chart.draw_series(std::iter::once(DashedPathElement::new(
+                vec![*a, *b],
+                4,
+                4,
+                REFINE.stroke_width(2),
+            )))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(style::text(style::LEGEND_SIZE))
+            .background_style(WHITE.mix(0.9))
+            .border_style(style::GRID_GREY)
+            .draw()?;
+        Ok(())
+    }
+}
