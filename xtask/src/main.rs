@@ -8,6 +8,7 @@ mod figures;
 mod paths;
 mod progress;
 mod provenance;
+mod stage;
 mod tables;
 
 use std::process::ExitCode;
@@ -36,12 +37,19 @@ enum Command {
     SynthStrains(commands::synth::SynthArgs),
     /// Fit the free parameters to measured strains (particle swarm, then Levenberg-Marquardt).
     Identify(commands::identify::IdentifyArgs),
+    /// Solve perturbed parameter sets in the study's postures and loads (fibre forces).
+    Montecarlo(commands::montecarlo::MonteCarloArgs),
+    /// Two-way ANOVA and percentiles of a Monte Carlo run (DIR/montecarlo -> DIR/stats).
+    Stats(commands::stats::StatsArgs),
+    /// Two-way ANOVA with interaction on any CSV or Parquet file.
+    Anova(commands::stats::AnovaArgs),
     /// Rerun the study end to end.
     ReproducePaper(commands::reproduce::ReproduceArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    stage::install_interrupt_handler();
     let result = match cli.command {
         Command::Scene(a) => commands::scene::run(a),
         Command::Solve(a) => commands::solve::run(a),
@@ -49,6 +57,9 @@ fn main() -> ExitCode {
         Command::MomentArms(a) => commands::moment_arms::run(a),
         Command::SynthStrains(a) => commands::synth::run(a),
         Command::Identify(a) => commands::identify::run(a),
+        Command::Montecarlo(a) => commands::montecarlo::run(a),
+        Command::Stats(a) => commands::stats::run(a),
+        Command::Anova(a) => commands::stats::run_anova(a),
         Command::ReproducePaper(a) => commands::reproduce::run(a),
     };
     match result {

@@ -40,20 +40,114 @@ impl<'a, R> Table<'a, R> {
         self
     }
 
+    /// Adds a column of signed integers.
+    pub fn i64(mut self, name: &str, value: impl Fn(&R) -> i64) -> Self {
+        let values: Vec<i64> = self.rows.iter().map(value).collect();
+        self.columns.push(Column::new(name.into(), values));
+        self
+    }
+
+    /// The table as a frame.
+    pub fn frame(self) -> Result<DataFrame, Box<dyn std::error::Error>> {
+        Ok(DataFrame::new_infer_height(self.columns)?)
+    }
+
     /// Writes the table to `path` as Parquet, through a temporary file and a rename.
     pub fn write_parquet(self, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
-        let mut df = DataFrame::new_infer_height(self.columns)?;
-        let tmp = extensor_model::error::temporary_for(path, "")
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        let result = (|| -> Result<(), Box<dyn std::error::Error>> {
-            let file = std::fs::File::create(&tmp)?;
-            ParquetWriter::new(file).finish(&mut df)?;
-            std::fs::rename(&tmp, path)?;
-            Ok(())
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        result.map_err(|e| format!("{}: {e}", path.display()).into())
+        let mut df = self.frame()?;
+        write_frame(&mut df, path)
     }
+}
+
+/// A Parquet table read back, with column accessors whose errors name the file and column.
+pub struct ReadTable {
+    path: String,
+    df: DataFrame,
+}
+
+impl ReadTable {
+    /// Reads `path`.
+    pub fn read(path: &Path) -> Result<ReadTable, Box<dyn std::error::Error>> {
+        let name = path.display().to_string();
+        let file = std::fs::File::open(path).map_err(|e| format!("{name}: {e}"))?;
+        let df = ParquetReader::new(file)
+            .finish()
+            .map_err(|e| format!("{name}: not a readable Parquet file: {e}"))?;
+        Ok(ReadTable { path: name, df })
+    }
+
+    /// Number of rows.
+    pub fn height(&self) -> usize {
+        self.df.height()
+    }
+
+    /// The column names.
+    pub fn names(&self) -> Vec<String> {
+        self.df
+            .get_column_names()
+            .iter()
+            .map(|n| n.to_string())
+            .collect()
+    }
+
+    fn column(&self, name: &str) -> Result<&Column, Box<dyn std::error::Error>> {
+        self.df.column(name).map_err(|_| {
+            format!(
+                "{}: no column {name:?} (it has {})",
+                self.path,
+                self.names().join(", ")
+            )
+            .into()
+        })
+    }
+
+    /// A numeric column as floats; errors on a non-numeric column or a missing value.
+    pub fn f64s(&self, name: &str) -> Result<Vec<f64>, Box<dyn std::error::Error>> {
+        let c = self.column(name)?;
+        if !c.dtype().is_primitive_numeric() {
+            return Err(format!("{}: column {name:?} is {}, not numeric", self.path, c.dtype()).into());
+        }
+        let c = c.cast(&DataType::Float64)?;
+        let values: Vec<Option<f64>> = c.f64()?.iter().collect();
+        values
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| v.ok_or_else(|| format!("{}: column {name:?}, row {i}: missing value", self.path).into()))
+            .collect()
+    }
+
+    /// Any column as text (numbers formatted as polars does); errors on a missing value.
+    pub fn strings(&self, name: &str) -> Result<Vec<String>, Box<dyn std::error::Error>> {
+        let c = self.column(name)?.cast(&DataType::String)?;
+        let values: Vec<Option<&str>> = c.str()?.iter().collect();
+        values
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| {
+                v.map(str::to_string)
+                    .ok_or_else(|| format!("{}: column {name:?}, row {i}: missing value", self.path).into())
+            })
+            .collect()
+    }
+
+    /// The frame itself.
+    pub fn frame(&self) -> &DataFrame {
+        &self.df
+    }
+}
+
+/// Writes a frame to `path` as Parquet, through a temporary file and a rename.
+pub fn write_frame(df: &mut DataFrame, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let tmp = extensor_model::error::temporary_for(path, "")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
+        let file = std::fs::File::create(&tmp)?;
+        ParquetWriter::new(file).finish(df)?;
+        std::fs::rename(&tmp, path)?;
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(|e| format!("{}: {e}", path.display()).into())
 }

@@ -1,10 +1,18 @@
 //! Perturbed parameter sets: which quantities move, and the draws of one set.
 //!
 //! Set k draws every quantity, in a fixed order (the experiment's structures in the order
-//! listed, their strings in model order; then the bones proximal to distal, length, shaft
-//! radius, head radius), uniformly on [-range, +range] about its nominal value, from ChaCha8
-//! seeded with the experiment's seed on stream k. So set k is the same in a run of 20 sets
-//! or of 60, and whatever the number of threads.
+//! listed, their strings in model order; then the bones' lengths, their head radii and
+//! their shaft radii, each proximal to distal), uniformly on [-range, +range] about its
+//! nominal value, from ChaCha8 seeded with the experiment's seed on stream k. So set k is
+//! the same in a run of 20 sets or of 60, and whatever the number of threads.
+//!
+//! One rule keeps every set a finger: a shaft must stay thinner than the joint heads at its
+//! ends, which cover its end faces (a finite cylinder's contact energy is discontinuous at
+//! its end face, and a string caught on it has no equilibrium). With the study's ranges
+//! (+-0.5 mm on the metacarpal's 4.5 mm shaft and on the 5.0 mm MCP head) independent draws
+//! break it in about one set in ten, so a shaft radius that would reach within
+//! [`SHAFT_HEAD_GAP`] of a head is drawn again, from the same stream: the shafts' draws are
+//! uniform on the part of their range the heads leave them.
 //!
 //! What follows a bone (see [`extensor_model::network::morph_bone`]): a bone's pulleys and
 //! the nodes given in its frame keep their fraction of its length and their distance from
@@ -131,12 +139,9 @@ pub fn perturbables(
             nominal: d.length,
             range: r.bone_length_mm,
         });
-        out.push(Perturbable {
-            quantity: Quantity::BoneRadius(body),
-            nominal: d.radius,
-            range: r.bone_radius_mm,
-        });
-        if let Some(h) = d.head_radius {
+    }
+    for body in Body::BONES {
+        if let Some(h) = model.skeleton.dims(body).expect("a bone").head_radius {
             out.push(Perturbable {
                 quantity: Quantity::HeadRadius(body),
                 nominal: h,
@@ -144,24 +149,65 @@ pub fn perturbables(
             });
         }
     }
+    for body in Body::BONES {
+        out.push(Perturbable {
+            quantity: Quantity::BoneRadius(body),
+            nominal: model.skeleton.dims(body).expect("a bone").radius,
+            range: r.bone_radius_mm,
+        });
+    }
     Ok(out)
+}
+
+/// How much thinner than the heads at its ends a perturbed shaft must stay (mm).
+pub const SHAFT_HEAD_GAP: f64 = 0.05;
+
+/// Most redraws of one shaft radius before giving up (the set is then impossible, and says
+/// so when it is applied).
+const MAX_REDRAWS: usize = 1000;
+
+/// The bones whose heads cover the ends of `body`'s shaft: the bone before it (its head is
+/// at `body`'s proximal end) and `body` itself (its own head, at its distal end).
+fn covering_heads(body: Body) -> [Option<Body>; 2] {
+    let i = Body::BONES.iter().position(|b| *b == body).expect("a bone");
+    [i.checked_sub(1).map(|k| Body::BONES[k]), Some(body)]
 }
 
 /// The draws of set `set` (see the module docs).
 pub fn draw(perturbables: &[Perturbable], seed: u64, set: usize) -> Vec<Perturbed> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(set as u64);
-    perturbables
-        .iter()
-        .map(|p| {
-            let u: f64 = rng.random();
-            Perturbed {
-                quantity: p.quantity.clone(),
-                nominal: p.nominal,
-                delta: p.range * (2.0 * u - 1.0),
+    let mut out: Vec<Perturbed> = Vec::with_capacity(perturbables.len());
+    for p in perturbables {
+        let mut delta = p.range * (2.0 * rng.random::<f64>() - 1.0);
+        if let Quantity::BoneRadius(body) = p.quantity {
+            // The heads were drawn before the shafts.
+            let limit = covering_heads(body)
+                .into_iter()
+                .flatten()
+                .filter_map(|b| {
+                    let q = out.iter().find(|q| q.quantity == Quantity::HeadRadius(b));
+                    let nominal = perturbables
+                        .iter()
+                        .find(|x| x.quantity == Quantity::HeadRadius(b))
+                        .map(|x| x.nominal);
+                    q.map(|q| q.value()).or(nominal)
+                })
+                .fold(f64::INFINITY, f64::min);
+            for _ in 0..MAX_REDRAWS {
+                if p.nominal + delta < limit - SHAFT_HEAD_GAP {
+                    break;
+                }
+                delta = p.range * (2.0 * rng.random::<f64>() - 1.0);
             }
-        })
-        .collect()
+        }
+        out.push(Perturbed {
+            quantity: p.quantity.clone(),
+            nominal: p.nominal,
+            delta,
+        });
+    }
+    out
 }
 
 /// The parameter overrides of a set: `base` with every perturbed value set.

@@ -3,9 +3,11 @@
 pub mod draw;
 pub mod identify;
 pub mod moment_arms;
+pub mod montecarlo;
 pub mod reproduce;
 pub mod scene;
 pub mod solve;
+pub mod stats;
 pub mod synth;
 
 /// What a command returns: an exit code, or an error to print.

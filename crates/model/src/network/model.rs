@@ -436,8 +436,8 @@ pub const MAX_RADIUS: f64 = 50.0;
 /// Checks the numbers of a skeleton file, and that they make a finger: every dimension
 /// finite, positive and below [`MAX_BONE_LENGTH`] / [`MAX_RADIUS`]; each bone longer than the
 /// two joint heads at its ends (else they overlap: the MCP head, or the metacarpal's base cap,
-/// at its proximal end, its own head or tip cap at the distal end); each shaft no thicker than
-/// the heads at its ends; each pulley thinner than the shaft of its bone, within its bone's
+/// at its proximal end, its own head or tip cap at the distal end); each shaft thinner than
+/// the heads at its ends (which cover its end faces); each pulley thinner than the shaft of its bone, within its bone's
 /// reach along the axis, and not buried inside the shaft.
 pub(crate) fn validate_skeleton(s: &SkeletonSpec, file: &str) -> Result<(), ModelError> {
     let bad = |loc: String, msg: String| Err(ModelError::invalid(file, loc, msg));
@@ -503,11 +503,13 @@ pub(crate) fn validate_skeleton(s: &SkeletonSpec, file: &str) -> Result<(), Mode
             );
         }
         for (r, name) in [(r0, n0), (r1, n1)] {
-            if d.radius > r && !name.ends_with("cap") {
+            if d.radius >= r && !name.ends_with("cap") {
                 return bad(
                     format!("{body}.radius"),
                     format!(
-                        "the shaft ({} mm) is thicker than {name} ({r} mm) at its end",
+                        "the shaft ({} mm) is not thinner than {name} ({r} mm) at its end: \
+                         its end face would stand out of the joint, where the contact \
+                         energy of a finite cylinder is discontinuous",
                         d.radius
                     ),
                 );

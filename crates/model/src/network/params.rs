@@ -175,6 +175,9 @@ impl Params {
             }
         }
         super::model::validate_skeleton(&out.skeleton, file)?;
+        if !self.bones.is_empty() {
+            settle_attachments(&mut out);
+        }
         out.source = format!("{} with {file}", model.source);
         out.validate()?;
         for (s, layout) in out.file.strings.iter().zip(&out.layout.strings) {
@@ -187,6 +190,43 @@ impl Params {
             })?;
         }
         Ok(out)
+    }
+}
+
+/// Puts every fixed node that a change of bones left inside a bone, head or pulley (at the
+/// reference posture) back on its surface: an attachment on the base of a phalanx sits
+/// against the head of the joint it spans (the terminal tendon's insertion on P3 beside the
+/// DIP head), and stays there when that head grows. Moved along the outward normal, in the
+/// node's own frame.
+fn settle_attachments(model: &mut Model) {
+    use crate::skeleton::SkeletonPose;
+    let pose = SkeletonPose::new(&model.skeleton, model.file.reference_posture);
+    let obstacles: Vec<_> = model
+        .skeleton
+        .local_obstacles()
+        .into_iter()
+        .map(|(_, body, shape)| shape.transformed(pose.pose(body)))
+        .collect();
+    for n in model.file.nodes.iter_mut().filter(|n| n.fixed) {
+        let mut p = pose.to_global(n.body, &n.local);
+        let mut moved = false;
+        for _ in 0..6 {
+            let mut again = false;
+            for o in &obstacles {
+                if let Some(pen) = o.penetration(&p) {
+                    p += pen.normal * pen.depth;
+                    again = true;
+                    moved = true;
+                }
+            }
+            if !again {
+                break;
+            }
+        }
+        if moved {
+            let local = pose.pose(n.body).inverse_transform_point(&p);
+            n.local = [local.x, local.y, local.z];
+        }
     }
 }
 

@@ -1,0 +1,136 @@
+//! Crash-safe result folders, shards and Ctrl-C.
+//!
+//! A stage writes its folder under a temporary name beside the final one and renames it into
+//! place only when every file in it is written ([`StageDir`]): a run that fails, is killed or
+//! is interrupted leaves the earlier result (or nothing), never a partial one. Ctrl-C removes
+//! the temporary folders of the running stages and exits with status 130.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Temporary folders of stages in progress, removed on Ctrl-C.
+static IN_PROGRESS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Installs the Ctrl-C handler (once per process).
+pub fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| {
+        let dirs = IN_PROGRESS.lock().map(|v| v.clone()).unwrap_or_default();
+        for d in &dirs {
+            let _ = std::fs::remove_dir_all(d);
+        }
+        eprintln!(
+            "\ninterrupted: {} unfinished result folder(s) removed; earlier results are as they were",
+            dirs.len()
+        );
+        std::process::exit(130);
+    });
+}
+
+/// A result folder being written under a temporary name.
+pub struct StageDir {
+    target: PathBuf,
+    tmp: PathBuf,
+    committed: bool,
+}
+
+impl StageDir {
+    /// Starts writing `target` (e.g. results/montecarlo): creates an empty temporary folder
+    /// `.NAME.tmp-PID` beside it.
+    pub fn begin(target: &Path) -> Result<StageDir, Box<dyn std::error::Error>> {
+        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let name = target
+            .file_name()
+            .ok_or_else(|| format!("{}: not a folder name", target.display()))?
+            .to_string_lossy()
+            .into_owned();
+        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&tmp);
+        std::fs::create_dir_all(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+        if let Ok(mut v) = IN_PROGRESS.lock() {
+            v.push(tmp.clone());
+        }
+        Ok(StageDir {
+            target: target.to_path_buf(),
+            tmp,
+            committed: false,
+        })
+    }
+
+    /// Where to write the stage's files now.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Renames the finished folder into place, replacing an earlier one.
+    pub fn commit(mut self) -> Result<(), Box<dyn std::error::Error>> {
+        let old = self.tmp.with_file_name(format!(
+            ".{}.old-{}",
+            self.target.file_name().unwrap_or_default().to_string_lossy(),
+            std::process::id()
+        ));
+        if self.target.exists() {
+            std::fs::rename(&self.target, &old).map_err(|e| format!("{}: {e}", self.target.display()))?;
+        }
+        std::fs::rename(&self.tmp, &self.target).map_err(|e| format!("{}: {e}", self.target.display()))?;
+        let _ = std::fs::remove_dir_all(&old);
+        self.committed = true;
+        self.forget();
+        Ok(())
+    }
+
+    fn forget(&self) {
+        if let Ok(mut v) = IN_PROGRESS.lock() {
+            v.retain(|p| p != &self.tmp);
+        }
+    }
+}
+
+impl Drop for StageDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.tmp);
+            self.forget();
+        }
+    }
+}
+
+/// A slice of a batch: shard `index` (1-based) of `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// Which (1-based).
+    pub index: usize,
+    /// Of how many.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole batch.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Whether item `k` (0-based) belongs to this shard: items are dealt round-robin, so
+    /// shards are within one item of each other in size.
+    pub fn owns(&self, k: usize) -> bool {
+        k % self.count == self.index - 1
+    }
+
+    /// The shard's name in folder names: `shard-K-of-N`.
+    pub fn name(&self) -> String {
+        format!("shard-{}-of-{}", self.index, self.count)
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Shard, String> {
+        let bad = || format!("--shard {s:?}: expected K/N with 1 <= K <= N, e.g. 3/10");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = k.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if count == 0 || index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
