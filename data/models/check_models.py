@@ -128,7 +128,7 @@ def analyse(scene, posture):
                 worst_contact = max(worst_contact, d - contact_of[(i, j)] / kappa)
             elif d > worst_other[0] and not ob["name"].startswith("pulley_"):
                 # a bone it is not in contact with (pulleys restrain only the strings that
-                # list them: pulley a is the lumbrical's, c-e the flexors')
+                # list them: a the intrinsics', f the lumbrical's, c-e the flexors')
                 worst_other = (d, f"{n['name']} in {ob['name']}")
     out["max_depth_minus_tolerance"] = worst_contact
     out["max_depth_outside_contacts"] = worst_other

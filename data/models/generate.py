@@ -115,6 +115,19 @@ KAPPA = 1000.0  # contact penalty stiffness (N/mm), as the demo model and DESIGN
 ELEMENT_LENGTH = 1.0
 FIBRE_ELEMENT_LENGTH = 2.5
 FLEXOR_ELEMENT_LENGTH = 1.5
+# Finer elements where a string wraps a small pulley as a joint turns [A]: the interosseous
+# and lumbrical tendons over pulleys a and f (radius 3 mm) and the lateral bands over pulley b
+# (radius 2 mm) at the PIP. A node of a wrapped string is pushed along the pulley's normal,
+# not along the bisector of its two elements; where the string meets and leaves the pulley
+# that changes its tension by about T h^2 / (4 r^2) (h the element length, r the radius:
+# 6 % for 1 mm elements on pulley b), and by a different amount as the string slides on, so
+# that the tension, and with it the stretch of the bands, ripples as the joints turn. With 1
+# mm elements that ripple made the tendon-excursion moment arms of the intrinsics differ from
+# the torque ones by up to 15 % in the trivial model (crates/model/tests/physics/
+# virtual_work.rs allows 5 %); with these, by less than 4 %. (The full model's node count
+# grows from 543 to 819, data/models/README.md.)
+INTRINSIC_ELEMENT_LENGTH = 0.5
+BAND_ELEMENT_LENGTH = 0.4
 # Pre-strains are measured on the drape at the study's extension posture (MCP, PIP, DIP) =
 # (10, 10, 10) deg [D "Experiments"], where the 2017 drivers built the network [R§10].
 # Every string has the same pre-strain, -0.1 %: its rest length is 0.1 % longer than its
@@ -130,9 +143,12 @@ PRE_STRAIN = -0.001
 BONES = ["metacarpal_shaft", "mcp_head", "metacarpal_base_cap", "proximal_shaft", "pip_head",
          "middle_shaft", "dip_head", "distal_shaft", "fingertip_cap"]
 EXTENSOR_OBSTACLES = BONES + ["pulley_b"]
-# Pulley a is the lumbrical's: only the lumbrical touches it, as in the 2017 model (its
-# lumbrical rod was a contact for the lumbrical, the interosseous pulleys were off [R§7]).
-LUMBRICAL_OBSTACLES = BONES + ["pulley_a", "pulley_b"]
+# Pulley a, the deep transverse metacarpal ligament (DTML): the interossei pass dorsal to it,
+# the lumbrical palmar [A, anatomy; R§7: the 2017 lumbrical pulley at 0.9 l4, and its
+# interosseous pulleys, which were switched off]. Pulley f, the superficial transverse
+# metacarpal ligament, is palmar to the lumbrical: a and f make the lumbrical's canal.
+INTRINSIC_OBSTACLES = BONES + ["pulley_a", "pulley_b"]
+LUMBRICAL_OBSTACLES = BONES + ["pulley_a", "pulley_f", "pulley_b"]
 FLEXOR_OBSTACLES = BONES + ["pulley_c", "pulley_d", "pulley_e"]
 FIBRE_OBSTACLES = ["mcp_head", "proximal_shaft", "pip_head", "pulley_b"]
 
@@ -215,6 +231,25 @@ JUNCTION_X = [12.0, 16.0, 20.0, 24.0, 28.0, 32.0, 36.0, 40.0]
 FIBRES_PER_BUNDLE = 5
 EDC_JUNCTIONS = (15, 12, 9, 6, 3)  # mm proximal of the MCP centre, on the metacarpal dorsum
 FIBRE_OFFSET = 3  # a fibre spans 3 junctions, 12 mm along P1
+# The lumbrical joins the radial lateral band 18 mm distal of the MCP, between fibre
+# junctions 2 and 3 [A: it joins the band distal of the interosseous, in the proximal half
+# of P1]. It must join distal of where it leaves pulley f with the MCP at 90 deg, where it
+# turns over pulley f and runs along P1 from 15 mm (pulley f's centre is 15.05 mm palmar of
+# the metacarpal's axis). Joining at 12 mm, as before, it had to turn back at the junction,
+# and the lumbrical alone pulled the radial band off P1 into the palm.
+LU_X = 18.0
+LU_JUNCTION = "lateral_band.lumbrical_r"
+# Pulleys a (the deep transverse metacarpal ligament) and f (the superficial one), in the
+# metacarpal frame (data/skeleton/middle_finger.json; main() checks them): the x of their
+# axes, 0.9 l4, is the 2017 lumbrical pulley's [R§7]; the y of their centres and their
+# radius [A]. Pulley a's top, 5 mm palmar of the metacarpal's axis, is 0.4 mm above the
+# line the interossei take from their origins in the study's extension, so it holds them at
+# every MCP angle; its bottom, 11 mm palmar, is where the lumbrical passes (its MCP arm in
+# extension, 9 mm, is the 2017 pulley's). Pulley f's top is 1.05 mm below, the lumbrical's
+# canal. A radius of 3 mm (the 2017 pulley's was 2) spans the 6 mm between the interossei and
+# the lumbrical and halves the discretisation error of a wrap (INTRINSIC_ELEMENT_LENGTH).
+DTML_X, DTML_Y, DTML_R = -0.1 * MC_LEN, -8.0, 3.0
+STML_Y, STML_R = -15.05, 3.0
 
 
 def lateral_band_angle(x):
@@ -419,6 +454,10 @@ def build(full):
             b.node(f"lateral_band.{k}_{s}", "proximal",
                    ring(x, lateral_band_angle(x), P1_R + CLEAR, sg),
                    note=f"{side} lateral band over P1 at {x:g} mm, fibre junction [A]")
+        if s == "r":
+            b.node("lateral_band.lumbrical_r", "proximal",
+                   ring(LU_X, lateral_band_angle(LU_X), P1_R + CLEAR, sg),
+                   note="radial lateral band where the lumbrical joins it [A]")
         b.node(f"lateral_band.pip_{s}", "middle", lateral_band_pip(sg),
                note=f"{side} lateral band on the PIP condyle (pulley b), retinacular ligament junction [A]")
         # H, the lateral bands over P2 where the triangular ligament joins them: at 10 and
@@ -439,13 +478,16 @@ def build(full):
 
     for s, sg in SIDES.items():
         side = SIDE_NAME[s]
+        band_nodes = [(x, f"lateral_band.{k}_{s}") for k, x in enumerate(JUNCTION_X, start=1)]
+        if s == "r":
+            band_nodes.append((LU_X, "lateral_band.lumbrical_r"))
         path = ([f"interosseous.mcp_{s}", f"lateral_band.base_{s}"]
-                + [f"lateral_band.{k}_{s}" for k in range(1, 9)]
+                + [n for _, n in sorted(band_nodes)]
                 + [f"lateral_band.pip_{s}", f"lateral_band.p2_{s}", f"lateral_band.p2_distal_{s}",
                    "terminal_tendon.start"])
         b.string(f"{side}_lateral_band", f"{side}_lateral_band", path, "lateral_band",
-                 pre_strain=PRE_STRAIN,
-                 note=f"{side} interosseous lateral band from the MCP to the terminal tendon [R§4.1 t21/t24, t1/t2, t16/t17]")
+                 pre_strain=PRE_STRAIN, element_length=BAND_ELEMENT_LENGTH,
+                 obstacles=INTRINSIC_OBSTACLES, note=f"{side} interosseous lateral band from the MCP to the terminal tendon [R§4.1 t21/t24, t1/t2, t16/t17]")
         # Interosseous muscle end: 20 mm from K toward the origin [R§3 node 15/17: 20.5 mm],
         # K taken at the reference posture.
         mname = "UI" if s == "u" else "RI"
@@ -454,24 +496,31 @@ def build(full):
                note=f"{mname} muscle end [R§3 node 15/17]")
         b.string(f"{side}_interosseous_tendon", f"{side}_interosseous_tendon",
                  [f"{mname}.muscle", f"interosseous.mcp_{s}"], "lateral_band", pre_strain=PRE_STRAIN,
-                 note=f"{side} interosseous tendon along the metacarpal [R§4.1 t8/t10]")
+                 element_length=INTRINSIC_ELEMENT_LENGTH, obstacles=INTRINSIC_OBSTACLES,
+                 note=f"{side} interosseous tendon along the metacarpal, over pulley a [R§4.1 t8/t10, A]")
         b.muscle(mname, f"{mname}.muscle", ORIGINS[mname],
                  note=f"{side} (dorsal) interosseous [R§7 M1/M3]")
     b.string("terminal_tendon", "terminal_tendon",
              ["terminal_tendon.start", "terminal_tendon.dip", "terminal_tendon.ins"],
              "terminal", pre_strain=PRE_STRAIN, note="terminal tendon over the DIP [R§4.1 t4]")
 
-    # Lumbrical: from the radial lateral band (its first junction, 12 mm) under pulley a
-    # (palmar to the deep transverse metacarpal ligament) toward its origin on the FDP tendon
-    # in the palm [R§3 node 18 (joins Er), R§7 M4 and its pulley]. The waypoint starts the
-    # tendon under the pulley (pulley a's centre and radius: data/skeleton/middle_finger.json).
-    lu_pulley = [-0.1 * MC_LEN, -8.5 - 2.0 - CLEAR, -3.0]
-    b.node("lumbrical.pulley", "metacarpal", lu_pulley, note="lumbrical under pulley a [R§7]")
+    # Lumbrical: from the radial lateral band (18 mm, LU_X) through its canal, palmar to the
+    # deep transverse metacarpal ligament (pulley a) and dorsal to the superficial one (pulley
+    # f), toward its origin on the FDP tendon in the palm [R§3 node 18 (joins Er), R§7 M4 and
+    # its pulley; A]. The waypoint starts the tendon in the canal. Its material is the
+    # interosseous tendons' [R§5 xml 2, 4, 13], not the 2017 thin structures' (xml 17: 0.3
+    # mm^2, 45 N, which stretched 6 % under 2.9 N): in series with its muscle only, its
+    # stiffness changes no force, but so compliant a tendon turned the small ripple of its
+    # tension over pulleys a and f into a 10 % error of its tendon-excursion moment arm.
+    lu_pulley = [DTML_X, 0.5 * (DTML_Y - DTML_R + STML_Y + STML_R), -3.0]
+    b.node("lumbrical.pulley", "metacarpal", lu_pulley,
+           note="lumbrical in its canal, between pulleys a and f [R§7, A]")
     b.node("LU.muscle", "metacarpal", toward(lu_pulley, ORIGINS["LU"], 15.0),
            note="lumbrical muscle end [R§3 node 18]")
     b.string("lumbrical_tendon", "lumbrical_tendon",
-             ["LU.muscle", "lumbrical.pulley", "lateral_band.1_r"], "ligament", pre_strain=PRE_STRAIN,
-             obstacles=LUMBRICAL_OBSTACLES, note="lumbrical tendon into the radial lateral band [R§4.1 t11]")
+             ["LU.muscle", "lumbrical.pulley", LU_JUNCTION], "lateral_band", pre_strain=PRE_STRAIN,
+             element_length=INTRINSIC_ELEMENT_LENGTH, obstacles=LUMBRICAL_OBSTACLES,
+             note="lumbrical tendon through its canal (pulleys a and f) into the radial lateral band [R§4.1 t11, A]")
     b.muscle("LU", "LU.muscle", ORIGINS["LU"], note="lumbrical [R§7 M4]")
 
     # ================= triangular ligament =================
@@ -596,8 +645,11 @@ def main():
         assert abs(sk[bone]["radius"] - radius) < 1e-9, bone
     for bone, r in {"metacarpal": MCP_R, "proximal": PIP_R, "middle": DIP_R}.items():
         assert abs(sk[bone]["head_radius"] - r) < 1e-9, bone
-    pulley_a = next(p for p in sk["pulleys"] if p["name"] == "a")
-    assert pulley_a["center"][:2] == [-0.1 * MC_LEN, -8.5] and pulley_a["radius"] == 2.0
+    pulleys = {p["name"]: p for p in sk["pulleys"]}
+    for name, (y, r) in {"a": (DTML_Y, DTML_R), "f": (STML_Y, STML_R)}.items():
+        p = pulleys[name]
+        assert p["body"] == "metacarpal" and p["axis"] == [0.0, 0.0, 1.0], name
+        assert p["center"][:2] == [round(DTML_X, 2), y] and p["radius"] == r, name
     for name, full in (("full", True), ("trivial", False)):
         doc = build(full)
         path = os.path.join(HERE, f"{name}.json")

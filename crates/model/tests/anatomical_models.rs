@@ -379,8 +379,10 @@ fn check_dorsal(s: &Solved) {
 /// where it meets or leaves a joint head or a pulley: the contact pushes a node along the
 /// obstacle's normal, not along the bisector of its two elements. Over the joint heads that is
 /// below 1 % of the load (`check_medial_tendon_carries_the_edc` measures it); round the 2 mm
-/// pulleys, which the flexors and the lumbrical wrap by up to 90 deg over a few elements, up
-/// to 6 %. (The tenodesis this guards against showed as multiples of the load.)
+/// pulleys, which the flexors wrap by up to 90 deg over a few elements, up to 6 % (the
+/// intrinsics' finer elements keep it below 2 % round pulleys a, b and f:
+/// `intrinsic_paths.rs`). (The tenodesis this guards against showed as multiples of the
+/// load.)
 const DISCRETISATION: f64 = 0.1;
 
 /// No element carries more than all the muscles pull together (nothing in the network is
