@@ -921,8 +921,9 @@ fn random_postures_and_loads_converge() {
 /// medial band proximally on the lateral bands: the extensor lateral fibres, from the medial
 /// band distally into the lateral bands, carry force (in extension and flexion; at
 /// mid-flexion the lateral bands are slack). An interosseous or the lumbrical alone pulls its
-/// lateral band proximally: the interosseous medial fibres carry force (except in flexion,
-/// where the interossei act on the MCP through the hood and the lateral bands go slack).
+/// lateral band proximally: the interosseous medial fibres carry force, in every posture
+/// (before pulley a held the interossei over the MCP, in flexion they acted on the MCP
+/// through the hood alone and their lateral bands went slack).
 #[test]
 fn each_extensor_alone_in_the_full_model() {
     let model = load(FULL);
@@ -934,7 +935,6 @@ fn each_extensor_alone_in_the_full_model() {
             let (layer, taut) = match (muscle, posture_name) {
                 ("EDC", "mid-flexion") => continue,
                 ("EDC", _) => ("extensor_lateral", 1e-3),
-                (_, "flexion") if muscle != "LU" => continue,
                 _ => ("interosseous_medial", 1e-2),
             };
             assert!(
