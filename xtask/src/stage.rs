@@ -37,7 +37,10 @@ impl StageDir {
     /// Starts writing `target` (e.g. results/montecarlo): creates an empty temporary folder
     /// `.NAME.tmp-PID` beside it.
     pub fn begin(target: &Path) -> Result<StageDir, Box<dyn std::error::Error>> {
-        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let parent = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         let name = target
             .file_name()
             .ok_or_else(|| format!("{}: not a folder name", target.display()))?
@@ -66,13 +69,18 @@ impl StageDir {
     pub fn commit(mut self) -> Result<(), Box<dyn std::error::Error>> {
         let old = self.tmp.with_file_name(format!(
             ".{}.old-{}",
-            self.target.file_name().unwrap_or_default().to_string_lossy(),
+            self.target
+                .file_name()
+                .unwrap_or_default()
+                .to_string_lossy(),
             std::process::id()
         ));
         if self.target.exists() {
-            std::fs::rename(&self.target, &old).map_err(|e| format!("{}: {e}", self.target.display()))?;
+            std::fs::rename(&self.target, &old)
+                .map_err(|e| format!("{}: {e}", self.target.display()))?;
         }
-        std::fs::rename(&self.tmp, &self.target).map_err(|e| format!("{}: {e}", self.target.display()))?;
+        std::fs::rename(&self.tmp, &self.target)
+            .map_err(|e| format!("{}: {e}", self.target.display()))?;
         let _ = std::fs::remove_dir_all(&old);
         self.committed = true;
         self.forget();

@@ -105,14 +105,23 @@ impl ReadTable {
     pub fn f64s(&self, name: &str) -> Result<Vec<f64>, Box<dyn std::error::Error>> {
         let c = self.column(name)?;
         if !c.dtype().is_primitive_numeric() {
-            return Err(format!("{}: column {name:?} is {}, not numeric", self.path, c.dtype()).into());
+            return Err(format!(
+                "{}: column {name:?} is {}, not numeric",
+                self.path,
+                c.dtype()
+            )
+            .into());
         }
         let c = c.cast(&DataType::Float64)?;
         let values: Vec<Option<f64>> = c.f64()?.iter().collect();
         values
             .into_iter()
             .enumerate()
-            .map(|(i, v)| v.ok_or_else(|| format!("{}: column {name:?}, row {i}: missing value", self.path).into()))
+            .map(|(i, v)| {
+                v.ok_or_else(|| {
+                    format!("{}: column {name:?}, row {i}: missing value", self.path).into()
+                })
+            })
             .collect()
     }
 
@@ -124,8 +133,9 @@ impl ReadTable {
             .into_iter()
             .enumerate()
             .map(|(i, v)| {
-                v.map(str::to_string)
-                    .ok_or_else(|| format!("{}: column {name:?}, row {i}: missing value", self.path).into())
+                v.map(str::to_string).ok_or_else(|| {
+                    format!("{}: column {name:?}, row {i}: missing value", self.path).into()
+                })
             })
             .collect()
     }

@@ -318,7 +318,11 @@ impl IdentifyExperiment {
     /// [`IdentifyExperiment::to_params`], read off `model` with `params` applied (so a
     /// pre-strain or a structure-wide override counts too). A tied parameter takes the mean
     /// of its targets.
-    pub fn from_params(&self, model: &Model, params: &Params) -> Result<Vec<f64>, extensor_model::ModelError> {
+    pub fn from_params(
+        &self,
+        model: &Model,
+        params: &Params,
+    ) -> Result<Vec<f64>, extensor_model::ModelError> {
         let applied = params.apply(model, "parameters")?;
         Ok(self
             .free
@@ -337,7 +341,8 @@ impl IdentifyExperiment {
                             .iter()
                             .map(|s| {
                                 let i = model.string_index(s).expect("checked");
-                                applied.layout.strings[i].rest_length - model.layout.strings[i].rest_length
+                                applied.layout.strings[i].rest_length
+                                    - model.layout.strings[i].rest_length
                             })
                             .collect(),
                     ),
@@ -361,7 +366,8 @@ impl IdentifyExperiment {
             schema: Params::SCHEMA.to_string(),
             ..Params::default()
         };
-        self.from_params(model, &none).expect("the model itself applies")
+        self.from_params(model, &none)
+            .expect("the model itself applies")
     }
 
     /// The free parameters' names, in order.

@@ -257,7 +257,11 @@ impl Problem {
 
     /// The directions of the free parameters on `scene` (assembled from `model`): one per
     /// free parameter, the sum of those of the model-level parameters it ties together.
-    fn free_directions(&self, model: &Model, scene: &Scene) -> Result<Vec<SceneDirection>, ModelError> {
+    fn free_directions(
+        &self,
+        model: &Model,
+        scene: &Scene,
+    ) -> Result<Vec<SceneDirection>, ModelError> {
         self.experiment
             .free
             .iter()
@@ -278,7 +282,13 @@ impl Problem {
     /// A first-order prediction of the equilibrium of condition `c` at `x` from a solution
     /// at another point: x* + sum_j (dx*/dp_j) (x_j - at_j), by the exact sensitivities at
     /// that solution. `None` where they are not defined (a saddle).
-    fn predict(&self, c: usize, warm: &Warm, x: &[f64], solver: &mut SceneSolver) -> Option<Vec<Point3<f64>>> {
+    fn predict(
+        &self,
+        c: usize,
+        warm: &Warm,
+        x: &[f64],
+        solver: &mut SceneSolver,
+    ) -> Option<Vec<Point3<f64>>> {
         let model = self.model_at(&warm.at).ok()?;
         let case = &self.cases[c];
         let mut scene = case.scene.clone();
@@ -294,7 +304,9 @@ impl Problem {
                 *p += v * step;
             }
         }
-        out.iter().all(|p| p.coords.iter().all(|v| v.is_finite())).then_some(out)
+        out.iter()
+            .all(|p| p.coords.iter().all(|v| v.is_finite()))
+            .then_some(out)
     }
 
     /// Solves condition `c` with `model` (the model at `x`), warm from a prediction out of

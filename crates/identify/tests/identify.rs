@@ -17,7 +17,11 @@ fn model() -> Model {
     Model::load(&dir.join("full.json")).unwrap()
 }
 
-const STRUCTURES: [&str; 3] = ["extensor_medial_band", "ulnar_lateral_band", "terminal_tendon"];
+const STRUCTURES: [&str; 3] = [
+    "extensor_medial_band",
+    "ulnar_lateral_band",
+    "terminal_tendon",
+];
 
 /// The reduced problem of the tests: E of the medial band, E of both lateral bands (one
 /// value) and pulley b's radius, against the three study structures in mid-flexion and
@@ -75,7 +79,13 @@ fn protocol() -> Protocol {
         patterns: vec![
             ("EDC".into(), vec!["EDC".into()]),
             ("UI".into(), vec!["UI".into()]),
-            ("all".into(), ["EDC", "UI", "RI", "LU"].iter().map(|s| s.to_string()).collect()),
+            (
+                "all".into(),
+                ["EDC", "UI", "RI", "LU"]
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect(),
+            ),
         ],
         loads_n: vec![2.9],
         structures: STRUCTURES.iter().map(|s| s.to_string()).collect(),
@@ -88,10 +98,23 @@ fn problem(exp: IdentifyExperiment, noise: f64) -> Problem {
     let base = model();
     let truth = exp.to_params(&base, &TRUTH).apply(&base, "truth").unwrap();
     let opts = SolverOptions::default();
-    let data = synthesize(&truth, &protocol(), noise, 5, &opts, vec!["source: test".into()]).unwrap();
+    let data = synthesize(
+        &truth,
+        &protocol(),
+        noise,
+        5,
+        &opts,
+        vec!["source: test".into()],
+    )
+    .unwrap();
     // Through the CSV text, as a user's file would come.
     let muscles: Vec<&str> = base.file.muscles.iter().map(|m| m.name.as_str()).collect();
-    let structures: Vec<&str> = base.file.strings.iter().map(|s| s.structure.as_str()).collect();
+    let structures: Vec<&str> = base
+        .file
+        .strings
+        .iter()
+        .map(|s| s.structure.as_str())
+        .collect();
     let text = data.to_csv(&muscles);
     let data = StrainData::parse(&text, "synthetic.csv", &structures, &muscles).unwrap();
     assert!(data.is_synthetic());
@@ -107,8 +130,15 @@ fn fits_back_the_parameters_it_was_generated_from() {
     let p = problem(experiment(12, 6, true), 0.0);
     let id = identify(&p, &|| {}, |_| {}).unwrap();
     let r = id.refinement.as_ref().unwrap();
-    assert!(r.cost <= r.start_cost, "the refinement raised the cost: {r:?}");
-    assert!(r.history.windows(2).all(|w| w[1] <= w[0]), "{:?}", r.history);
+    assert!(
+        r.cost <= r.start_cost,
+        "the refinement raised the cost: {r:?}"
+    );
+    assert!(
+        r.history.windows(2).all(|w| w[1] <= w[0]),
+        "{:?}",
+        r.history
+    );
     assert!(id.prediction.cost < 1e-7, "RMSE {}", id.prediction.cost);
     for (k, (got, want)) in id.best.iter().zip(TRUTH).enumerate() {
         let tol = if k == 2 { 1e-3 } else { 1e-3 * want };
@@ -125,7 +155,10 @@ fn with_noise_the_rmse_approaches_the_noise_level() {
     let p = problem(experiment(12, 6, true), s);
     let id = identify(&p, &|| {}, |_| {}).unwrap();
     let rmse = id.prediction.cost;
-    assert!(rmse > 0.5 * s && rmse < 1.4 * s, "RMSE {rmse} for noise {s}");
+    assert!(
+        rmse > 0.5 * s && rmse < 1.4 * s,
+        "RMSE {rmse} for noise {s}"
+    );
 }
 
 /// The same seed on one thread and on two gives bit-identical swarms, refinements and
@@ -178,7 +211,12 @@ fn parameter_vectors_and_files_map_both_ways() {
 fn parse(text: &str) -> Result<StrainData, String> {
     let base = model();
     let muscles: Vec<&str> = base.file.muscles.iter().map(|m| m.name.as_str()).collect();
-    let structures: Vec<&str> = base.file.strings.iter().map(|s| s.structure.as_str()).collect();
+    let structures: Vec<&str> = base
+        .file
+        .strings
+        .iter()
+        .map(|s| s.structure.as_str())
+        .collect();
     StrainData::parse(text, "lab.csv", &structures, &muscles).map_err(|e| e.to_string())
 }
 
@@ -196,28 +234,71 @@ fn bad_strain_files_name_the_line_and_column() {
     let cases = [
         ("", "line 0", "empty file"),
         (&*format!("{HEADER}\n"), "line 0", "no measurements"),
-        ("condition,mcp_deg,pip_deg,structure,strain\nc,1,1,x,0.1\n", "column dip_deg", "missing"),
-        (&*format!("{HEADER},XYZ_n\n"), "column XYZ_n", "unknown column"),
-        (&*format!("{HEADER}\nc1,10,10,10,2.9,0,hood,0.01\n"), "line 2, column structure", "not a structure"),
-        (&*format!("{HEADER}\nc1,10,10,10,abc,0,extensor_medial_band,0.01\n"), "line 2, column EDC_n", "not a number"),
-        (&*format!("{HEADER}\nc1,10,10,10,-1,0,extensor_medial_band,0.01\n"), "line 2, column EDC_n", "negative"),
-        (&*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,1.5\n"), "line 2, column strain", "outside (-1, 1)"),
-        (&*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,NaN\n"), "line 2, column strain", "not a finite"),
-        (&*format!("{HEADER}\nc1,10,400,10,1,0,extensor_medial_band,0.01\n"), "line 2", "cannot be taken"),
         (
-            &*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,0.01\nc1,10,20,10,1,0,terminal_tendon,0.01\n"),
+            "condition,mcp_deg,pip_deg,structure,strain\nc,1,1,x,0.1\n",
+            "column dip_deg",
+            "missing",
+        ),
+        (
+            &*format!("{HEADER},XYZ_n\n"),
+            "column XYZ_n",
+            "unknown column",
+        ),
+        (
+            &*format!("{HEADER}\nc1,10,10,10,2.9,0,hood,0.01\n"),
+            "line 2, column structure",
+            "not a structure",
+        ),
+        (
+            &*format!("{HEADER}\nc1,10,10,10,abc,0,extensor_medial_band,0.01\n"),
+            "line 2, column EDC_n",
+            "not a number",
+        ),
+        (
+            &*format!("{HEADER}\nc1,10,10,10,-1,0,extensor_medial_band,0.01\n"),
+            "line 2, column EDC_n",
+            "negative",
+        ),
+        (
+            &*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,1.5\n"),
+            "line 2, column strain",
+            "outside (-1, 1)",
+        ),
+        (
+            &*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,NaN\n"),
+            "line 2, column strain",
+            "not a finite",
+        ),
+        (
+            &*format!("{HEADER}\nc1,10,400,10,1,0,extensor_medial_band,0.01\n"),
+            "line 2",
+            "cannot be taken",
+        ),
+        (
+            &*format!(
+                "{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,0.01\nc1,10,20,10,1,0,terminal_tendon,0.01\n"
+            ),
             "line 3",
             "another posture",
         ),
         (
-            &*format!("{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,0.01\nc1,10,10,10,1,0,extensor_medial_band,0.02\n"),
+            &*format!(
+                "{HEADER}\nc1,10,10,10,1,0,extensor_medial_band,0.01\nc1,10,10,10,1,0,extensor_medial_band,0.02\n"
+            ),
             "line 3, column structure",
             "measured twice",
         ),
-        (&*format!("{HEADER}\nc1,10,10,10,1,0\n"), "line 2", "malformed"),
+        (
+            &*format!("{HEADER}\nc1,10,10,10,1,0\n"),
+            "line 2",
+            "malformed",
+        ),
     ];
     for (text, at, what) in cases {
         let e = parse(text).unwrap_err();
-        assert!(e.starts_with("lab.csv: ") && e.contains(at) && e.contains(what), "{e:?} should name {at:?} and say {what:?}");
+        assert!(
+            e.starts_with("lab.csv: ") && e.contains(at) && e.contains(what),
+            "{e:?} should name {at:?} and say {what:?}"
+        );
     }
 }

@@ -338,7 +338,14 @@ pub fn sensitivities(
     hessian: &mut SparseHessian,
     regularization: f64,
 ) -> Result<Sensitivities, ModelError> {
-    let dx = position_derivatives(scene, &eq.positions, directions, hessian, regularization, true)?;
+    let dx = position_derivatives(
+        scene,
+        &eq.positions,
+        directions,
+        hessian,
+        regularization,
+        true,
+    )?;
     let derivatives = dx
         .iter()
         .zip(directions)

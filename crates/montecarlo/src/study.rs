@@ -1,9 +1,11 @@
 //! Solving the perturbed sets: every set in every posture under every load, in parallel.
 //!
 //! Each (set, posture, load) is warm-started from the nominal model's solution of that
-//! posture and load: the model's layout fixes the nodes and elements (see
-//! [`extensor_model::network::Layout`]), so every set has the same topology and the
-//! nominal positions are a start for all of them.
+//! posture and load, carried over to the set's bones (each node moves with the bone it lies
+//! on, [`extensor_model::network::carry_positions`]): the model's layout fixes the nodes and
+//! elements (see [`extensor_model::network::Layout`]), so every set has the same topology.
+//! A warm solve that fails is retried cold (through softer contacts) before it counts as a
+//! failure; a failure is recorded with the scene and its warm start.
 //!
 //! # The force of a fibre
 //!
@@ -14,7 +16,7 @@
 
 use std::collections::BTreeMap;
 
-use extensor_model::network::{Loads, Model, Params, assemble, set_loads};
+use extensor_model::network::{Loads, Model, Params, assemble, carry_positions, set_loads};
 use extensor_model::scene::Scene;
 use extensor_model::skeleton::Posture;
 use extensor_model::{Equilibrium, SceneSolver, SolverOptions};
@@ -25,6 +27,11 @@ use serde::Serialize;
 use crate::error::MonteCarloError;
 use crate::experiment::MonteCarloExperiment;
 use crate::perturb::{Perturbable, Perturbed, draw, params_of, perturbables};
+
+/// Nodes within this distance of a bone's axis (mm) move with the bone when a nominal
+/// solution is carried over to a set's skeleton: every node of the finger (the far anchors of
+/// the restraints stay).
+const CARRY_REACH_MM: f64 = 60.0;
 
 /// One fibre of a bundle: its string and the elements whose tensions give its force.
 #[derive(Debug, Clone, PartialEq)]
@@ -301,9 +308,22 @@ impl Study {
             })?;
             for (li, &load) in self.experiment.loads_n.iter().enumerate() {
                 set_loads(&mut scene, &loads(&self.experiment, load))?;
-                let warm: &[Point3<f64>] = &self.nominal[pi][li].positions;
+                // The nominal solution, carried along with the perturbed bones.
+                let carried = carry_positions(
+                    &self.nominal[pi][li].positions,
+                    &self.base_model.skeleton,
+                    &model.skeleton,
+                    *posture,
+                    CARRY_REACH_MM,
+                );
+                let warm: &[Point3<f64>] = &carried;
                 let solver = solver.get_or_insert_with(|| SceneSolver::new(&scene));
-                match solver.solve(&scene, Some(warm), &self.opts) {
+                // Warm; if that fails, cold (through softer contacts), before it counts as a
+                // failure.
+                let solved = solver
+                    .solve(&scene, Some(warm), &self.opts)
+                    .or_else(|_| solver.solve(&scene, None, &self.opts));
+                match solved {
                     Ok(eq) => {
                         out.stats.push(CaseStats {
                             set_id: Some(set_id),

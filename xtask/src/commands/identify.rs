@@ -114,11 +114,24 @@ pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
             ..Params::default()
         },
     };
-    let base_model = base.apply(&model, &params_path.as_ref().map_or("-".into(), |p| p.display().to_string()))?;
+    let base_model = base.apply(
+        &model,
+        &params_path
+            .as_ref()
+            .map_or("-".into(), |p| p.display().to_string()),
+    )?;
     experiment.check_against(&base_model, &exp_name)?;
-    let data_path = a.data.clone().unwrap_or_else(|| paths::in_repo(&experiment.data));
+    let data_path = a
+        .data
+        .clone()
+        .unwrap_or_else(|| paths::in_repo(&experiment.data));
     let muscles: Vec<&str> = model.file.muscles.iter().map(|m| m.name.as_str()).collect();
-    let mut structures: Vec<&str> = model.file.strings.iter().map(|s| s.structure.as_str()).collect();
+    let mut structures: Vec<&str> = model
+        .file
+        .strings
+        .iter()
+        .map(|s| s.structure.as_str())
+        .collect();
     structures.sort_unstable();
     structures.dedup();
     let data = StrainData::parse(
@@ -168,15 +181,35 @@ pub fn execute(a: &IdentifyArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     bar.finish_and_clear();
     let mut solver = None;
     let swarm_prediction = problem
-        .evaluate(&id.swarm.best, &mut problem.fresh_warm_starts(), &mut solver)
-        .map_err(|f| format!("the swarm's best point does not solve condition {}: {}", f.condition, f.reason))?;
+        .evaluate(
+            &id.swarm.best,
+            &mut problem.fresh_warm_starts(),
+            &mut solver,
+        )
+        .map_err(|f| {
+            format!(
+                "the swarm's best point does not solve condition {}: {}",
+                f.condition, f.reason
+            )
+        })?;
     let wall = start.elapsed().as_secs_f64();
-    let summary = summary(&problem, &inputs, &id, &swarm_prediction, synthetic, wall, &opts);
+    let summary = summary(
+        &problem,
+        &inputs,
+        &id,
+        &swarm_prediction,
+        synthetic,
+        wall,
+        &opts,
+    );
     let figures_dir = a.out.join("figures");
     std::fs::create_dir_all(&figures_dir).map_err(|e| format!("{}: {e}", figures_dir.display()))?;
     let params_path = a.out.join("identified_params.json");
     let params_text = serde_json::to_string_pretty(&id.params)? + "\n";
-    figures::strain_fit::draw(&figures_dir.join("strain_fit"), &fit_figure(&problem, &id, synthetic))?;
+    figures::strain_fit::draw(
+        &figures_dir.join("strain_fit"),
+        &fit_figure(&problem, &id, synthetic),
+    )?;
     extensor_model::error::write_atomically(&params_path, params_text.as_bytes())?;
     write_summary(&a.out.join("identification.json"), &summary)?;
     let solves = id.swarm_stats.solves + id.refinement.as_ref().map_or(0, |r| r.stats.solves);
@@ -187,12 +220,20 @@ pub fn execute(a: &IdentifyArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     })
 }
 
-fn fit_figure(problem: &Problem, id: &Identification, synthetic: bool) -> figures::strain_fit::StrainFit {
+fn fit_figure(
+    problem: &Problem,
+    id: &Identification,
+    synthetic: bool,
+) -> figures::strain_fit::StrainFit {
     let d = &problem.data;
     figures::strain_fit::StrainFit {
         title: format!(
             "Identification: measured vs predicted strain ({}; RMSE {:.2e})",
-            if synthetic { "SYNTHETIC strain target" } else { d.file.as_str() },
+            if synthetic {
+                "SYNTHETIC strain target"
+            } else {
+                d.file.as_str()
+            },
             problem.rmse(&id.prediction.strains)
         ),
         points: d
@@ -208,7 +249,10 @@ fn fit_figure(problem: &Problem, id: &Identification, synthetic: bool) -> figure
             })
             .collect(),
         swarm_best_cost: id.swarm.history.iter().map(|h| h.best_cost).collect(),
-        refine_cost: id.refinement.as_ref().map_or_else(Vec::new, |r| r.history.clone()),
+        refine_cost: id
+            .refinement
+            .as_ref()
+            .map_or_else(Vec::new, |r| r.history.clone()),
     }
 }
 

@@ -89,12 +89,15 @@ pub fn run(a: MonteCarloArgs) -> CmdResult {
 }
 
 /// Reads the experiment with the command line's overrides; errors name the file and key.
-pub fn experiment(a: &MonteCarloArgs) -> Result<(MonteCarloExperiment, PathBuf), Box<dyn std::error::Error>> {
+pub fn experiment(
+    a: &MonteCarloArgs,
+) -> Result<(MonteCarloExperiment, PathBuf), Box<dyn std::error::Error>> {
     let path = a
         .experiment
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/montecarlo.json"));
-    let mut exp = MonteCarloExperiment::parse(&paths::read_text(&path)?, &path.display().to_string())?;
+    let mut exp =
+        MonteCarloExperiment::parse(&paths::read_text(&path)?, &path.display().to_string())?;
     if let Some(n) = a.sets {
         if n == 0 || n > extensor_montecarlo::experiment::MAX_SETS {
             return Err(format!(
@@ -116,7 +119,10 @@ pub fn study(a: &MonteCarloArgs) -> Result<(Study, Vec<InputFile>), Box<dyn std:
     let (exp, exp_path) = experiment(a)?;
     let model_path = paths::model(&exp.model);
     let model = Model::load(&model_path)?;
-    let mut files = vec![InputFile::of("experiment", &exp_path)?, InputFile::of("model", &model_path)?];
+    let mut files = vec![
+        InputFile::of("experiment", &exp_path)?,
+        InputFile::of("model", &model_path)?,
+    ];
     let base = match &a.params {
         Some(p) => {
             files.push(InputFile::of("params", p)?);
@@ -140,7 +146,9 @@ pub fn execute(a: &MonteCarloArgs) -> Result<Outcome, Box<dyn std::error::Error>
     let start = Instant::now();
     let shard = a.shard.unwrap_or(Shard::ALL);
     let (study, files) = study(a)?;
-    let ids: Vec<usize> = (0..study.experiment.sets).filter(|&k| shard.owns(k)).collect();
+    let ids: Vec<usize> = (0..study.experiment.sets)
+        .filter(|&k| shard.owns(k))
+        .collect();
     let bar = progress::bar("montecarlo", ids.len() as u64);
     let results = study.run(&ids, &|| bar.inc(1))?;
     bar.finish_and_clear();

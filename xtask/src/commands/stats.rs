@@ -72,7 +72,11 @@ pub struct Outcome {
 pub fn run(a: StatsArgs) -> CmdResult {
     let o = execute(&a.out)?;
     for l in &o.anovas {
-        eprintln!("two-way ANOVA of the bundles' mean forces at {} N:\n{}", l.load_n, format_anova_table(&l.anova));
+        eprintln!(
+            "two-way ANOVA of the bundles' mean forces at {} N:\n{}",
+            l.load_n,
+            format_anova_table(&l.anova)
+        );
     }
     eprintln!("stats: wrote {}", o.dir.display());
     Ok(ExitCode::SUCCESS)
@@ -105,8 +109,12 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
         let y: Vec<f64> = idx.iter().map(|&i| b_force[i]).collect();
         let a: Vec<&str> = idx.iter().map(|&i| b_bundle[i].as_str()).collect();
         let b: Vec<&str> = idx.iter().map(|&i| b_posture[i].as_str()).collect();
-        let anova = two_way_anova(&y, &a, &b, "bundle", "posture")
-            .map_err(|e| format!("{}: load {load} N: {e}", mc.join("bundle_means.parquet").display()))?;
+        let anova = two_way_anova(&y, &a, &b, "bundle", "posture").map_err(|e| {
+            format!(
+                "{}: load {load} N: {e}",
+                mc.join("bundle_means.parquet").display()
+            )
+        })?;
         for r in &anova.rows {
             rows.push(json!({
                 "load_n": load, "term": r.term, "df": r.df, "sum_sq": r.sum_sq,
@@ -119,7 +127,10 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
             y.len(),
             format_anova_table(&anova)
         );
-        anovas.push(LoadAnova { load_n: load, anova });
+        anovas.push(LoadAnova {
+            load_n: load,
+            anova,
+        });
     }
     // Percentiles of every fibre over the sets, per posture and load.
     let f_load = fibers.f64s("load_n")?;
@@ -130,7 +141,12 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     let mut groups: BTreeMap<(String, String, String, u64), Vec<f64>> = BTreeMap::new();
     let mut order: Vec<(String, String, String, u64)> = Vec::new();
     for i in 0..f_force.len() {
-        let k = (key(f_load[i]), f_posture[i].clone(), f_structure[i].clone(), f_fiber[i] as u64);
+        let k = (
+            key(f_load[i]),
+            f_posture[i].clone(),
+            f_structure[i].clone(),
+            f_fiber[i] as u64,
+        );
         let v = groups.entry(k.clone()).or_default();
         if v.is_empty() {
             order.push(k);
@@ -254,7 +270,8 @@ pub fn run_anova(a: AnovaArgs) -> CmdResult {
     let (y, fa_v, fb_v) = read_columns(&a.input, &a.response, &fa, &fb)?;
     let fa_ref: Vec<&str> = fa_v.iter().map(String::as_str).collect();
     let fb_ref: Vec<&str> = fb_v.iter().map(String::as_str).collect();
-    let anova = two_way_anova(&y, &fa_ref, &fb_ref, &fa, &fb).map_err(|e| format!("{name}: {e}"))?;
+    let anova =
+        two_way_anova(&y, &fa_ref, &fb_ref, &fa, &fb).map_err(|e| format!("{name}: {e}"))?;
     println!("{}", format_anova_table(&anova));
     if let Some(out) = &a.json {
         let rows: Vec<_> = anova
@@ -282,7 +299,11 @@ fn read_columns(
         let t = ReadTable::read(path)?;
         let y = t.f64s(response)?;
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(format!("{name}: column {response:?}, row {i}: {} is not a finite number", y[i]).into());
+            return Err(format!(
+                "{name}: column {response:?}, row {i}: {} is not a finite number",
+                y[i]
+            )
+            .into());
         }
         return Ok((y, t.strings(fa)?, t.strings(fb)?));
     }
@@ -291,7 +312,10 @@ fn read_columns(
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
         .from_reader(text.as_bytes());
-    let headers = reader.headers().map_err(|e| format!("{name}: {e}"))?.clone();
+    let headers = reader
+        .headers()
+        .map_err(|e| format!("{name}: {e}"))?
+        .clone();
     let col = |c: &str| {
         headers.iter().position(|h| h == c).ok_or_else(|| {
             format!(
@@ -305,11 +329,17 @@ fn read_columns(
     for rec in reader.records() {
         let rec = rec.map_err(|e| format!("{name}: {e}"))?;
         let line = rec.position().map_or(0, |p| p.line());
-        let v: f64 = rec[iy]
-            .parse()
-            .map_err(|_| format!("{name}: line {line}, column {response}: {:?} is not a number", &rec[iy]))?;
+        let v: f64 = rec[iy].parse().map_err(|_| {
+            format!(
+                "{name}: line {line}, column {response}: {:?} is not a number",
+                &rec[iy]
+            )
+        })?;
         if !v.is_finite() {
-            return Err(format!("{name}: line {line}, column {response}: {v} is not a finite number").into());
+            return Err(format!(
+                "{name}: line {line}, column {response}: {v} is not a finite number"
+            )
+            .into());
         }
         for (i, c) in [(ia, fa), (ib, fb)] {
             if rec[i].is_empty() {

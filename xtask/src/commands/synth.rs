@@ -66,14 +66,23 @@ pub fn run(a: SynthArgs) -> CmdResult {
     let exp: SynthExperiment =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", exp_path.display()))?;
     if exp.schema != "extensor-experiment/1" {
-        return Err(format!("{}: key `schema`: expected \"extensor-experiment/1\"", exp_path.display()).into());
+        return Err(format!(
+            "{}: key `schema`: expected \"extensor-experiment/1\"",
+            exp_path.display()
+        )
+        .into());
     }
-    let truth_path = a.truth.clone().unwrap_or_else(|| paths::in_repo(&exp.truth));
+    let truth_path = a
+        .truth
+        .clone()
+        .unwrap_or_else(|| paths::in_repo(&exp.truth));
     let out = a.out.clone().unwrap_or_else(|| paths::in_repo(&exp.out));
     let seed = a.seed.unwrap_or(exp.seed);
     let noise = a.noise.unwrap_or(exp.noise_sd);
     if !(noise.is_finite() && (0.0..0.5).contains(&noise)) {
-        return Err(format!("--noise {noise}: must be a standard deviation of strain in [0, 0.5)").into());
+        return Err(
+            format!("--noise {noise}: must be a standard deviation of strain in [0, 0.5)").into(),
+        );
     }
     let model_path = paths::model(&exp.model);
     let model = Model::load(&model_path)?;
@@ -84,13 +93,20 @@ pub fn run(a: SynthArgs) -> CmdResult {
     }
     let protocol = Protocol {
         postures,
-        patterns: exp.patterns.iter().map(|(k, v)| (k.clone(), v.clone())).collect(),
+        patterns: exp
+            .patterns
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect(),
         loads_n: exp.loads_n.clone(),
         structures: exp.structures.clone(),
     };
     let truth_file = InputFile::of("truth", &truth_path)?;
     let comments = vec![
-        format!("source: synthetic strains made by the model itself ({}), not cadaver measurements", exp.name),
+        format!(
+            "source: synthetic strains made by the model itself ({}), not cadaver measurements",
+            exp.name
+        ),
         format!(
             "model: data/models/{}.json (sha256 {})",
             exp.model,
@@ -101,9 +117,17 @@ pub fn run(a: SynthArgs) -> CmdResult {
         format!("seed: {seed}"),
         format!("noise_sd: {noise}"),
         "regenerate: cargo xtask synth-strains".to_string(),
-        "strain of a structure: total stretch of its elements over their total rest length".to_string(),
+        "strain of a structure: total stretch of its elements over their total rest length"
+            .to_string(),
     ];
-    let data = synthesize(&truth, &protocol, noise, seed, &SolverOptions::default(), comments)?;
+    let data = synthesize(
+        &truth,
+        &protocol,
+        noise,
+        seed,
+        &SolverOptions::default(),
+        comments,
+    )?;
     let muscles: Vec<&str> = model.file.muscles.iter().map(|m| m.name.as_str()).collect();
     extensor_model::error::write_atomically(&out, data.to_csv(&muscles).as_bytes())?;
     eprintln!(

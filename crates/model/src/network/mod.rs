@@ -11,5 +11,7 @@ pub use layout::{
     Layout, MAX_ELEMENTS, MAX_ELEMENTS_PER_STRING, MAX_LENGTH_MM, SpanLayout, StringLayout,
 };
 pub use model::{Model, ModelFile, ModelMuscle, ModelNode, ModelString};
-pub use params::{BoneParams, Params, PulleyParams, StringParams, morph_bone};
+pub use params::{
+    BoneParams, Params, PulleyParams, StringParams, carry_positions, morph_bone, morph_point,
+};
 pub use patch::{ScenePatch, set_loads};

@@ -237,34 +237,88 @@ fn settle_attachments(model: &mut Model) {
 /// distance from the axis changes by the change of shaft radius). A head radius change moves
 /// nothing. Muscle origins are in the ground frame and do not move.
 pub fn morph_bone(model: &mut Model, body: Body, old: &BoneDims, new: &BoneDims) {
+    for n in model.file.nodes.iter_mut().filter(|n| n.body == body) {
+        n.local = morph_point(n.local, body, old, new);
+    }
+    for q in model.skeleton.pulleys.iter_mut().filter(|q| q.body == body) {
+        q.center = morph_point(q.center, body, old, new);
+    }
+}
+
+/// Where a point given in `body`'s frame goes when the bone's dimensions change from `old`
+/// to `new` (see [`morph_bone`]).
+pub fn morph_point(p: [f64; 3], body: Body, old: &BoneDims, new: &BoneDims) -> [f64; 3] {
     let (lo, hi, lo_new, hi_new) = if body == Body::Metacarpal {
         (-old.length, 0.0, -new.length, 0.0)
     } else {
         (0.0, old.length, 0.0, new.length)
     };
-    let dr = new.radius - old.radius;
-    let morph = |p: &mut [f64; 3]| {
-        let x = p[0];
-        p[0] = if x < lo {
-            x - lo + lo_new
-        } else if x > hi {
-            x - hi + hi_new
-        } else {
-            lo_new + (x - lo) * (hi_new - lo_new) / (hi - lo)
-        };
-        let rho = (p[1] * p[1] + p[2] * p[2]).sqrt();
-        if rho > 0.0 && rho + dr > 0.0 {
-            let scale = (rho + dr) / rho;
-            p[1] *= scale;
-            p[2] *= scale;
-        }
+    let x = p[0];
+    let x_new = if x < lo {
+        x - lo + lo_new
+    } else if x > hi {
+        x - hi + hi_new
+    } else {
+        lo_new + (x - lo) * (hi_new - lo_new) / (hi - lo)
     };
-    for n in model.file.nodes.iter_mut().filter(|n| n.body == body) {
-        morph(&mut n.local);
-    }
-    for q in model.skeleton.pulleys.iter_mut().filter(|q| q.body == body) {
-        morph(&mut q.center);
-    }
+    let dr = new.radius - old.radius;
+    let rho = (p[1] * p[1] + p[2] * p[2]).sqrt();
+    let scale = if rho > 0.0 && rho + dr > 0.0 {
+        (rho + dr) / rho
+    } else {
+        1.0
+    };
+    [x_new, p[1] * scale, p[2] * scale]
+}
+
+/// Carries node positions (global, mm) found on skeleton `from` at `posture` over to
+/// skeleton `to` at the same posture: each point is taken into the frame of the bone whose
+/// axis it is nearest, moved with that bone as [`morph_point`] moves attachments, and put
+/// back in global coordinates. A solution of one parameter set so becomes a close warm start
+/// for another whose bones differ (points in the ground frame, farther than `reach` mm from
+/// every bone's axis, stay where they are).
+pub fn carry_positions(
+    positions: &[nalgebra::Point3<f64>],
+    from: &crate::skeleton::SkeletonSpec,
+    to: &crate::skeleton::SkeletonSpec,
+    posture: crate::skeleton::Posture,
+    reach: f64,
+) -> Vec<nalgebra::Point3<f64>> {
+    use crate::skeleton::SkeletonPose;
+    let pf = SkeletonPose::new(from, posture);
+    let pt = SkeletonPose::new(to, posture);
+    positions
+        .iter()
+        .map(|p| {
+            let mut best: Option<(f64, Body, nalgebra::Point3<f64>)> = None;
+            for body in Body::BONES {
+                let d = from.dims(body).expect("a bone");
+                let q = pf.pose(body).inverse_transform_point(p);
+                let (lo, hi) = if body == Body::Metacarpal {
+                    (-d.length, 0.0)
+                } else {
+                    (0.0, d.length)
+                };
+                let axial = q.x.clamp(lo, hi);
+                let dist = ((q.x - axial).powi(2) + q.y * q.y + q.z * q.z).sqrt();
+                if best.as_ref().is_none_or(|b| dist < b.0) {
+                    best = Some((dist, body, q));
+                }
+            }
+            match best {
+                Some((dist, body, q)) if dist <= reach => {
+                    let moved = morph_point(
+                        [q.x, q.y, q.z],
+                        body,
+                        from.dims(body).expect("a bone"),
+                        to.dims(body).expect("a bone"),
+                    );
+                    pt.pose(body) * nalgebra::Point3::from(moved)
+                }
+                _ => *p,
+            }
+        })
+        .collect()
 }
 
 fn apply_string(s: &mut super::ModelString, layout: &mut StringLayout, p: &StringParams) {
