@@ -43,6 +43,8 @@ enum Command {
     Stats(commands::stats::StatsArgs),
     /// Two-way ANOVA with interaction on any CSV or Parquet file.
     Anova(commands::stats::AnovaArgs),
+    /// Feasible tendon and fingertip force sets of the full and trivial models.
+    Feasible(commands::feasible::FeasibleArgs),
     /// Rerun the study end to end.
     ReproducePaper(commands::reproduce::ReproduceArgs),
 }
@@ -60,6 +62,7 @@ fn main() -> ExitCode {
         Command::Montecarlo(a) => commands::montecarlo::run(a),
         Command::Stats(a) => commands::stats::run(a),
         Command::Anova(a) => commands::stats::run_anova(a),
+        Command::Feasible(a) => commands::feasible::run(a),
         Command::ReproducePaper(a) => commands::reproduce::run(a),
     };
     match result {

@@ -61,6 +61,35 @@ fn pinv_solve(a: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, usize) {
     (x, rank)
 }
 
+/// The sagittal plane's axes (unit, global): the plane is normal to the MCP flexion axis (the
+/// joint named `mcp_flexion`, else the first joint); its y axis is the global dorsal +y
+/// projected into it, its x axis y x n (distal at zero flexion). `None` without joints.
+pub fn sagittal_frame(scene: &Scene) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let j = scene
+        .joints
+        .iter()
+        .find(|j| j.name == "mcp_flexion")
+        .or(scene.joints.first())?;
+    let n = Vector3::from(j.axis).normalize();
+    let ey = (Vector3::y() - n * n.dot(&Vector3::y())).normalize();
+    Some((n.cross(&ey), ey))
+}
+
+/// The long axis of the distal phalanx (from the DIP centre to the fingertip) in the
+/// sagittal plane, as a unit vector (x distal, y dorsal); `None` if the scene has no
+/// `dip_flexion` joint or fingertip.
+pub fn distal_axis_sagittal(scene: &Scene) -> Option<[f64; 2]> {
+    let (ex, ey) = sagittal_frame(scene)?;
+    let dip = scene.joints.iter().find(|j| j.name == "dip_flexion")?;
+    let tip = scene.fingertip.as_ref()?;
+    let a = Vector3::from(tip.point) - Vector3::from(dip.center);
+    let v = nalgebra::Vector2::new(a.dot(&ex), a.dot(&ey));
+    (v.norm() > 0.0).then(|| {
+        let u = v.normalize();
+        [u.x, u.y]
+    })
+}
+
 /// The fingertip force for `scene`'s joints and fingertip under joint torques `tau`
 /// (N·mm, by joint name). `None` if the scene has no fingertip or no joints.
 pub fn fingertip_force(
@@ -84,16 +113,7 @@ pub fn fingertip_force(
     let jw = wrench_jacobian(&joints, &tip);
     let (w, rank) = pinv_solve(&jw.transpose(), &t);
     let wrench = (rank == 6).then(|| [w[0], w[1], w[2], w[3], w[4], w[5]]);
-    // The sagittal plane is normal to the MCP flexion axis (the first joint named
-    // mcp_flexion, else the first joint); its y axis is dorsal.
-    let n = scene
-        .joints
-        .iter()
-        .position(|j| j.name == "mcp_flexion")
-        .map(|k| joints[k].1)
-        .unwrap_or(joints[0].1);
-    let ey = (Vector3::y() - n * n.dot(&Vector3::y())).normalize();
-    let ex = n.cross(&ey);
+    let (ex, ey) = sagittal_frame(scene)?;
     Some(FingertipForce {
         force,
         sagittal: [force.dot(&ex), force.dot(&ey)],

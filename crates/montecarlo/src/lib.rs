@@ -3,16 +3,18 @@
 //!
 //! - [`experiment`]: the experiment file (sets, seed, ranges, postures, loads, bundles);
 //! - [`perturb`]: what is perturbed and the draws of one set (seeded per set);
-//! - [`study`]: the nominal solutions, the solves (rayon, warm-started), the read-outs.
+//! - [`study`]: the nominal solutions, the solves (rayon, warm-started), the read-outs;
+//! - [`feasible`]: every muscle pattern's equilibrium (the feasible force sets' points).
 //!
 //! Results are plain rows; writing them is the caller's (xtask's) job.
 
 pub mod error;
 pub mod experiment;
+pub mod feasible;
 pub mod perturb;
 pub mod study;
 
 pub use error::MonteCarloError;
 pub use experiment::{MonteCarloExperiment, Ranges};
-pub use perturb::{Perturbable, Perturbed, Quantity};
+pub use perturb::{Perturbable, Perturbed, Quantity, Sampler};
 pub use study::{BundleMean, CaseFailure, CaseStats, FiberForce, SetResult, Study};

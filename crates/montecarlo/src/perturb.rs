@@ -44,6 +44,14 @@ pub enum Quantity {
 }
 
 impl Quantity {
+    /// Whether `model` has what this quantity changes (the string, or any bone).
+    pub fn applies_to(&self, model: &Model) -> bool {
+        match self {
+            Quantity::YoungsModulus(s) | Quantity::RestLength(s) => model.string_index(s).is_some(),
+            _ => true,
+        }
+    }
+
     /// Its name in tables: `E.string.NAME`, `L.string.NAME`, `bone.BONE.length`,
     /// `bone.BONE.radius`, `bone.BONE.head_radius`.
     pub fn name(&self) -> String {
@@ -171,6 +179,30 @@ const MAX_REDRAWS: usize = 1000;
 fn covering_heads(body: Body) -> [Option<Body>; 2] {
     let i = Body::BONES.iter().position(|b| *b == body).expect("a bone");
     [i.checked_sub(1).map(|k| Body::BONES[k]), Some(body)]
+}
+
+/// What is perturbed and the seed: the draws of any set, without solving anything.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampler {
+    /// What is perturbed, in draw order.
+    pub perturbables: Vec<Perturbable>,
+    /// The seed.
+    pub seed: u64,
+}
+
+impl Sampler {
+    /// The sampler of `exp` on `model` (the base model, parameters applied).
+    pub fn new(exp: &MonteCarloExperiment, model: &Model) -> Result<Sampler, MonteCarloError> {
+        Ok(Sampler {
+            perturbables: perturbables(exp, model)?,
+            seed: exp.seed,
+        })
+    }
+
+    /// The draws of set `set`.
+    pub fn draws(&self, set: usize) -> Vec<Perturbed> {
+        draw(&self.perturbables, self.seed, set)
+    }
 }
 
 /// The draws of set `set` (see the module docs).

@@ -1,6 +1,7 @@
 //! One module per `cargo xtask` command.
 
 pub mod draw;
+pub mod feasible;
 pub mod identify;
 pub mod moment_arms;
 pub mod montecarlo;

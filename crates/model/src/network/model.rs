@@ -580,7 +580,14 @@ pub(crate) fn validate_skeleton(s: &SkeletonSpec, file: &str) -> Result<(), Mode
                 ),
             );
         }
-        if x > lo && x < hi && radial + p.radius <= d.radius {
+        // Buried: both ends of its axis inside the shaft, deeper than its own radius.
+        let half: Vec<f64> = p.axis.iter().map(|a| a / norm * 0.5 * p.length).collect();
+        let buried = [1.0, -1.0].iter().all(|sign| {
+            let e: Vec<f64> = (0..3).map(|k| p.center[k] + sign * half[k]).collect();
+            let rho = (e[1] * e[1] + e[2] * e[2]).sqrt();
+            e[0] > lo && e[0] < hi && rho + p.radius <= d.radius
+        });
+        if buried {
             return bad(
                 loc.clone(),
                 format!(

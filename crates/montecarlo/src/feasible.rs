@@ -1,0 +1,230 @@
+//! Muscle patterns: the equilibria of every combination of muscles on or off, the points of
+//! the feasible tendon and fingertip force sets.
+//!
+//! For n muscles each at 0 or at the load there are 2^n patterns, written as a string of
+//! 0/1 in the order of the muscles given (`"1011"`: the first, third and fourth on). The
+//! all-off pattern is the origin by definition: nothing pulls, every force is zero; it is
+//! not solved. The others are solved in Gray-code order starting from the all-on pattern, so
+//! that each one warm-starts from a neighbour with one muscle more or less (the all-on
+//! pattern is solved cold, or warm from a given start). When a muscle is off, the strings
+//! only it pulled go slack; their nodes are then held by nothing but the solver's small
+//! diagonal regularisation, which leaves them where the neighbouring pattern put them (they
+//! carry no force, so where they rest changes no read-out), and the residual of the other
+//! nodes decides convergence as always.
+
+use std::collections::BTreeMap;
+
+use extensor_model::network::{Loads, Model, assemble, set_loads};
+use extensor_model::skeleton::Posture;
+use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
+use nalgebra::Point3;
+use serde::Serialize;
+
+/// One pattern's read-outs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PatternPoint {
+    /// The pattern, 0/1 per muscle in the order given.
+    pub pattern: String,
+    /// Force of the `medial` structure on its attachments (N, magnitude).
+    pub medial_n: f64,
+    /// Force of the `terminal` structure on its attachments (N, magnitude).
+    pub terminal_n: f64,
+    /// Force the fingertip exerts on the world (N, global frame).
+    pub tip_n: [f64; 3],
+    /// Its sagittal projection (N): distal and dorsal components in the plane normal to the
+    /// MCP flexion axis.
+    pub tip_sagittal_n: [f64; 2],
+    /// Joint torques (N·mm, positive flexes), by joint.
+    pub torques_nmm: BTreeMap<String, f64>,
+    /// Newton iterations (0 for the origin).
+    pub iterations: usize,
+    /// Final residual force (N).
+    pub max_residual_n: f64,
+}
+
+/// The patterns of `n` muscles in the order solved: Gray code from all-on, all-off last.
+/// Consecutive patterns differ in one muscle, except around the all-off one.
+pub fn pattern_order(n: usize) -> Vec<u32> {
+    let count = 1u32 << n;
+    let gray: Vec<u32> = (0..count).map(|i| i ^ (i >> 1)).collect();
+    let all = count - 1;
+    let start = gray
+        .iter()
+        .position(|&g| g == all)
+        .expect("all-on is a Gray code");
+    let mut order: Vec<u32> = (0..count as usize)
+        .map(|k| gray[(start + k) % count as usize])
+        .collect();
+    order.retain(|&g| g != 0);
+    order.push(0);
+    order
+}
+
+/// The pattern's string: bit i (counting from the first muscle as the most significant).
+pub fn pattern_name(bits: u32, n: usize) -> String {
+    (0..n)
+        .map(|i| {
+            if bits & (1 << (n - 1 - i)) != 0 {
+                '1'
+            } else {
+                '0'
+            }
+        })
+        .collect()
+}
+
+/// The read-outs of one equilibrium.
+fn point(pattern: String, eq: &Equilibrium, medial: &str, terminal: &str) -> PatternPoint {
+    let r = &eq.readout;
+    let attach = |s: &str| {
+        r.structure_attachment_forces
+            .get(s)
+            .map_or(0.0, |f| f.norm())
+    };
+    let (tip, sagittal) = r
+        .fingertip
+        .as_ref()
+        .map_or(([f64::NAN; 3], [f64::NAN; 2]), |f| {
+            ([f.force.x, f.force.y, f.force.z], f.sagittal)
+        });
+    PatternPoint {
+        pattern,
+        medial_n: attach(medial),
+        terminal_n: attach(terminal),
+        tip_n: tip,
+        tip_sagittal_n: sagittal,
+        torques_nmm: r.joint_torques.clone(),
+        iterations: eq.minimum.iterations,
+        max_residual_n: eq.minimum.max_residual,
+    }
+}
+
+/// A pattern that did not solve.
+#[derive(Debug, Clone)]
+pub struct PatternFailure {
+    /// The pattern.
+    pub pattern: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// The patterns of one model, posture and load.
+#[derive(Debug, Clone)]
+pub struct PatternSet {
+    /// One point per solved pattern, in [`pattern_order`] (the origin last).
+    pub points: Vec<PatternPoint>,
+    /// Every node's position with all muscles on (a warm start for another load).
+    pub all_on: Option<Vec<Point3<f64>>>,
+    /// Patterns that did not solve (each was retried cold first).
+    pub failures: Vec<PatternFailure>,
+    /// The distal phalanx's long axis in the sagittal plane (unit; x distal, y dorsal).
+    pub distal_axis: Option<[f64; 2]>,
+}
+
+/// The equilibria of every pattern of `muscles` at `load` N in `posture`, in
+/// [`pattern_order`] (the origin last). `start` warm-starts the all-on pattern (else it is
+/// solved cold, and retried cold if warm fails).
+#[allow(clippy::too_many_arguments)]
+pub fn solve_patterns(
+    model: &Model,
+    posture: Posture,
+    load: f64,
+    muscles: &[String],
+    medial: &str,
+    terminal: &str,
+    opts: &SolverOptions,
+    start: Option<&[Point3<f64>]>,
+) -> Result<PatternSet, ModelError> {
+    let n = muscles.len();
+    let loads_of = |bits: u32| -> Loads {
+        muscles
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                (
+                    m.clone(),
+                    if bits & (1 << (n - 1 - i)) != 0 {
+                        load
+                    } else {
+                        0.0
+                    },
+                )
+            })
+            .collect()
+    };
+    let all = (1u32 << n) - 1;
+    let mut scene = assemble(model, posture, &loads_of(all))?;
+    let mut solver = SceneSolver::new(&scene);
+    let mut points = Vec::with_capacity(1 << n);
+    let mut failures = Vec::new();
+    let mut warm: Option<Vec<Point3<f64>>> = start.map(<[Point3<f64>]>::to_vec);
+    let mut all_on = None;
+    for bits in pattern_order(n) {
+        let name = pattern_name(bits, n);
+        if bits == 0 {
+            points.push(PatternPoint {
+                pattern: name,
+                medial_n: 0.0,
+                terminal_n: 0.0,
+                tip_n: [0.0; 3],
+                tip_sagittal_n: [0.0; 2],
+                torques_nmm: scene.joints.iter().map(|j| (j.name.clone(), 0.0)).collect(),
+                iterations: 0,
+                max_residual_n: 0.0,
+            });
+            continue;
+        }
+        set_loads(&mut scene, &loads_of(bits))?;
+        let solved = match &warm {
+            Some(w) => solver
+                .solve(&scene, Some(w), opts)
+                .or_else(|_| solver.solve(&scene, None, opts)),
+            None => solver.solve(&scene, None, opts),
+        };
+        match solved {
+            Ok(eq) => {
+                points.push(point(name, &eq, medial, terminal));
+                if bits == all {
+                    all_on = Some(eq.positions.clone());
+                }
+                warm = Some(eq.positions);
+            }
+            Err(e) => failures.push(PatternFailure {
+                pattern: name,
+                reason: e.to_string(),
+            }),
+        }
+    }
+    Ok(PatternSet {
+        points,
+        all_on,
+        failures,
+        distal_axis: extensor_model::wrench::distal_axis_sagittal(&scene),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Gray order from all-on: each pattern differs from the one before in one muscle except
+    /// where the sequence steps over the (unsolved) origin, which comes last; all 16 appear
+    /// once.
+    #[test]
+    fn patterns_come_in_gray_code_order() {
+        let order = pattern_order(4);
+        assert_eq!(order.len(), 16);
+        assert_eq!(order[0], 15);
+        assert_eq!(*order.last().unwrap(), 0);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..16).collect::<Vec<_>>());
+        let flips: Vec<u32> = order[..15]
+            .windows(2)
+            .map(|w| (w[0] ^ w[1]).count_ones())
+            .collect();
+        assert_eq!(flips.iter().filter(|&&f| f != 1).count(), 1, "{order:?}");
+        assert_eq!(pattern_name(0b1011, 4), "1011");
+        assert_eq!(pattern_name(1, 4), "0001");
+    }
+}

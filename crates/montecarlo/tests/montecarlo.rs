@@ -1,0 +1,136 @@
+//! The Monte Carlo's draws and solves: every draw inside its range and every set a finger,
+//! a set the same whatever the other sets and the threads, and the unperturbed set
+//! reproducing the nominal equilibria.
+
+use std::path::Path;
+
+use extensor_model::SolverOptions;
+use extensor_model::network::{Model, Params};
+use extensor_model::skeleton::{Body, Posture};
+use extensor_montecarlo::perturb::SHAFT_HEAD_GAP;
+use extensor_montecarlo::{MonteCarloExperiment, Quantity, Sampler, Study};
+
+fn experiment() -> MonteCarloExperiment {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/montecarlo.json");
+    MonteCarloExperiment::parse(&std::fs::read_to_string(&path).unwrap(), "montecarlo.json")
+        .unwrap()
+}
+
+fn model() -> Model {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/models");
+    Model::load(&dir.join("full.json")).unwrap()
+}
+
+fn none() -> Params {
+    Params {
+        schema: Params::SCHEMA.into(),
+        ..Params::default()
+    }
+}
+
+/// Over 200 sets of the study's experiment: every draw is within its range of its nominal
+/// value, every shaft stays SHAFT_HEAD_GAP thinner than the heads at its ends, every set's
+/// parameters make a model that loads (no impossible finger), and the draws use the whole
+/// range (some |delta| above 90 % of it).
+#[test]
+fn draws_stay_in_their_ranges_and_make_fingers() {
+    let exp = experiment();
+    let m = model();
+    let sampler = Sampler::new(&exp, &m).unwrap();
+    let mut widest = 0.0f64;
+    for k in 0..200 {
+        let draws = sampler.draws(k);
+        assert_eq!(draws.len(), sampler.perturbables.len());
+        for (d, p) in draws.iter().zip(&sampler.perturbables) {
+            assert!(d.delta.abs() <= p.range, "set {k}: {:?}", d);
+            widest = widest.max(d.delta.abs() / p.range.max(1e-300));
+        }
+        let value = |q: Quantity| draws.iter().find(|d| d.quantity == q).map(|d| d.value());
+        for (i, body) in Body::BONES.iter().enumerate() {
+            let shaft = value(Quantity::BoneRadius(*body)).unwrap();
+            let mut heads = vec![value(Quantity::HeadRadius(*body))];
+            if i > 0 {
+                heads.push(value(Quantity::HeadRadius(Body::BONES[i - 1])));
+            }
+            for h in heads.into_iter().flatten() {
+                assert!(
+                    shaft < h - SHAFT_HEAD_GAP + 1e-12,
+                    "set {k}: {body} shaft {shaft} vs head {h}"
+                );
+            }
+        }
+        extensor_montecarlo::perturb::params_of(&none(), &draws)
+            .apply(&m, &format!("set {k}"))
+            .unwrap_or_else(|e| panic!("set {k}: {e}"));
+    }
+    assert!(widest > 0.9, "{widest}");
+}
+
+fn small_study() -> Study {
+    let mut exp = experiment();
+    exp.postures = vec!["mid-flexion".into()];
+    exp.loads_n = vec![2.9];
+    Study::new(
+        model(),
+        none(),
+        exp,
+        vec![("mid-flexion".into(), Posture::new(45.0, 45.0, 10.0))],
+        SolverOptions::default(),
+    )
+    .unwrap()
+}
+
+/// Set 17 solved alone, among sets 15-19, on one thread and on two: the same draws and the
+/// same fibre forces, bit for bit.
+#[test]
+fn a_set_is_the_same_whatever_the_other_sets_and_threads() {
+    let study = small_study();
+    let run = |ids: &[usize], threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| study.run(ids, &|| {}).unwrap())
+    };
+    let alone = run(&[17], 1);
+    let among = run(&[15, 16, 17, 18, 19], 2);
+    let s = among.iter().find(|r| r.set_id == 17).unwrap();
+    assert_eq!(alone[0].perturbed, s.perturbed);
+    assert_eq!(alone[0].fibers, s.fibers);
+    assert_eq!(alone[0].bundles, s.bundles);
+    // Draws do not depend on how many sets a run has.
+    let mut exp = experiment();
+    exp.sets = 20;
+    let a = Sampler::new(&exp, &model()).unwrap().draws(17);
+    exp.sets = 60;
+    assert_eq!(a, Sampler::new(&exp, &model()).unwrap().draws(17));
+}
+
+/// With every range zero, a set's parameters are the nominal ones and its equilibria those of
+/// the nominal model (the ones reproduce-paper reports), to the solver's tolerance: fibre
+/// forces within 1e-5 N.
+#[test]
+fn the_unperturbed_set_reproduces_the_nominal_equilibria() {
+    let mut exp = experiment();
+    exp.ranges.youngs_modulus_mpa = 0.0;
+    exp.ranges.rest_length_mm = 0.0;
+    exp.ranges.bone_length_mm = 0.0;
+    exp.ranges.bone_radius_mm = 0.0;
+    let postures = vec![
+        ("extension".to_string(), Posture::new(10.0, 10.0, 10.0)),
+        ("flexion".to_string(), Posture::new(90.0, 90.0, 80.0)),
+    ];
+    let study = Study::new(model(), none(), exp, postures, SolverOptions::default()).unwrap();
+    let r = study.run(&[3], &|| {}).unwrap();
+    assert!(r[0].perturbed.iter().all(|d| d.delta == 0.0));
+    assert!(r[0].failures.is_empty());
+    let (nominal, _) = study.nominal_forces();
+    assert_eq!(nominal.len(), r[0].fibers.len());
+    for (a, b) in nominal.iter().zip(&r[0].fibers) {
+        assert_eq!(
+            (&a.posture, a.load_n, &a.structure, a.fiber),
+            (&b.posture, b.load_n, &b.structure, b.fiber)
+        );
+        assert!((a.force_n - b.force_n).abs() < 1e-5, "{a:?} vs {b:?}");
+    }
+}

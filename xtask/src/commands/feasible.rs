@@ -1,0 +1,598 @@
+//! `cargo xtask feasible`: the feasible tendon and fingertip force sets of the full and the
+//! trivial model.
+//!
+//! Writes DIR/feasible/ (complete or not at all): points.parquet (DESIGN.md "Results": model,
+//! posture, load, pattern, medial and terminal tendon force, fingertip force and its
+//! sagittal projection), areas.json (per model, posture and load: both hulls with their
+//! vertices and areas, the full-loading point, the medial/terminal ratio and the angle of the
+//! full-loading fingertip force to the distal phalanx, the largest medial and terminal
+//! forces; and the full/trivial area ratios), with `--sets N` also set_points.parquet and the
+//! 5th-50th-95th percentile bands of every area and ratio over the sets; and the figures
+//! DIR/figures/feasible_tendon and feasible_fingertip.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args;
+use extensor_model::SolverOptions;
+use extensor_model::network::{Model, Params};
+use extensor_model::skeleton::Posture;
+use extensor_montecarlo::MonteCarloExperiment;
+use extensor_montecarlo::feasible::{PatternPoint, PatternSet, solve_patterns};
+use extensor_montecarlo::perturb::Sampler;
+use extensor_stats::{Point2, angle_between_deg, convex_hull, percentiles, polygon_area};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use super::CmdResult;
+use super::scene::resolve_posture;
+use crate::figures;
+use crate::paths;
+use crate::progress;
+use crate::provenance::{InputFile, Provenance, write_summary};
+use crate::stage::StageDir;
+use crate::tables::Table;
+
+/// Arguments of `cargo xtask feasible`.
+#[derive(Args, Clone)]
+pub struct FeasibleArgs {
+    /// Parameter overrides for the models (e.g. identified ones; entries a model does not
+    /// have are left out for it).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// The experiment (default experiments/feasible.json).
+    #[arg(long)]
+    pub experiment: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    /// Also the first N parameter sets of the Monte Carlo experiment, for percentile bands.
+    #[arg(long)]
+    pub sets: Option<usize>,
+}
+
+/// The experiment file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeasibleExperiment {
+    schema: String,
+    name: String,
+    #[serde(default)]
+    description: String,
+    /// Model names.
+    pub models: Vec<String>,
+    /// Posture names.
+    pub postures: Vec<String>,
+    /// Loads (N).
+    pub loads_n: Vec<f64>,
+    /// The muscles switched on and off (their order gives the pattern strings).
+    pub muscles: Vec<String>,
+    /// The structure whose attachment force is the medial tendon's.
+    pub medial: String,
+    /// The structure whose attachment force is the terminal tendon's.
+    pub terminal: String,
+    /// The Monte Carlo experiment whose seed and ranges `--sets` uses.
+    pub montecarlo: String,
+}
+
+/// One model, posture and load: its points and the geometry of its sets.
+#[derive(Debug, Clone, Serialize)]
+pub struct Record {
+    /// Model name.
+    pub model: String,
+    /// Posture name.
+    pub posture: String,
+    /// Load (N).
+    pub load_n: f64,
+    /// Area of the tendon-force hull (N²).
+    pub tendon_area_n2: f64,
+    /// Area of the sagittal fingertip-force hull (N²).
+    pub fingertip_area_n2: f64,
+    /// The all-on pattern's point.
+    pub full_loading: serde_json::Value,
+    /// Angle between the full-loading sagittal fingertip force and the distal phalanx (deg).
+    pub full_loading_angle_deg: Option<f64>,
+    /// Medial over terminal tendon force at full loading.
+    pub medial_terminal_ratio: f64,
+    /// The largest medial and terminal tendon forces over the patterns (N).
+    pub max_medial_n: f64,
+    /// The largest terminal tendon force (N).
+    pub max_terminal_n: f64,
+    /// Counter-clockwise hull vertices (N).
+    pub tendon_hull: Vec<Point2>,
+    /// Counter-clockwise hull vertices (N).
+    pub fingertip_hull: Vec<Point2>,
+    /// The distal phalanx's long axis in the sagittal plane.
+    pub distal_axis: Option<[f64; 2]>,
+    /// Solver figures: Newton iterations over the patterns, the worst residual (N).
+    pub iterations: usize,
+    /// The worst residual (N).
+    pub worst_residual_n: f64,
+    /// Patterns that did not solve.
+    pub failed_patterns: Vec<String>,
+    #[serde(skip)]
+    points: Vec<PatternPoint>,
+}
+
+/// What a run hands to reproduce-paper's report.
+pub struct Outcome {
+    /// The nominal records.
+    pub records: Vec<Record>,
+    /// The summary written to areas.json.
+    pub summary: serde_json::Value,
+    /// Solves.
+    pub solves: usize,
+}
+
+/// Runs the command.
+pub fn run(a: FeasibleArgs) -> CmdResult {
+    let start = Instant::now();
+    let o = execute(&a)?;
+    for r in &o.records {
+        eprintln!(
+            "{:>8} {:>11} {:>4} N: tendon area {:7.2} N², fingertip area {:6.2} N², full loading {:.2}/{:.2} N, angle {:.1} deg",
+            r.model,
+            r.posture,
+            r.load_n,
+            r.tendon_area_n2,
+            r.fingertip_area_n2,
+            r.full_loading["medial_n"].as_f64().unwrap_or(f64::NAN),
+            r.full_loading["terminal_n"].as_f64().unwrap_or(f64::NAN),
+            r.full_loading_angle_deg.unwrap_or(f64::NAN)
+        );
+    }
+    eprintln!(
+        "feasible: {} solves, {:.1} s; wrote {}",
+        o.solves,
+        start.elapsed().as_secs_f64(),
+        a.out.join("feasible").display()
+    );
+    let failed: usize = o.records.iter().map(|r| r.failed_patterns.len()).sum();
+    if failed > 0 {
+        eprintln!("{failed} patterns did not solve (listed in areas.json)");
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `params` without the structures, strings and pulleys `model` does not have.
+pub fn restrict(params: &Params, model: &Model) -> Params {
+    let mut p = params.clone();
+    p.structures
+        .retain(|s, _| model.file.strings.iter().any(|x| &x.structure == s));
+    p.strings.retain(|s, _| model.string_index(s).is_some());
+    p.pulleys
+        .retain(|s, _| model.skeleton.pulleys.iter().any(|q| &q.name == s));
+    p
+}
+
+/// The geometry of one model, posture and load from its pattern points.
+fn record(model: &str, posture: &str, load: f64, set: &PatternSet) -> Record {
+    let pts = &set.points;
+    let tendon: Vec<Point2> = pts.iter().map(|p| [p.medial_n, p.terminal_n]).collect();
+    let tip: Vec<Point2> = pts.iter().map(|p| p.tip_sagittal_n).collect();
+    let tendon_hull = convex_hull(&tendon);
+    let fingertip_hull = convex_hull(&tip);
+    let full = pts.iter().find(|p| p.pattern.chars().all(|c| c == '1'));
+    let angle = full.and_then(|f| {
+        set.distal_axis
+            .and_then(|axis| angle_between_deg(f.tip_sagittal_n, axis).ok())
+    });
+    Record {
+        model: model.to_string(),
+        posture: posture.to_string(),
+        load_n: load,
+        tendon_area_n2: polygon_area(&tendon_hull).abs(),
+        fingertip_area_n2: polygon_area(&fingertip_hull).abs(),
+        full_loading: full.map_or(serde_json::Value::Null, |f| {
+            json!({
+                "medial_n": f.medial_n, "terminal_n": f.terminal_n,
+                "tip_n": f.tip_n, "tip_sagittal_n": f.tip_sagittal_n,
+            })
+        }),
+        full_loading_angle_deg: angle,
+        medial_terminal_ratio: full.map_or(f64::NAN, |f| f.medial_n / f.terminal_n),
+        max_medial_n: pts.iter().map(|p| p.medial_n).fold(0.0, f64::max),
+        max_terminal_n: pts.iter().map(|p| p.terminal_n).fold(0.0, f64::max),
+        tendon_hull,
+        fingertip_hull,
+        distal_axis: set.distal_axis,
+        iterations: pts.iter().map(|p| p.iterations).sum(),
+        worst_residual_n: pts.iter().map(|p| p.max_residual_n).fold(0.0, f64::max),
+        failed_patterns: set
+            .failures
+            .iter()
+            .map(|f| format!("{}: {}", f.pattern, f.reason))
+            .collect(),
+        points: pts.clone(),
+    }
+}
+
+/// Solves every model x posture x load of `exp` for the models `models` (one per experiment
+/// model, parameters applied), in parallel over models and postures.
+fn solve_all(
+    exp: &FeasibleExperiment,
+    models: &[Model],
+    postures: &[(String, Posture)],
+    opts: &SolverOptions,
+    on_group: &(dyn Fn() + Sync),
+) -> Result<Vec<Record>, Box<dyn std::error::Error + Send + Sync>> {
+    let groups: Vec<(usize, usize)> = (0..models.len())
+        .flat_map(|m| (0..postures.len()).map(move |p| (m, p)))
+        .collect();
+    let per_group: Vec<Result<Vec<Record>, String>> = groups
+        .par_iter()
+        .map(|&(mi, pi)| {
+            let mut out = Vec::new();
+            let mut start: Option<Vec<nalgebra::Point3<f64>>> = None;
+            for &load in &exp.loads_n {
+                let set = solve_patterns(
+                    &models[mi],
+                    postures[pi].1,
+                    load,
+                    &exp.muscles,
+                    &exp.medial,
+                    &exp.terminal,
+                    opts,
+                    start.as_deref(),
+                )
+                .map_err(|e| format!("{} {} {load} N: {e}", exp.models[mi], postures[pi].0))?;
+                start = set.all_on.clone();
+                out.push(record(&exp.models[mi], &postures[pi].0, load, &set));
+            }
+            on_group();
+            Ok(out)
+        })
+        .collect();
+    let mut records = Vec::new();
+    for g in per_group {
+        records.extend(g?);
+    }
+    Ok(records)
+}
+
+/// Runs `feasible` and writes its folder and figures.
+pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> {
+    let exp_path = a
+        .experiment
+        .clone()
+        .unwrap_or_else(|| paths::default_file("experiments/feasible.json"));
+    let exp: FeasibleExperiment = serde_json::from_str(&paths::read_text(&exp_path)?)
+        .map_err(|e| format!("{}: {e}", exp_path.display()))?;
+    if exp.schema != "extensor-experiment/1" {
+        return Err(format!(
+            "{}: key `schema`: expected \"extensor-experiment/1\"",
+            exp_path.display()
+        )
+        .into());
+    }
+    if exp.muscles.is_empty() || exp.muscles.len() > 8 {
+        return Err(format!(
+            "{}: key `muscles`: between 1 and 8 muscles (2^n patterns)",
+            exp_path.display()
+        )
+        .into());
+    }
+    let mut files = vec![InputFile::of("experiment", &exp_path)?];
+    let base = match &a.params {
+        Some(p) => {
+            files.push(InputFile::of("params", p)?);
+            Params::read(p)?
+        }
+        None => Params {
+            schema: Params::SCHEMA.into(),
+            ..Params::default()
+        },
+    };
+    let mut raw = Vec::new();
+    let mut models = Vec::new();
+    for m in &exp.models {
+        let path = paths::model(m);
+        files.push(InputFile::of("model", &path)?);
+        let model = Model::load(&path)?;
+        let applied = restrict(&base, &model).apply(
+            &model,
+            &a.params
+                .as_ref()
+                .map_or("-".into(), |p| p.display().to_string()),
+        )?;
+        raw.push(model);
+        models.push(applied);
+    }
+    let mut postures = Vec::new();
+    for p in &exp.postures {
+        postures.push((p.clone(), resolve_posture(p)?));
+    }
+    let opts = SolverOptions::default();
+    let groups = (models.len() * postures.len()) as u64;
+    let bar = progress::bar("feasible", groups);
+    let records =
+        solve_all(&exp, &models, &postures, &opts, &|| bar.inc(1)).map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let patterns = 1usize << exp.muscles.len();
+    let mut solves = records.len() * (patterns - 1);
+    // The perturbed sets, for percentile bands.
+    let mut set_records: Vec<(usize, Vec<Record>)> = Vec::new();
+    if let Some(n) = a.sets {
+        let mc_path = paths::in_repo(&exp.montecarlo);
+        files.push(InputFile::of("montecarlo experiment", &mc_path)?);
+        let mut mc = MonteCarloExperiment::parse(
+            &paths::read_text(&mc_path)?,
+            &mc_path.display().to_string(),
+        )?;
+        if n == 0 || n > extensor_montecarlo::experiment::MAX_SETS {
+            return Err(format!("--sets {n}: must be at least 1").into());
+        }
+        mc.sets = n;
+        // The draws come from the first model's perturbables (the full model's: it has every
+        // string the trivial one has), so that a set perturbs both models alike.
+        let first = restrict(&base, &raw[0]).apply(&raw[0], "base parameters")?;
+        let study = Sampler::new(&mc, &first)?;
+        let bar = progress::bar("feasible sets", n as u64);
+        let per_set: Vec<Result<(usize, Vec<Record>), String>> = (0..n)
+            .into_par_iter()
+            .map(|k| {
+                let draws = study.draws(k);
+                let mut set_models = Vec::new();
+                for m in &raw {
+                    let kept: Vec<_> = draws
+                        .iter()
+                        .filter(|d| d.quantity.applies_to(m))
+                        .cloned()
+                        .collect();
+                    let p = extensor_montecarlo::perturb::params_of(&restrict(&base, m), &kept);
+                    set_models.push(p.apply(m, &format!("set {k}")).map_err(|e| e.to_string())?);
+                }
+                let r = solve_all(&exp, &set_models, &postures, &opts, &|| {})
+                    .map_err(|e| format!("set {k}: {e}"))?;
+                bar.inc(1);
+                Ok((k, r))
+            })
+            .collect();
+        bar.finish_and_clear();
+        for r in per_set {
+            set_records.push(r?);
+        }
+        solves += set_records.len() * records.len() * (patterns - 1);
+    }
+    let dir = a.out.join("feasible");
+    let stage = StageDir::begin(&dir)?;
+    write_points(&records, &stage.path().join("points.parquet"))?;
+    if !set_records.is_empty() {
+        let rows: Vec<(usize, &Record, &PatternPoint)> = set_records
+            .iter()
+            .flat_map(|(k, rs)| {
+                rs.iter()
+                    .flat_map(move |r| r.points.iter().map(move |p| (*k, r, p)))
+            })
+            .collect();
+        Table::of(&rows)
+            .u64("set_id", |(k, _, _)| *k as u64)
+            .str("model", |(_, r, _)| r.model.clone())
+            .str("posture", |(_, r, _)| r.posture.clone())
+            .f64("load_n", |(_, r, _)| r.load_n)
+            .str("pattern", |(_, _, p)| p.pattern.clone())
+            .f64("medial_n", |(_, _, p)| p.medial_n)
+            .f64("terminal_n", |(_, _, p)| p.terminal_n)
+            .f64("tip_sagittal_x_n", |(_, _, p)| p.tip_sagittal_n[0])
+            .f64("tip_sagittal_y_n", |(_, _, p)| p.tip_sagittal_n[1])
+            .write_parquet(&stage.path().join("set_points.parquet"))?;
+    }
+    let summary = summary(&exp, &records, &set_records, &files);
+    write_summary(&stage.path().join("areas.json"), &summary)?;
+    stage.commit()?;
+    draw(&a.out.join("figures"), &exp, &records)?;
+    Ok(Outcome {
+        records,
+        summary,
+        solves,
+    })
+}
+
+fn write_points(records: &[Record], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let rows: Vec<(&Record, &PatternPoint)> = records
+        .iter()
+        .flat_map(|r| r.points.iter().map(move |p| (r, p)))
+        .collect();
+    Table::of(&rows)
+        .str("model", |(r, _)| r.model.clone())
+        .str("posture", |(r, _)| r.posture.clone())
+        .f64("load_n", |(r, _)| r.load_n)
+        .str("pattern", |(_, p)| p.pattern.clone())
+        .f64("medial_n", |(_, p)| p.medial_n)
+        .f64("terminal_n", |(_, p)| p.terminal_n)
+        .f64("tip_fx_n", |(_, p)| p.tip_n[0])
+        .f64("tip_fy_n", |(_, p)| p.tip_n[1])
+        .f64("tip_fz_n", |(_, p)| p.tip_n[2])
+        .f64("tip_sagittal_x_n", |(_, p)| p.tip_sagittal_n[0])
+        .f64("tip_sagittal_y_n", |(_, p)| p.tip_sagittal_n[1])
+        .f64("mcp_flexion_torque_nmm", |(_, p)| {
+            p.torques_nmm
+                .get("mcp_flexion")
+                .copied()
+                .unwrap_or(f64::NAN)
+        })
+        .f64("pip_flexion_torque_nmm", |(_, p)| {
+            p.torques_nmm
+                .get("pip_flexion")
+                .copied()
+                .unwrap_or(f64::NAN)
+        })
+        .f64("dip_flexion_torque_nmm", |(_, p)| {
+            p.torques_nmm
+                .get("dip_flexion")
+                .copied()
+                .unwrap_or(f64::NAN)
+        })
+        .u64("iterations", |(_, p)| p.iterations as u64)
+        .f64("max_residual_n", |(_, p)| p.max_residual_n)
+        .write_parquet(path)
+}
+
+/// The band (5th, 50th, 95th percentile) of `values`, or nulls when empty.
+fn band(values: &[f64]) -> serde_json::Value {
+    let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    match percentiles(&finite, &[0.05, 0.5, 0.95]) {
+        Ok(q) => json!({"p05": q[0], "median": q[1], "p95": q[2], "sets": finite.len()}),
+        Err(_) => serde_json::Value::Null,
+    }
+}
+
+fn summary(
+    exp: &FeasibleExperiment,
+    records: &[Record],
+    sets: &[(usize, Vec<Record>)],
+    files: &[InputFile],
+) -> serde_json::Value {
+    let find = |rs: &[Record], m: &str, p: &str, l: f64| {
+        rs.iter()
+            .find(|r| r.model == m && r.posture == p && r.load_n == l)
+            .cloned()
+    };
+    let mut comparisons = Vec::new();
+    if exp.models.len() == 2 {
+        let (m0, m1) = (&exp.models[0], &exp.models[1]);
+        for p in &exp.postures {
+            for &l in &exp.loads_n {
+                let (Some(a), Some(b)) = (find(records, m0, p, l), find(records, m1, p, l)) else {
+                    continue;
+                };
+                let ratios = |f: &dyn Fn(&Record) -> f64| -> Vec<f64> {
+                    sets.iter()
+                        .filter_map(|(_, rs)| {
+                            Some(f(&find(rs, m0, p, l)?) / f(&find(rs, m1, p, l)?))
+                        })
+                        .collect()
+                };
+                comparisons.push(json!({
+                    "posture": p, "load_n": l,
+                    "models": [m0, m1],
+                    "tendon_area_ratio": a.tendon_area_n2 / b.tendon_area_n2,
+                    "fingertip_area_ratio": a.fingertip_area_n2 / b.fingertip_area_n2,
+                    "tendon_area_ratio_band": band(&ratios(&|r| r.tendon_area_n2)),
+                    "fingertip_area_ratio_band": band(&ratios(&|r| r.fingertip_area_n2)),
+                }));
+            }
+        }
+    }
+    let bands: Vec<serde_json::Value> = if sets.is_empty() {
+        Vec::new()
+    } else {
+        records
+            .iter()
+            .map(|r| {
+                let of = |f: &dyn Fn(&Record) -> f64| -> Vec<f64> {
+                    sets.iter()
+                        .filter_map(|(_, rs)| find(rs, &r.model, &r.posture, r.load_n).map(|x| f(&x)))
+                        .collect()
+                };
+                json!({
+                    "model": r.model, "posture": r.posture, "load_n": r.load_n,
+                    "tendon_area_n2": band(&of(&|x| x.tendon_area_n2)),
+                    "fingertip_area_n2": band(&of(&|x| x.fingertip_area_n2)),
+                    "full_loading_angle_deg": band(&of(&|x| x.full_loading_angle_deg.unwrap_or(f64::NAN))),
+                    "medial_terminal_ratio": band(&of(&|x| x.medial_terminal_ratio)),
+                })
+            })
+            .collect()
+    };
+    let mut per_model: BTreeMap<String, f64> = BTreeMap::new();
+    for r in records {
+        *per_model.entry(r.model.clone()).or_default() += r.tendon_area_n2;
+    }
+    json!({
+        "schema": "extensor-feasible/1",
+        "experiment": exp,
+        "records": records,
+        "comparisons": comparisons,
+        "sets": sets.len(),
+        "bands": bands,
+        "inputs": files,
+        "angle_definition": "angle between the full-loading fingertip force's sagittal projection and the distal phalanx's long axis (DIP centre to fingertip) in the sagittal plane, 0-180 deg",
+        "provenance": Provenance::now(),
+    })
+}
+
+fn draw(
+    dir: &Path,
+    exp: &FeasibleExperiment,
+    records: &[Record],
+) -> Result<(), Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let sets = |tendon: bool| -> Vec<figures::feasible::FeasibleSet> {
+        records
+            .iter()
+            .map(|r| figures::feasible::FeasibleSet {
+                model: r.model.clone(),
+                posture: r.posture.clone(),
+                load_n: r.load_n,
+                points: r
+                    .points
+                    .iter()
+                    .map(|p| {
+                        if tendon {
+                            [p.medial_n, p.terminal_n]
+                        } else {
+                            p.tip_sagittal_n
+                        }
+                    })
+                    .collect(),
+                hull: if tendon {
+                    r.tendon_hull.clone()
+                } else {
+                    r.fingertip_hull.clone()
+                },
+                full_loading: r
+                    .points
+                    .iter()
+                    .find(|p| p.pattern.chars().all(|c| c == '1'))
+                    .map_or([f64::NAN; 2], |p| {
+                        if tendon {
+                            [p.medial_n, p.terminal_n]
+                        } else {
+                            p.tip_sagittal_n
+                        }
+                    }),
+            })
+            .collect()
+    };
+    let mut orientation = Vec::new();
+    for p in &exp.postures {
+        if let Some(axis) = records
+            .iter()
+            .find(|r| &r.posture == p)
+            .and_then(|r| r.distal_axis)
+        {
+            orientation.push((p.clone(), axis));
+        }
+    }
+    figures::feasible::draw(
+        &dir.join("feasible_tendon"),
+        &figures::feasible::FeasibleFigure {
+            title: "Feasible tendon force sets: full vs trivial model".into(),
+            x_label: "medial tendon force (N)".into(),
+            y_label: "terminal tendon force (N)".into(),
+            sets: sets(true),
+            postures: exp.postures.clone(),
+            models: exp.models.clone(),
+            loads_n: exp.loads_n.clone(),
+            orientation: Vec::new(),
+        },
+    )?;
+    figures::feasible::draw(
+        &dir.join("feasible_fingertip"),
+        &figures::feasible::FeasibleFigure {
+            title: "Feasible fingertip force sets (sagittal plane): full vs trivial model".into(),
+            x_label: "fingertip force, distal (N)".into(),
+            y_label: "fingertip force, dorsal (N)".into(),
+            sets: sets(false),
+            postures: exp.postures.clone(),
+            models: exp.models.clone(),
+            loads_n: exp.loads_n.clone(),
+            orientation,
+        },
+    )
+}
