@@ -45,6 +45,8 @@ enum Command {
     Anova(commands::stats::AnovaArgs),
     /// Feasible tendon and fingertip force sets of the full and trivial models.
     Feasible(commands::feasible::FeasibleArgs),
+    /// Exact derivatives of an equilibrium's forces and torques with respect to parameters.
+    Sensitivity(commands::sensitivity::SensitivityArgs),
     /// Rerun the study end to end.
     ReproducePaper(commands::reproduce::ReproduceArgs),
 }
@@ -63,6 +65,7 @@ fn main() -> ExitCode {
         Command::Stats(a) => commands::stats::run(a),
         Command::Anova(a) => commands::stats::run_anova(a),
         Command::Feasible(a) => commands::feasible::run(a),
+        Command::Sensitivity(a) => commands::sensitivity::run(a),
         Command::ReproducePaper(a) => commands::reproduce::run(a),
     };
     match result {

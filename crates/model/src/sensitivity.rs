@@ -45,7 +45,7 @@ use nalgebra::{Point3, Vector3};
 use crate::energy::{ContactCurvature, Contacts, System};
 use crate::equilibrium::Equilibrium;
 use crate::error::ModelError;
-use crate::geometry::CompiledShape;
+use crate::geometry::{CompiledShape, Penetration};
 use crate::network::Model;
 use crate::scene::Scene;
 use crate::solver::SparseHessian;
@@ -288,9 +288,10 @@ pub struct Derivative {
     pub strains: Vec<f64>,
     /// Of every element's rest length (mm per unit): the parameter's own effect.
     pub rest_lengths: Vec<f64>,
-    /// Of the force on the node of each contact pair (N per unit), as
-    /// [`crate::readout::Readout::contact_forces`].
-    pub contact_forces: Vec<Vector3<f64>>,
+    /// Of the force on the node of each touching contact pair (N per unit), as
+    /// [`crate::readout::Readout::contact_forces`]: (index of the pair, derivative); pairs
+    /// not touching have none.
+    pub contact_forces: Vec<(usize, Vector3<f64>)>,
     /// Of the force each structure puts on its attachments (N per unit), by structure.
     pub structure_attachment_forces: BTreeMap<String, Vector3<f64>>,
     /// Of each joint torque (N·mm per unit), by joint.
@@ -346,10 +347,11 @@ pub fn sensitivities(
         regularization,
         true,
     )?;
+    let touching = touching_contacts(scene, &eq.positions);
     let derivatives = dx
         .iter()
         .zip(directions)
-        .map(|(dx, dir)| readout_derivative(scene, &eq.positions, dx, dir))
+        .map(|(dx, dir)| readout_derivative(scene, &eq.positions, &touching, dx, dir))
         .collect();
     Ok(Sensitivities {
         derivatives,
@@ -520,9 +522,30 @@ fn explicit_gradient_change(
 
 /// The read-outs' derivatives (see [`crate::readout::Readout`] for the read-outs) from the
 /// positions' derivative `dx` (every node) and the parameters' own change `dir`.
+/// The contact pairs touching at `positions` (on free nodes): (pair index, node, obstacle,
+/// penetration), computed once for all directions.
+fn touching_contacts(
+    scene: &Scene,
+    positions: &[Point3<f64>],
+) -> Vec<(usize, usize, usize, Penetration)> {
+    let shapes: Vec<CompiledShape> = scene
+        .obstacles
+        .iter()
+        .map(|o| CompiledShape::from(&o.shape))
+        .collect();
+    scene
+        .contacts
+        .iter()
+        .enumerate()
+        .filter(|(_, [n, _])| !scene.nodes[*n].fixed)
+        .filter_map(|(ci, &[n, o])| shapes[o].penetration(&positions[n]).map(|p| (ci, n, o, p)))
+        .collect()
+}
+
 fn readout_derivative(
     scene: &Scene,
     positions: &[Point3<f64>],
+    touching: &[(usize, usize, usize, Penetration)],
     dx: &[Vector3<f64>],
     dir: &SceneDirection,
 ) -> Derivative {
@@ -572,7 +595,7 @@ fn readout_derivative(
     // Forces on each body and their points' motion: (point, its motion, force, its change).
     type Contribution = (Point3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>);
     let mut on_body: BTreeMap<String, Vec<Contribution>> = BTreeMap::new();
-    let mut contact_forces = vec![Vector3::zeros(); scene.contacts.len()];
+    let mut contact_forces = Vec::with_capacity(touching.len());
     for (&i, f) in &attachment {
         let body = scene.nodes[i]
             .body
@@ -585,22 +608,17 @@ fn readout_derivative(
             *f,
         ));
     }
-    for (ci, &[n, o]) in scene.contacts.iter().enumerate() {
-        if scene.nodes[n].fixed {
-            continue;
-        }
+    for &(ci, n, o, p) in touching {
         let obstacle = &scene.obstacles[o];
-        if let Some(p) = obstacle.shape.penetration(&positions[n]) {
-            // The force on the node is f = kappa depth normal = -grad E_c, so
-            // df = -H_c dx + kappa normal dr; the bone takes -f.
-            let f = p.normal * (scene.kappa * p.depth);
-            let df = -(p.hessian(scene.kappa, true) * dx[n]) + p.normal * (scene.kappa * dr[o]);
-            contact_forces[ci] = df;
-            on_body
-                .entry(obstacle.body.clone())
-                .or_default()
-                .push((positions[n], dx[n], -f, -df));
-        }
+        // The force on the node is f = kappa depth normal = -grad E_c, so
+        // df = -H_c dx + kappa normal dr; the bone takes -f.
+        let f = p.normal * (scene.kappa * p.depth);
+        let df = -(p.hessian(scene.kappa, true) * dx[n]) + p.normal * (scene.kappa * dr[o]);
+        contact_forces.push((ci, df));
+        on_body
+            .entry(obstacle.body.clone())
+            .or_default()
+            .push((positions[n], dx[n], -f, -df));
     }
     let mut joint_torques = BTreeMap::new();
     for j in &scene.joints {

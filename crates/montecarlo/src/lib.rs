@@ -17,4 +17,6 @@ pub mod study;
 pub use error::MonteCarloError;
 pub use experiment::{MonteCarloExperiment, Ranges};
 pub use perturb::{Perturbable, Perturbed, Quantity, Sampler};
-pub use study::{BundleMean, CaseFailure, CaseStats, FiberForce, SetResult, Study};
+pub use study::{
+    BundleMean, CaseFailure, CaseStats, Fiber, FiberForce, SetResult, Study, find_fibers,
+};

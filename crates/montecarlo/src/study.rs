@@ -33,12 +33,15 @@ use crate::perturb::{Perturbable, Perturbed, draw, params_of, perturbables};
 /// the restraints stay).
 const CARRY_REACH_MM: f64 = 60.0;
 
-/// One fibre of a bundle: its string and the elements whose tensions give its force.
+/// One fibre of a bundle: the elements whose mean tension is its force (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
-struct Fiber {
-    bundle: String,
-    number: u32,
-    elements: Vec<usize>,
+pub struct Fiber {
+    /// The bundle (structure).
+    pub bundle: String,
+    /// The fibre number.
+    pub number: u32,
+    /// Its middle element(s), indices into the scene's elements.
+    pub elements: Vec<usize>,
 }
 
 /// The force of one fibre in one set, posture and load.
@@ -384,7 +387,7 @@ fn loads(exp: &MonteCarloExperiment, load: f64) -> Loads {
 }
 
 /// The fibres of each bundle, in bundle then fibre-number order, with their middle elements.
-fn find_fibers(scene: &Scene, bundles: &[String]) -> Result<Vec<Fiber>, MonteCarloError> {
+pub fn find_fibers(scene: &Scene, bundles: &[String]) -> Result<Vec<Fiber>, MonteCarloError> {
     let mut out = Vec::new();
     for b in bundles {
         // Elements of each string of the bundle, in scene order (which is path order).

@@ -7,6 +7,7 @@ pub mod moment_arms;
 pub mod montecarlo;
 pub mod reproduce;
 pub mod scene;
+pub mod sensitivity;
 pub mod solve;
 pub mod stats;
 pub mod synth;

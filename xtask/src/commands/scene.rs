@@ -12,7 +12,7 @@ use crate::paths;
 
 /// The network to build: model, posture, loads and parameters (shared by the commands that
 /// assemble a scene).
-#[derive(Args)]
+#[derive(Args, Clone)]
 pub struct NetworkArgs {
     /// Model name (data/models/NAME.json) or path to a model file.
     #[arg(long)]

@@ -130,7 +130,7 @@ fn the_force_on_a_wrapped_bone_grows_as_sqrt_2_per_newton() {
     let s = solver.sensitivities(&scene, &eq, &[dir], &tight()).unwrap();
     let d = &s.derivatives[0];
     let on_ball: Vector3<f64> = eq.readout.contact_forces.iter().map(|f| -f).sum();
-    let d_on_ball: Vector3<f64> = d.contact_forces.iter().map(|f| -f).sum();
+    let d_on_ball: Vector3<f64> = d.contact_forces.iter().map(|(_, f)| -f).sum();
     assert!((on_ball.norm() / 2.9 - 2f64.sqrt()).abs() < 0.005 * 2f64.sqrt());
     assert!(
         (d_on_ball.norm() - 2f64.sqrt()).abs() < 0.005 * 2f64.sqrt(),
