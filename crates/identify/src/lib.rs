@@ -22,7 +22,6 @@ pub mod refine;
 pub mod swarm;
 pub mod synth;
 
-use extensor_model::SceneSolver;
 use extensor_model::network::Params;
 use rayon::prelude::*;
 
@@ -100,14 +99,11 @@ pub fn identify(
             let results: Vec<Result<Prediction, problem::Failure>> = positions
                 .par_iter()
                 .zip(next.par_iter_mut())
-                .map_init(
-                    || None::<SceneSolver>,
-                    |solver, (x, w)| {
-                        let r = problem.evaluate(x, w, solver);
-                        on_evaluation();
-                        r
-                    },
-                )
+                .map(|(x, w)| {
+                    let r = problem.evaluate(x, w);
+                    on_evaluation();
+                    r
+                })
                 .collect();
             warm = next;
             let mut this = SolveStats::default();
@@ -157,9 +153,8 @@ pub fn identify(
         Some(r) if r.cost <= swarm.best_cost => r.x.clone(),
         _ => swarm.best.clone(),
     };
-    let mut solver = None;
     let prediction = problem
-        .evaluate(&best, &mut problem.fresh_warm_starts(), &mut solver)
+        .evaluate(&best, &mut problem.fresh_warm_starts())
         .map_err(|f| {
             IdentifyError::AllFailed(format!(
                 "the identified point does not solve condition {}: {}",

@@ -13,6 +13,7 @@ use extensor_model::scene::Scene;
 use extensor_model::sensitivity::{SceneDirection, structure_strain};
 use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
 use nalgebra::Point3;
+use rayon::prelude::*;
 
 use crate::data::StrainData;
 use crate::error::IdentifyError;
@@ -353,38 +354,88 @@ impl Problem {
         Err(last)
     }
 
-    /// Predicts every row at `x`, updating the warm starts. `solver` is reused between calls
-    /// (one per thread); it holds no state that changes a result.
-    pub fn evaluate(
+    /// Solves every condition at `x` (with `model`, the model at `x`) in parallel, each
+    /// warm from its entry of `warm` (updated), and maps each equilibrium with `read`. The
+    /// conditions are independent, so the results do not depend on the threads; the first
+    /// failing condition (in order) is the error.
+    fn each_condition<T: Send>(
         &self,
         x: &[f64],
+        model: &Model,
         warm: &mut WarmStarts,
-        solver: &mut Option<SceneSolver>,
-    ) -> Result<Prediction, Failure> {
+        read: impl Fn(usize, &Scene, &Equilibrium, &mut SceneSolver) -> Result<T, String> + Sync,
+    ) -> Result<(Vec<T>, SolveStats), Failure> {
+        let results: Vec<(Result<T, String>, SolveStats)> = warm
+            .par_iter_mut()
+            .enumerate()
+            .map_init(
+                || None::<SceneSolver>,
+                |solver, (c, w)| {
+                    let mut stats = SolveStats::default();
+                    let r = self
+                        .solve_case(c, model, x, w.as_ref(), solver, &mut stats)
+                        .and_then(|(scene, eq)| {
+                            let out = read(
+                                c,
+                                &scene,
+                                &eq,
+                                solver.as_mut().expect("solve_case made one"),
+                            )?;
+                            *w = Some(Warm {
+                                positions: eq.positions,
+                                at: x.to_vec(),
+                            });
+                            Ok(out)
+                        });
+                    (r, stats)
+                },
+            )
+            .collect();
         let mut stats = SolveStats::default();
+        let mut out = Vec::with_capacity(results.len());
+        let mut failure = None;
+        for (c, (r, s)) in results.into_iter().enumerate() {
+            stats.add(&s);
+            match r {
+                Ok(v) => out.push(v),
+                Err(reason) if failure.is_none() => {
+                    failure = Some((self.data.conditions[c].id.clone(), reason))
+                }
+                Err(_) => {}
+            }
+        }
+        match failure {
+            Some((condition, reason)) => Err(Failure {
+                condition,
+                reason,
+                stats,
+            }),
+            None => Ok((out, stats)),
+        }
+    }
+
+    /// Predicts every row at `x`, updating the warm starts (conditions solved in parallel).
+    pub fn evaluate(&self, x: &[f64], warm: &mut WarmStarts) -> Result<Prediction, Failure> {
         let model = self.model_at(x).map_err(|e| Failure {
             condition: "-".into(),
             reason: e.to_string(),
-            stats,
+            stats: SolveStats::default(),
+        })?;
+        let (per, stats) = self.each_condition(x, &model, warm, |c, scene, eq, _| {
+            Ok(self.cases[c]
+                .rows
+                .iter()
+                .map(|&r| {
+                    structure_strain(scene, &eq.readout.strains, &self.data.rows[r].structure)
+                        .expect("rows name structures of the model")
+                })
+                .collect::<Vec<f64>>())
         })?;
         let mut strains = vec![f64::NAN; self.data.rows.len()];
-        for (c, w) in warm.iter_mut().enumerate() {
-            let (scene, eq) = self
-                .solve_case(c, &model, x, w.as_ref(), solver, &mut stats)
-                .map_err(|reason| Failure {
-                    condition: self.data.conditions[c].id.clone(),
-                    reason,
-                    stats,
-                })?;
-            for &r in &self.cases[c].rows {
-                strains[r] =
-                    structure_strain(&scene, &eq.readout.strains, &self.data.rows[r].structure)
-                        .expect("rows name structures of the model");
+        for (c, values) in per.iter().enumerate() {
+            for (&r, v) in self.cases[c].rows.iter().zip(values) {
+                strains[r] = *v;
             }
-            *w = Some(Warm {
-                positions: eq.positions,
-                at: x.to_vec(),
-            });
         }
         let cost = self.cost(&strains);
         Ok(Prediction {
@@ -401,47 +452,45 @@ impl Problem {
         &self,
         x: &[f64],
         warm: &mut WarmStarts,
-        solver: &mut Option<SceneSolver>,
     ) -> Result<(Prediction, Vec<Vec<f64>>), Failure> {
-        let mut stats = SolveStats::default();
-        let fail = |condition: String, reason: String, stats: SolveStats| Failure {
-            condition,
-            reason,
-            stats,
-        };
-        let model = self
-            .model_at(x)
-            .map_err(|e| fail("-".into(), e.to_string(), stats))?;
-        let n_free = self.experiment.free.len();
-        let mut strains = vec![f64::NAN; self.data.rows.len()];
-        let mut jac = vec![vec![0.0; n_free]; self.data.rows.len()];
-        for (c, w) in warm.iter_mut().enumerate() {
-            let id = self.data.conditions[c].id.clone();
-            let (scene, eq) = self
-                .solve_case(c, &model, x, w.as_ref(), solver, &mut stats)
-                .map_err(|r| fail(id.clone(), r, stats))?;
+        let model = self.model_at(x).map_err(|e| Failure {
+            condition: "-".into(),
+            reason: e.to_string(),
+            stats: SolveStats::default(),
+        })?;
+        let (per, stats) = self.each_condition(x, &model, warm, |c, scene, eq, solver| {
             let directions = self
-                .free_directions(&model, &scene)
-                .map_err(|e| fail(id.clone(), e.to_string(), stats))?;
+                .free_directions(&model, scene)
+                .map_err(|e| e.to_string())?;
             let sens = solver
-                .as_mut()
-                .expect("solve_case made one")
-                .sensitivities(&scene, &eq, &directions, &self.opts)
-                .map_err(|e| fail(id.clone(), e.to_string(), stats))?;
-            for &r in &self.cases[c].rows {
-                let structure = &self.data.rows[r].structure;
-                strains[r] = structure_strain(&scene, &eq.readout.strains, structure)
-                    .expect("a structure of the model");
-                for (j, d) in sens.derivatives.iter().enumerate() {
-                    jac[r][j] = d
-                        .structure_strain(&scene, &eq.readout.strains, structure)
+                .sensitivities(scene, eq, &directions, &self.opts)
+                .map_err(|e| e.to_string())?;
+            Ok(self.cases[c]
+                .rows
+                .iter()
+                .map(|&r| {
+                    let structure = &self.data.rows[r].structure;
+                    let v = structure_strain(scene, &eq.readout.strains, structure)
                         .expect("a structure of the model");
-                }
+                    let row: Vec<f64> = sens
+                        .derivatives
+                        .iter()
+                        .map(|d| {
+                            d.structure_strain(scene, &eq.readout.strains, structure)
+                                .expect("a structure of the model")
+                        })
+                        .collect();
+                    (v, row)
+                })
+                .collect::<Vec<(f64, Vec<f64>)>>())
+        })?;
+        let mut strains = vec![f64::NAN; self.data.rows.len()];
+        let mut jac = vec![Vec::new(); self.data.rows.len()];
+        for (c, values) in per.into_iter().enumerate() {
+            for (&r, (v, row)) in self.cases[c].rows.iter().zip(values) {
+                strains[r] = v;
+                jac[r] = row;
             }
-            *w = Some(Warm {
-                positions: eq.positions,
-                at: x.to_vec(),
-            });
         }
         let cost = self.cost(&strains);
         Ok((

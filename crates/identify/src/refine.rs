@@ -16,7 +16,6 @@
 //! exceeds 1e16 (no step along which S decreases: a minimum to the Jacobian's accuracy), or
 //! after `max_iterations`.
 
-use extensor_model::SceneSolver;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -63,11 +62,10 @@ pub struct Refinement {
 /// Refines `start` (inside the problem's bounds).
 pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Refinement {
     let bounds = problem.bounds();
-    let mut solver: Option<SceneSolver> = None;
     let mut warm: WarmStarts = problem.fresh_warm_starts();
     let mut stats = SolveStats::default();
     let mut x = start.to_vec();
-    let evaluated = problem.evaluate_with_jacobian(&x, &mut warm, &mut solver);
+    let evaluated = problem.evaluate_with_jacobian(&x, &mut warm);
     let (mut current, mut jac) = match evaluated {
         Ok((p, j)) => {
             stats.add(&p.stats);
@@ -117,18 +115,19 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
                     .collect()
             });
             let mut trial_warm = warm.clone();
-            let outcome: Option<(Prediction, Vec<Vec<f64>>, Vec<f64>)> = trial.and_then(|t| {
-                match problem.evaluate_with_jacobian(&t, &mut trial_warm, &mut solver) {
-                    Ok((p, jt)) => {
-                        stats.add(&p.stats);
-                        Some((p, jt, t))
-                    }
-                    Err(f) => {
-                        stats.add(&f.stats);
-                        None
-                    }
-                }
-            });
+            let outcome: Option<(Prediction, Vec<Vec<f64>>, Vec<f64>)> =
+                trial.and_then(
+                    |t| match problem.evaluate_with_jacobian(&t, &mut trial_warm) {
+                        Ok((p, jt)) => {
+                            stats.add(&p.stats);
+                            Some((p, jt, t))
+                        }
+                        Err(f) => {
+                            stats.add(&f.stats);
+                            None
+                        }
+                    },
+                );
             match outcome {
                 Some((p, jt, t)) if p.cost < current.cost => {
                     let gain = (current.cost - p.cost) / current.cost;

@@ -179,13 +179,8 @@ pub fn execute(a: &IdentifyArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         bar.set_message(format!("best cost {:.3e}", rec.best_cost))
     })?;
     bar.finish_and_clear();
-    let mut solver = None;
     let swarm_prediction = problem
-        .evaluate(
-            &id.swarm.best,
-            &mut problem.fresh_warm_starts(),
-            &mut solver,
-        )
+        .evaluate(&id.swarm.best, &mut problem.fresh_warm_starts())
         .map_err(|f| {
             format!(
                 "the swarm's best point does not solve condition {}: {}",

@@ -1,183 +1,820 @@
-//! `cargo xtask reproduce-paper`: the whole study, end to end.
+//! `cargo xtask reproduce-paper`: the whole study in one command.
 //!
-//! Stages that exist run; the ones that do not yet are listed, and the command then exits
-//! with status 2 so that no script mistakes a partial run for a reproduction.
+//! Stages, each with a progress bar and one summary line: identification -> Monte Carlo ->
+//! statistics -> feasible sets -> sensitivities -> pictures of the models -> report. Each
+//! stage writes its own folder or files, complete or not at all; a stage that fails names
+//! itself and leaves the earlier stages' results. With `--resume` a stage whose inputs (its
+//! experiment, data and parameter files, the upstream results it reads, the code revision)
+//! hash the same as in an earlier run of the same folder is reused, and says so; never
+//! otherwise. DIR/golden.json holds the numbers CI regresses on (ANOVA F values, hull
+//! areas, identified parameters); `--update-golden` writes them to the experiment's golden
+//! file, `--check-golden` compares them with it and fails on a drift beyond its tolerances.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use extensor_model::network::{Loads, assemble};
-use extensor_model::{SceneSolver, SolverOptions};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
 
 use super::CmdResult;
-use super::scene::{load_model, resolve_posture};
+use super::identify::IdentifyArgs;
+use super::montecarlo::MonteCarloArgs;
+use super::scene::NetworkArgs;
 use crate::paths;
-use crate::provenance::Provenance;
-use crate::tables::Table;
+use crate::provenance::{InputFile, Provenance, revision, sha256_hex, write_summary};
 
 /// Arguments of `cargo xtask reproduce-paper`.
 #[derive(Args)]
 pub struct ReproduceArgs {
-    /// Output folder.
-    #[arg(long, default_value = "results")]
-    pub out: PathBuf,
+    /// The study (default experiments/paper.json).
+    #[arg(long)]
+    pub experiment: Option<PathBuf>,
+    /// Output folder (default: the experiment's, results/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Reuse a stage of an earlier run in the same folder when its inputs hash the same.
+    #[arg(long)]
+    pub resume: bool,
+    /// Write this run's regression numbers to the experiment's golden file.
+    #[arg(long)]
+    pub update_golden: bool,
+    /// Compare this run's regression numbers with the experiment's golden file; exit 4 on a
+    /// drift beyond its tolerances.
+    #[arg(long)]
+    pub check_golden: bool,
 }
 
-/// An experiment file listing equilibria to compute (`experiments/equilibria.json`).
-#[derive(Debug, Deserialize, Serialize)]
+/// The study as data (`experiments/paper.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct EquilibriaExperiment {
+struct PaperExperiment {
     schema: String,
     name: String,
     #[serde(default)]
     description: String,
-    models: Vec<String>,
-    postures: Vec<String>,
-    loads_n: Vec<f64>,
-    muscles: Vec<String>,
+    /// The identification's experiment file.
+    identify: String,
+    /// The Monte Carlo's.
+    montecarlo: String,
+    /// The feasible sets'.
+    feasible: String,
+    /// Monte Carlo sets for the feasible sets' percentile bands (0: none).
+    feasible_sets: usize,
+    /// The sensitivities: model, postures, load on EDC, UI, RI, LU (N).
+    sensitivity: SensitivitySpec,
+    /// The pictures of the models: models, postures, load (N).
+    draw: DrawSpec,
+    /// Output folder.
+    out: String,
+    /// The golden regression file.
+    golden: String,
 }
 
-/// One solved case.
-#[derive(Debug, Serialize)]
-struct Case {
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensitivitySpec {
     model: String,
-    posture: String,
+    postures: Vec<String>,
     load_n: f64,
-    iterations: usize,
-    max_residual_n: f64,
-    stable: Option<bool>,
-    solve_ms: f64,
-    medial_tendon_n: f64,
-    terminal_tendon_n: f64,
-    joint_torques_nmm: std::collections::BTreeMap<String, f64>,
-    fingertip_force_n: Option<[f64; 3]>,
 }
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DrawSpec {
+    models: Vec<String>,
+    postures: Vec<String>,
+    load_n: f64,
+}
+
+/// A finished stage's record (DIR/.stages/NAME.json).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct StageRecord {
+    stage: String,
+    inputs_sha256: String,
+    solves: usize,
+    wall_s: f64,
+    line: String,
+    reused: bool,
+}
+
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
 
 /// Runs the command.
 pub fn run(a: ReproduceArgs) -> CmdResult {
-    let exp_path = paths::root().join("experiments/equilibria.json");
-    let text =
-        std::fs::read_to_string(&exp_path).map_err(|e| format!("{}: {e}", exp_path.display()))?;
-    let exp: EquilibriaExperiment =
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", exp_path.display()))?;
-    let mut cases = Vec::new();
-    for m in &exp.models {
-        let model = load_model(m, None)?;
-        for p in &exp.postures {
-            let posture = resolve_posture(p)?;
-            for &load in &exp.loads_n {
-                cases.push((m.clone(), model.clone(), p.clone(), posture, load));
+    let start = Instant::now();
+    let exp_path = a
+        .experiment
+        .clone()
+        .unwrap_or_else(|| paths::default_file("experiments/paper.json"));
+    let exp: PaperExperiment = serde_json::from_str(&paths::read_text(&exp_path)?)
+        .map_err(|e| format!("{}: {e}", exp_path.display()))?;
+    if exp.schema != "extensor-experiment/1" {
+        return Err(format!(
+            "{}: key `schema`: expected \"extensor-experiment/1\"",
+            exp_path.display()
+        )
+        .into());
+    }
+    let out = a.out.clone().unwrap_or_else(|| paths::in_repo(&exp.out));
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let identify_exp = paths::in_repo(&exp.identify);
+    let mc_exp = paths::in_repo(&exp.montecarlo);
+    let feasible_exp = paths::in_repo(&exp.feasible);
+    let params_path = out.join("identified_params.json");
+    let rev = revision();
+    let mut records: Vec<StageRecord> = Vec::new();
+    let mut runner = Runner {
+        out: out.clone(),
+        resume: a.resume,
+        revision: rev.clone(),
+    };
+
+    // 1. Identification.
+    let id_args = IdentifyArgs {
+        data: None,
+        experiment: Some(identify_exp.clone()),
+        params: None,
+        seed: None,
+        out: out.clone(),
+        no_refine: false,
+    };
+    let id_inputs =
+        super::identify::inputs(&id_args).map_err(|e| format!("stage identify: {e}"))?;
+    let id_hash = hash_inputs(&id_inputs.files, &[])?;
+    records.push(runner.stage(
+        "identify",
+        &id_hash,
+        &[out.join("identification.json"), params_path.clone()],
+        || {
+            let o = super::identify::execute(&id_args)?;
+            Ok((
+                o.solves,
+                format!(
+                    "{} solves; RMSE {:.3e} (swarm {:.3e}); data {}{}",
+                    o.solves,
+                    o.summary["rmse"].as_f64().unwrap_or(f64::NAN),
+                    o.summary["swarm"]["rmse"].as_f64().unwrap_or(f64::NAN),
+                    o.summary["data"]["path"].as_str().unwrap_or("?"),
+                    if o.summary["data"]["synthetic"].as_bool() == Some(true) {
+                        " (synthetic)"
+                    } else {
+                        ""
+                    }
+                ),
+            ))
+        },
+    )?);
+
+    // 2. Monte Carlo on the identified parameters.
+    let mc_args = MonteCarloArgs {
+        experiment: Some(mc_exp.clone()),
+        params: Some(params_path.clone()),
+        sets: None,
+        seed: None,
+        out: out.clone(),
+        allow_failures: false,
+        shard: None,
+    };
+    let mc_hash = hash_inputs(
+        &[
+            InputFile::of("experiment", &mc_exp)?,
+            InputFile::of("params", &params_path)?,
+        ],
+        &[&id_hash],
+    )?;
+    records.push(runner.stage(
+        "montecarlo",
+        &mc_hash,
+        &[out.join("montecarlo/summary.json")],
+        || {
+            let o = super::montecarlo::execute(&mc_args)?;
+            if o.failures > 0 {
+                return Err(format!(
+                    "{} of {} solves failed (listed in {}/summary.json, scenes in failed/)",
+                    o.failures,
+                    o.solves + o.failures,
+                    o.dir.display()
+                )
+                .into());
+            }
+            Ok((
+                o.solves,
+                format!(
+                    "{} solves, mean {:.0} Newton iterations",
+                    o.solves,
+                    o.summary["solver"]["mean_iterations"]
+                        .as_f64()
+                        .unwrap_or(f64::NAN)
+                ),
+            ))
+        },
+    )?);
+
+    // 3. Statistics.
+    let stats_hash = hash_inputs(
+        &[
+            InputFile::of("bundle means", &out.join("montecarlo/bundle_means.parquet"))?,
+            InputFile::of("fibre forces", &out.join("montecarlo/fiber_forces.parquet"))?,
+        ],
+        &[],
+    )?;
+    records.push(runner.stage(
+        "stats",
+        &stats_hash,
+        &[out.join("stats/anova.json")],
+        || {
+            let o = super::stats::execute(&out)?;
+            let f: Vec<String> = o
+                .anovas
+                .iter()
+                .map(|l| {
+                    format!(
+                        "{} N: F(bundle) {:.1}, F(posture) {:.1}, F(interaction) {:.1}",
+                        l.load_n,
+                        l.anova.rows[0].f.unwrap_or(f64::NAN),
+                        l.anova.rows[1].f.unwrap_or(f64::NAN),
+                        l.anova.rows[2].f.unwrap_or(f64::NAN)
+                    )
+                })
+                .collect();
+            Ok((0, format!("two-way ANOVA per load; {}", f.join("; "))))
+        },
+    )?);
+
+    // 4. Feasible sets.
+    let fs_args = super::feasible::FeasibleArgs {
+        params: Some(params_path.clone()),
+        experiment: Some(feasible_exp.clone()),
+        out: out.clone(),
+        sets: (exp.feasible_sets > 0).then_some(exp.feasible_sets),
+    };
+    let fs_hash = hash_inputs(
+        &[
+            InputFile::of("experiment", &feasible_exp)?,
+            InputFile::of("montecarlo experiment", &mc_exp)?,
+            InputFile::of("params", &params_path)?,
+        ],
+        &[&format!("sets {}", exp.feasible_sets)],
+    )?;
+    records.push(runner.stage(
+        "feasible",
+        &fs_hash,
+        &[out.join("feasible/areas.json")],
+        || {
+            let o = super::feasible::execute(&fs_args)?;
+            let failed: usize = o.records.iter().map(|r| r.failed_patterns.len()).sum();
+            if failed > 0 {
+                return Err(format!(
+                    "{failed} muscle patterns did not solve (listed in feasible/areas.json)"
+                )
+                .into());
+            }
+            Ok((
+                o.solves,
+                format!("{} solves ({} perturbed sets)", o.solves, exp.feasible_sets),
+            ))
+        },
+    )?);
+
+    // 5. Sensitivities.
+    let sens_hash = hash_inputs(
+        &[InputFile::of("params", &params_path)?],
+        &[&serde_json::to_string(&exp.sensitivity)?],
+    )?;
+    let sens_outputs: Vec<PathBuf> = exp
+        .sensitivity
+        .postures
+        .iter()
+        .map(|p| out.join(format!("sensitivity/{}_{p}.json", exp.sensitivity.model)))
+        .collect();
+    records.push(runner.stage("sensitivity", &sens_hash, &sens_outputs, || {
+        let mut n = 0;
+        let mut ms = 0.0;
+        for p in &exp.sensitivity.postures {
+            let o = super::sensitivity::execute(&super::sensitivity::SensitivityArgs {
+                network: network(
+                    &exp.sensitivity.model,
+                    p,
+                    exp.sensitivity.load_n,
+                    &params_path,
+                ),
+                wrt: None,
+                out: out.clone(),
+            })?;
+            n += 1;
+            ms += o.derivative_ms;
+        }
+        Ok((
+            n,
+            format!("{n} equilibria, derivatives in {ms:.1} ms in all"),
+        ))
+    })?);
+
+    // 6. Pictures of the models.
+    let draw_hash = hash_inputs(
+        &[InputFile::of("params", &params_path)?],
+        &[&serde_json::to_string(&exp.draw)?],
+    )?;
+    let draw_outputs: Vec<PathBuf> = exp
+        .draw
+        .models
+        .iter()
+        .flat_map(|m| exp.draw.postures.iter().map(move |p| (m, p)))
+        .map(|(m, p)| out.join(format!("figures/models/{m}_{p}.png")))
+        .collect();
+    records.push(runner.stage("draw", &draw_hash, &draw_outputs, || {
+        let mut n = 0;
+        for m in &exp.draw.models {
+            for p in &exp.draw.postures {
+                super::draw::run(super::draw::DrawArgs {
+                    network: network(m, p, exp.draw.load_n, &params_path),
+                    out: Some(out.join("figures/models")),
+                    name: None,
+                    width: 1800,
+                })
+                .map_err(|e| format!("{m} {p}: {e}"))?;
+                n += 1;
             }
         }
+        Ok((n, format!("{n} pictures")))
+    })?);
+
+    // 7. The regression numbers and the report.
+    let golden = golden_numbers(&out, &exp)?;
+    write_summary(&out.join("golden.json"), &golden)?;
+    let report = report(
+        &out,
+        &exp,
+        &exp_path,
+        &records,
+        start.elapsed().as_secs_f64(),
+        &rev,
+    )?;
+    extensor_model::error::write_atomically(&out.join("report.md"), report.as_bytes())?;
+    eprintln!(
+        "reproduce-paper: every stage ran in {:.1} s; report {}",
+        start.elapsed().as_secs_f64(),
+        out.join("report.md").display()
+    );
+    let golden_path = paths::in_repo(&exp.golden);
+    if a.update_golden {
+        let mut g = golden.clone();
+        g["how_made"] = json!(format!(
+            "cargo xtask reproduce-paper --experiment {} --update-golden, at revision {rev}",
+            exp.golden
+                .replace("results/golden/", "")
+                .replace(".json", "")
+        ));
+        write_summary(&golden_path, &g)?;
+        eprintln!("wrote {}", golden_path.display());
     }
-    eprintln!("equilibria: {} cases", cases.len());
-    let opts = SolverOptions::default();
-    let solved: Vec<Result<Case, String>> = cases
-        .par_iter()
-        .map(|(name, model, pname, posture, load)| {
-            let loads: Loads = exp.muscles.iter().map(|m| (m.clone(), *load)).collect();
-            let scene = assemble(model, *posture, &loads).map_err(|e| e.to_string())?;
-            let start = Instant::now();
-            let eq = SceneSolver::new(&scene)
-                .solve(&scene, None, &opts)
-                .map_err(|e| format!("{name} {pname} {load} N: {e}"))?;
-            let attach = |s: &str| {
-                eq.readout
-                    .structure_attachment_forces
-                    .get(s)
-                    .map(|f| f.norm())
-                    .unwrap_or(0.0)
-            };
-            Ok(Case {
-                model: name.clone(),
-                posture: pname.clone(),
-                load_n: *load,
-                iterations: eq.minimum.iterations,
-                max_residual_n: eq.minimum.max_residual,
-                stable: eq.minimum.stable,
-                solve_ms: start.elapsed().as_secs_f64() * 1e3,
-                medial_tendon_n: attach("medial_tendon"),
-                terminal_tendon_n: attach("terminal_tendon"),
-                joint_torques_nmm: eq.readout.joint_torques.clone(),
-                fingertip_force_n: eq
-                    .readout
-                    .fingertip
-                    .as_ref()
-                    .map(|f| [f.force.x, f.force.y, f.force.z]),
-            })
+    if a.check_golden {
+        let committed: Value = serde_json::from_str(&paths::read_text(&golden_path)?)
+            .map_err(|e| format!("{}: {e}", golden_path.display()))?;
+        let drift = compare_golden(&committed, &golden);
+        if !drift.is_empty() {
+            eprintln!(
+                "golden check FAILED against {} ({} differences beyond tolerance):\n{}",
+                golden_path.display(),
+                drift.len(),
+                drift.join("\n")
+            );
+            eprintln!(
+                "if the change is deliberate: cargo xtask reproduce-paper --experiment {} --update-golden",
+                exp_path.display()
+            );
+            return Ok(ExitCode::from(4));
+        }
+        eprintln!("golden check passed against {}", golden_path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn network(model: &str, posture: &str, load: f64, params: &Path) -> NetworkArgs {
+    NetworkArgs {
+        model: model.to_string(),
+        posture: posture.to_string(),
+        load: Some(load),
+        muscles: None,
+        params: Some(params.to_path_buf()),
+    }
+}
+
+/// A hash of a stage's inputs: their files' hashes and any other text that changes its result.
+fn hash_inputs(files: &[InputFile], extra: &[&str]) -> Res<String> {
+    let mut text = String::new();
+    for f in files {
+        let _ = writeln!(text, "{} {}", f.role, f.sha256);
+    }
+    for e in extra {
+        let _ = writeln!(text, "{e}");
+    }
+    Ok(sha256_hex(text.as_bytes()))
+}
+
+struct Runner {
+    out: PathBuf,
+    resume: bool,
+    revision: String,
+}
+
+impl Runner {
+    /// Runs stage `name` (or reuses it, with `--resume`, when the record of an earlier run
+    /// has the same inputs hash and revision and its outputs exist).
+    fn stage(
+        &mut self,
+        name: &str,
+        inputs: &str,
+        outputs: &[PathBuf],
+        body: impl FnOnce() -> Res<(usize, String)>,
+    ) -> Res<StageRecord> {
+        let key = sha256_hex(format!("{name} {inputs} {}", self.revision).as_bytes());
+        let record_path = self.out.join(".stages").join(format!("{name}.json"));
+        if self.resume
+            && !self.revision.ends_with("-dirty")
+            && outputs.iter().all(|p| p.exists())
+            && let Ok(text) = std::fs::read_to_string(&record_path)
+            && let Ok(mut r) = serde_json::from_str::<StageRecord>(&text)
+            && r.inputs_sha256 == key
+        {
+            eprintln!(
+                "{name:>12}: reused from an earlier run (same inputs and revision): {}",
+                r.line
+            );
+            r.reused = true;
+            return Ok(r);
+        }
+        let start = Instant::now();
+        let (solves, line) = body().map_err(|e| format!("stage {name} failed: {e}"))?;
+        let r = StageRecord {
+            stage: name.to_string(),
+            inputs_sha256: key,
+            solves,
+            wall_s: start.elapsed().as_secs_f64(),
+            line,
+            reused: false,
+        };
+        eprintln!("{name:>12}: {} ({:.1} s)", r.line, r.wall_s);
+        write_summary(&record_path, &serde_json::to_value(&r)?)?;
+        Ok(r)
+    }
+}
+
+fn read(path: &Path) -> Res<Value> {
+    Ok(serde_json::from_str(&paths::read_text(path)?)
+        .map_err(|e| format!("{}: {e}", path.display()))?)
+}
+
+/// The numbers CI regresses on, with their tolerances.
+fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
+    let id = read(&out.join("identification.json"))?;
+    let anova = read(&out.join("stats/anova.json"))?;
+    let areas = read(&out.join("feasible/areas.json"))?;
+    let parameters: Vec<Value> = id["parameters"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|p| json!({"name": p["name"], "value": p["value"]}))
+        .collect();
+    let f_values: Vec<Value> = anova["rows"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|r| r["f"].is_number())
+        .map(|r| json!({"load_n": r["load_n"], "term": r["term"], "df": r["df"], "f": r["f"]}))
+        .collect();
+    let hulls: Vec<Value> = areas["records"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|r| {
+            json!({"model": r["model"], "posture": r["posture"], "load_n": r["load_n"],
+                   "tendon_area_n2": r["tendon_area_n2"], "fingertip_area_n2": r["fingertip_area_n2"]})
         })
         .collect();
-    let cases: Vec<Case> = solved.into_iter().collect::<Result<_, _>>()?;
-    let dir = a.out.join("equilibria");
-    std::fs::create_dir_all(&dir)?;
-    let torque = |c: &Case, j: &str| c.joint_torques_nmm.get(j).copied().unwrap_or(f64::NAN);
-    let tip = |c: &Case, k: usize| c.fingertip_force_n.map(|f| f[k]).unwrap_or(f64::NAN);
-    Table::of(&cases)
-        .str("model", |c| c.model.clone())
-        .str("posture", |c| c.posture.clone())
-        .f64("load_n", |c| c.load_n)
-        .f64("medial_n", |c| c.medial_tendon_n)
-        .f64("terminal_n", |c| c.terminal_tendon_n)
-        .f64("mcp_flexion_torque_nmm", |c| torque(c, "mcp_flexion"))
-        .f64("mcp_abduction_torque_nmm", |c| torque(c, "mcp_abduction"))
-        .f64("pip_flexion_torque_nmm", |c| torque(c, "pip_flexion"))
-        .f64("dip_flexion_torque_nmm", |c| torque(c, "dip_flexion"))
-        .f64("tip_fx_n", |c| tip(c, 0))
-        .f64("tip_fy_n", |c| tip(c, 1))
-        .f64("tip_fz_n", |c| tip(c, 2))
-        .u64("iterations", |c| c.iterations as u64)
-        .f64("max_residual_n", |c| c.max_residual_n)
-        .write_parquet(&dir.join("equilibria.parquet"))?;
-    let summary = serde_json::json!({
-        "experiment": exp,
-        "solver": {"method": "newton", "tolerance_n": opts.tolerance},
-        "cases": cases,
-        "provenance": Provenance::now(),
-    });
-    crate::provenance::write_summary(&dir.join("summary.json"), &summary)?;
-    let mut report = String::from("# extensor: reproduction of the study\n\n");
-    let _ = writeln!(report, "Revision `{}`.\n", Provenance::now().git_revision);
-    report.push_str("## Equilibria (experiments/equilibria.json)\n\n");
-    report.push_str("| model | posture | load (N) | medial tendon (N) | terminal tendon (N) | MCP (N·mm) | PIP (N·mm) | DIP (N·mm) | fingertip force (N) | iterations | residual (N) | stable |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for c in &cases {
-        let _ = writeln!(
-            report,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.1} | {:.1} | {:.1} | ({:.2}, {:.2}, {:.2}) | {} | {:.2e} | {} |",
-            c.model,
-            c.posture,
-            c.load_n,
-            c.medial_tendon_n,
-            c.terminal_tendon_n,
-            torque(c, "mcp_flexion"),
-            torque(c, "pip_flexion"),
-            torque(c, "dip_flexion"),
-            tip(c, 0),
-            tip(c, 1),
-            tip(c, 2),
-            c.iterations,
-            c.max_residual_n,
-            match c.stable {
-                Some(true) => "yes",
-                Some(false) => "no (saddle)",
-                None => "-",
+    Ok(json!({
+        "schema": "extensor-golden/1",
+        "experiment": exp.name,
+        "tolerances": {
+            "parameter_relative": 1e-4,
+            "f_relative": 1e-4,
+            "area_relative": 1e-5,
+            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5) and are far below what a change of the model does (percent)"
+        },
+        "parameters": parameters,
+        "anova": f_values,
+        "areas": hulls,
+        "rmse": id["rmse"],
+    }))
+}
+
+/// The differences between two golden records beyond the committed tolerances, readable.
+fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
+    let tol = |k: &str| committed["tolerances"][k].as_f64().unwrap_or(1e-4);
+    let mut out = Vec::new();
+    let mut cmp = |what: String, a: &Value, b: &Value, rel: f64| match (a.as_f64(), b.as_f64()) {
+        (Some(x), Some(y)) => {
+            let d = (x - y).abs() / x.abs().max(1e-12);
+            if !(d <= rel) {
+                out.push(format!("  {what}: golden {x:.9e}, now {y:.9e} (relative change {d:.2e}, tolerance {rel:.0e})"));
             }
+        }
+        _ => out.push(format!("  {what}: golden {a}, now {b}")),
+    };
+    let list = |v: &Value, k: &str| v[k].as_array().cloned().unwrap_or_default();
+    let (gp, np) = (list(committed, "parameters"), list(now, "parameters"));
+    if gp.len() != np.len() {
+        cmp(
+            "number of parameters".into(),
+            &json!(gp.len()),
+            &json!(np.len()),
+            0.0,
         );
     }
-    report.push_str("\nTorques: positive flexes. Fingertip force: the force the fingertip exerts on the world (global frame: x distal, y dorsal, z ulnar). Not yet reproduced: identification, Monte Carlo, statistics (ANOVA, percentiles), feasible force sets.\n");
-    extensor_model::error::write_atomically(&a.out.join("report.md"), report.as_bytes())?;
-    eprintln!(
-        "wrote {} and {}",
-        dir.display(),
-        a.out.join("report.md").display()
+    for (g, n) in gp.iter().zip(&np) {
+        cmp(
+            format!("parameter {}", g["name"]),
+            &g["value"],
+            &n["value"],
+            tol("parameter_relative"),
+        );
+    }
+    let (ga, na) = (list(committed, "anova"), list(now, "anova"));
+    if ga.len() != na.len() {
+        cmp(
+            "number of ANOVA rows".into(),
+            &json!(ga.len()),
+            &json!(na.len()),
+            0.0,
+        );
+    }
+    for (g, n) in ga.iter().zip(&na) {
+        cmp(
+            format!("F of {} at {} N", g["term"], g["load_n"]),
+            &g["f"],
+            &n["f"],
+            tol("f_relative"),
+        );
+    }
+    let (gh, nh) = (list(committed, "areas"), list(now, "areas"));
+    if gh.len() != nh.len() {
+        cmp(
+            "number of hull records".into(),
+            &json!(gh.len()),
+            &json!(nh.len()),
+            0.0,
+        );
+    }
+    for (g, n) in gh.iter().zip(&nh) {
+        let at = format!("{} {} {} N", g["model"], g["posture"], g["load_n"]);
+        cmp(
+            format!("tendon area, {at}"),
+            &g["tendon_area_n2"],
+            &n["tendon_area_n2"],
+            tol("area_relative"),
+        );
+        cmp(
+            format!("fingertip area, {at}"),
+            &g["fingertip_area_n2"],
+            &n["fingertip_area_n2"],
+            tol("area_relative"),
+        );
+    }
+    out
+}
+
+fn f3(v: &Value) -> String {
+    v.as_f64().map_or("-".into(), |x| format!("{x:.3}"))
+}
+
+/// report.md: every headline number in one place.
+fn report(
+    out: &Path,
+    exp: &PaperExperiment,
+    exp_path: &Path,
+    stages: &[StageRecord],
+    wall: f64,
+    rev: &str,
+) -> Res<String> {
+    let id = read(&out.join("identification.json"))?;
+    let mc = read(&out.join("montecarlo/summary.json"))?;
+    let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
+    let areas = read(&out.join("feasible/areas.json"))?;
+    let synthetic = id["data"]["synthetic"].as_bool() == Some(true);
+    let mut r = String::new();
+    let _ = writeln!(r, "# extensor: the study, reproduced\n");
+    let _ = writeln!(
+        r,
+        "Experiment `{}` ({}), revision `{rev}`, {} in {:.0} s.\n",
+        exp.name,
+        exp_path.display(),
+        Provenance::now().command,
+        wall
     );
-    eprintln!(
-        "not yet available: identification, Monte Carlo, statistics, feasible sets (later issues); \
-         this run is incomplete"
+    let _ = writeln!(r, "## What differs from the study\n");
+    if synthetic {
+        let _ = writeln!(
+            r,
+            "- **The strain target is SYNTHETIC** ({}): the study fitted the cadaver strains of Hurlbut and Adams (1995), which this project does not have. The target was made by the model itself from known parameters (data/strains/README.md), so the identification below recovers those, not the study's. Give a lab's own data with `cargo xtask identify --data FILE`.",
+            id["data"]["path"].as_str().unwrap_or("?")
+        );
+    } else {
+        let _ = writeln!(
+            r,
+            "- The strain target is the user's data file {}.",
+            id["data"]["path"].as_str().unwrap_or("?")
+        );
+    }
+    let _ = writeln!(
+        r,
+        "- The networks are this project's models (data/models/README.md), built from the study's description and the authors' 2017 simulator, not the study's own files; the solver is a Newton method to a residual of 1e-6 N, not the study's L-BFGS.\n- The swarm is followed by a Levenberg-Marquardt refinement with the exact Jacobian (the study's swarm alone: `cargo xtask identify --no-refine`).\n"
     );
-    Ok(ExitCode::from(2))
+    let _ = writeln!(r, "## Identification\n");
+    let _ = writeln!(
+        r,
+        "Seed {}; swarm of {} particles x {} iterations; RMSE of the strains: swarm **{:.3e}**, refined **{:.3e}** ({} rows, {} conditions).\n",
+        id["seed"],
+        id["swarm"]["particles"],
+        id["swarm"]["iterations"],
+        id["swarm"]["rmse"].as_f64().unwrap_or(f64::NAN),
+        id["rmse"].as_f64().unwrap_or(f64::NAN),
+        id["data"]["rows"],
+        id["data"]["conditions"]
+    );
+    let _ = writeln!(
+        r,
+        "| parameter | unit | model | swarm | refined | bounds |\n| --- | --- | --- | --- | --- | --- |"
+    );
+    for p in id["parameters"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            r,
+            "| {} | {} | {} | {} | {} | {} |",
+            p["name"].as_str().unwrap_or("?"),
+            p["unit"].as_str().unwrap_or(""),
+            f3(&p["nominal"]),
+            f3(&p["swarm_value"]),
+            f3(&p["value"]),
+            p["bounds"]
+        );
+    }
+    let _ = writeln!(r, "\n![strain fit](figures/strain_fit.png)\n");
+    let _ = writeln!(r, "## Monte Carlo and the two-way ANOVA\n");
+    let _ = writeln!(
+        r,
+        "{} parameter sets about the identified parameters (seed {}), each in {} postures at {} loads: {} solves, mean {:.0} Newton iterations, worst residual {:.2e} N, {} failures. Mean force of each bundle over its fibres, two-way ANOVA (bundle x posture with interaction), as R prints `summary(aov(mean_force_n ~ bundle * posture))`:\n",
+        mc["sets"],
+        mc["seed"],
+        mc["experiment"]["postures"]
+            .as_array()
+            .map_or(0, |v| v.len()),
+        mc["experiment"]["loads_n"]
+            .as_array()
+            .map_or(0, |v| v.len()),
+        mc["solver"]["solves"],
+        mc["solver"]["mean_iterations"].as_f64().unwrap_or(f64::NAN),
+        mc["solver"]["worst_residual_n"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        mc["solver"]["failures"]
+    );
+    let _ = writeln!(r, "```text\n{}```\n", anova_txt);
+    let _ = writeln!(r, "![fibre forces](figures/fiber_forces.png)\n");
+    let _ = writeln!(r, "## Feasible force sets\n");
+    let sets = areas["sets"].as_u64().unwrap_or(0);
+    let _ = writeln!(
+        r,
+        "Hull areas of the 16 muscle patterns (EDC, UI, RI, LU each 0 or at the load) and the full-loading point{}.\n",
+        if sets > 0 {
+            format!("; bands are the 5th-95th percentiles over {sets} Monte Carlo sets")
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(
+        r,
+        "| model | posture | load (N) | tendon area (N²) | fingertip area (N²) | full loading: medial / terminal (N) | medial/terminal | angle to P3 (deg) | max medial / terminal (N) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    let bands = areas["bands"].as_array().cloned().unwrap_or_default();
+    let band_of = |rec: &Value, key: &str| -> String {
+        bands
+            .iter()
+            .find(|b| {
+                b["model"] == rec["model"]
+                    && b["posture"] == rec["posture"]
+                    && b["load_n"] == rec["load_n"]
+            })
+            .and_then(|b| b[key].as_object().cloned())
+            .map_or(String::new(), |b| {
+                format!(" [{}, {}]", f3(&b["p05"]), f3(&b["p95"]))
+            })
+    };
+    for rec in areas["records"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            r,
+            "| {} | {} | {} | {}{} | {}{} | {} / {} | {}{} | {}{} | {} / {} |",
+            rec["model"].as_str().unwrap_or("?"),
+            rec["posture"].as_str().unwrap_or("?"),
+            rec["load_n"],
+            f3(&rec["tendon_area_n2"]),
+            band_of(rec, "tendon_area_n2"),
+            f3(&rec["fingertip_area_n2"]),
+            band_of(rec, "fingertip_area_n2"),
+            f3(&rec["full_loading"]["medial_n"]),
+            f3(&rec["full_loading"]["terminal_n"]),
+            f3(&rec["medial_terminal_ratio"]),
+            band_of(rec, "medial_terminal_ratio"),
+            f3(&rec["full_loading_angle_deg"]),
+            band_of(rec, "full_loading_angle_deg"),
+            f3(&rec["max_medial_n"]),
+            f3(&rec["max_terminal_n"])
+        );
+    }
+    let _ = writeln!(
+        r,
+        "\nFull over trivial model:\n\n| posture | load (N) | tendon area ratio | fingertip area ratio |\n| --- | --- | --- | --- |"
+    );
+    for c in areas["comparisons"].as_array().into_iter().flatten() {
+        let b = |k: &str| {
+            c[k].as_object().map_or(String::new(), |o| {
+                format!(" [{}, {}]", f3(&o["p05"]), f3(&o["p95"]))
+            })
+        };
+        let _ = writeln!(
+            r,
+            "| {} | {} | {}{} | {}{} |",
+            c["posture"].as_str().unwrap_or("?"),
+            c["load_n"],
+            f3(&c["tendon_area_ratio"]),
+            b("tendon_area_ratio_band"),
+            f3(&c["fingertip_area_ratio"]),
+            b("fingertip_area_ratio_band")
+        );
+    }
+    let _ = writeln!(
+        r,
+        "\n![tendon force sets](figures/feasible_tendon.png)\n\n![fingertip force sets](figures/feasible_fingertip.png)\n"
+    );
+    let _ = writeln!(
+        r,
+        "## Sensitivities (the largest elasticities, d ln y / d ln p)\n"
+    );
+    for p in &exp.sensitivity.postures {
+        let s = read(&out.join(format!("sensitivity/{}_{p}.json", exp.sensitivity.model)))?;
+        let _ = writeln!(
+            r,
+            "{} model, {p}, {} N on EDC, UI, RI, LU:\n\n| output | parameter | elasticity |\n| --- | --- | --- |",
+            exp.sensitivity.model, exp.sensitivity.load_n
+        );
+        for row in s["largest"].as_array().into_iter().flatten().take(8) {
+            let _ = writeln!(
+                r,
+                "| {} | {} | {} |",
+                row["output"].as_str().unwrap_or("?"),
+                row["parameter"].as_str().unwrap_or("?"),
+                f3(&row["elasticity"])
+            );
+        }
+        let _ = writeln!(
+            r,
+            "\n![sensitivities, {p}](figures/sensitivity_{}_{p}.png)\n",
+            exp.sensitivity.model
+        );
+    }
+    let _ = writeln!(r, "## The models\n");
+    for m in &exp.draw.models {
+        for p in &exp.draw.postures {
+            let _ = writeln!(r, "![{m} at {p}](figures/models/{m}_{p}.png)\n");
+        }
+    }
+    let _ = writeln!(
+        r,
+        "## Stages, solver figures and provenance\n\n| stage | solves | wall time (s) | summary |\n| --- | --- | --- | --- |"
+    );
+    for s in stages {
+        let _ = writeln!(
+            r,
+            "| {} | {} | {:.1}{} | {} |",
+            s.stage,
+            s.solves,
+            s.wall_s,
+            if s.reused { " (reused)" } else { "" },
+            s.line
+        );
+    }
+    let _ = writeln!(
+        r,
+        "\nIdentification solver: {} solves, {} iterations in all (at most {} in one), worst residual {:.2e} N. Inputs and their SHA-256: identification.json `inputs`, montecarlo/summary.json `inputs`, feasible/areas.json `inputs`. Seeds: identification {}, Monte Carlo {}.",
+        id["solver"]["solves"],
+        id["solver"]["iterations"],
+        id["solver"]["max_iterations"],
+        id["solver"]["worst_residual_n"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        id["seed"],
+        mc["seed"]
+    );
+    Ok(r)
 }

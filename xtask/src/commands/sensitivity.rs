@@ -198,6 +198,46 @@ fn outputs(
 
 /// Runs the command.
 pub fn run(a: SensitivityArgs) -> CmdResult {
+    let o = execute(&a)?;
+    println!("largest elasticities (d ln output / d ln parameter):");
+    for r in o.largest.iter().take(15) {
+        println!(
+            "  {:>8.3}  {:<42} wrt {}",
+            r.elasticity, r.output, r.parameter
+        );
+    }
+    if !o.undefined.is_empty() {
+        eprintln!("no derivative for: {}", o.undefined.join("; "));
+    }
+    if !o.kinks.is_empty() {
+        eprintln!(
+            "{} element(s) or contact(s) at a kink (one-sided derivatives): {}",
+            o.kinks.len(),
+            o.kinks.join("; ")
+        );
+    }
+    eprintln!("{}", o.line);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What a run hands to its caller.
+pub struct Outcome {
+    /// The rows with a finite elasticity, largest |elasticity| first.
+    pub largest: Vec<Row>,
+    /// Parameters without a derivative, and why.
+    pub undefined: Vec<String>,
+    /// Elements and contacts at a kink.
+    pub kinks: Vec<String>,
+    /// One summary line.
+    pub line: String,
+    /// Time of the derivatives (ms).
+    pub derivative_ms: f64,
+    /// Number of parameters.
+    pub parameters: usize,
+}
+
+/// Computes and writes the sensitivities of `a`.
+pub fn execute(a: &SensitivityArgs) -> Result<Outcome, Box<dyn std::error::Error>> {
     let start = Instant::now();
     let n = &a.network;
     let model = load_model(&n.model, n.params.as_ref())?;
@@ -366,24 +406,7 @@ pub fn run(a: SensitivityArgs) -> CmdResult {
             values,
         },
     )?;
-    println!("largest elasticities (d ln output / d ln parameter):");
-    for r in ranked.iter().take(15) {
-        println!(
-            "  {:>8.3}  {:<42} wrt {}",
-            r.elasticity, r.output, r.parameter
-        );
-    }
-    if !undefined.is_empty() {
-        eprintln!("no derivative for: {}", undefined.join("; "));
-    }
-    if !kink_names.is_empty() {
-        eprintln!(
-            "{} element(s) or contact(s) at a kink (one-sided derivatives): {}",
-            kink_names.len(),
-            kink_names.join("; ")
-        );
-    }
-    eprintln!(
+    let line = format!(
         "sensitivity: {} parameters x {} outputs in {:.2} ms (a warm solve from the equilibrium itself: {:.2} ms; the cold solve took {} iterations); {:.2} s in all; wrote {}",
         params.len(),
         base.len(),
@@ -393,5 +416,12 @@ pub fn run(a: SensitivityArgs) -> CmdResult {
         start.elapsed().as_secs_f64(),
         dir.join(format!("{stem}.parquet")).display()
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(Outcome {
+        largest: ranked.into_iter().cloned().collect(),
+        undefined,
+        kinks: kink_names,
+        line,
+        derivative_ms,
+        parameters: params.len(),
+    })
 }
