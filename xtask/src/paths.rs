@@ -43,3 +43,20 @@ pub fn default_file(relative: &str) -> PathBuf {
 pub fn read_text(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
 }
+
+/// A path as results record it: relative to the repository root when inside it (so that
+/// results do not depend on where the repository is checked out), else as given.
+pub fn shown(path: &Path) -> String {
+    let root = root();
+    let abs = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir()
+            .map(|d| d.join(path))
+            .unwrap_or_else(|_| path.to_path_buf())
+    };
+    match abs.strip_prefix(&root) {
+        Ok(rel) => rel.display().to_string(),
+        Err(_) => path.display().to_string(),
+    }
+}

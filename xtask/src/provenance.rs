@@ -31,7 +31,7 @@ impl InputFile {
         let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(InputFile {
             role: role.to_string(),
-            path: path.display().to_string(),
+            path: crate::paths::shown(path),
             sha256: sha256_hex(&bytes),
         })
     }

@@ -136,7 +136,7 @@ pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
     structures.dedup();
     let data = StrainData::parse(
         &paths::read_text(&data_path)?,
-        &data_path.display().to_string(),
+        &paths::shown(&data_path),
         &structures,
         &muscles,
     )?;
@@ -349,7 +349,7 @@ fn summary(
             "conditions": d.conditions.len(),
             "metadata": d.metadata,
         },
-        "model": problem.model.source,
+        "model": paths::shown(std::path::Path::new(&problem.model.source)),
         "inputs": inputs.files,
         "conditions": conditions,
         "solver": {

@@ -610,7 +610,7 @@ fn report(
         r,
         "Experiment `{}` ({}), revision `{rev}`, {} in {:.0} s.\n",
         exp.name,
-        exp_path.display(),
+        paths::shown(exp_path),
         Provenance::now().command,
         wall
     );
@@ -817,4 +817,53 @@ fn report(
         mc["seed"]
     );
     Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn golden() -> Value {
+        json!({
+            "tolerances": {"parameter_relative": 1e-4, "f_relative": 1e-4, "area_relative": 1e-5},
+            "parameters": [{"name": "E(x)", "value": 90.0}],
+            "anova": [{"load_n": 2.9, "term": "bundle", "df": 3.0, "f": 185.0}],
+            "areas": [{"model": "full", "posture": "flexion", "load_n": 2.9,
+                       "tendon_area_n2": 19.1, "fingertip_area_n2": 0.9}],
+        })
+    }
+
+    /// A record compared with itself has no drift; one F value 1 % off, a parameter 0.1 %
+    /// off and an area 1e-4 off are each reported once, naming what moved, by how much and
+    /// the tolerance; changes inside the tolerances are not.
+    #[test]
+    fn golden_drifts_are_named_and_small_changes_pass() {
+        let g = golden();
+        assert!(compare_golden(&g, &g).is_empty());
+        let mut n = g.clone();
+        n["anova"][0]["f"] = json!(185.0 * 1.01);
+        n["parameters"][0]["value"] = json!(90.0 * 1.001);
+        n["areas"][0]["tendon_area_n2"] = json!(19.1 * (1.0 + 1e-4));
+        n["areas"][0]["fingertip_area_n2"] = json!(0.9 * (1.0 + 1e-6));
+        let d = compare_golden(&g, &n);
+        assert_eq!(d.len(), 3, "{d:?}");
+        assert!(
+            d.iter()
+                .any(|l| l.contains("F of \"bundle\" at 2.9 N") && l.contains("tolerance 1e-4")),
+            "{d:?}"
+        );
+        assert!(d.iter().any(|l| l.contains("parameter \"E(x)\"")), "{d:?}");
+        assert!(
+            d.iter()
+                .any(|l| l.contains("tendon area, \"full\" \"flexion\" 2.9 N")),
+            "{d:?}"
+        );
+        let mut m = g.clone();
+        m["areas"] = json!([]);
+        assert!(
+            compare_golden(&g, &m)
+                .iter()
+                .any(|l| l.contains("number of hull records"))
+        );
+    }
 }

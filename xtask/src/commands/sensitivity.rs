@@ -364,7 +364,7 @@ pub fn execute(a: &SensitivityArgs) -> Result<Outcome, Box<dyn std::error::Error
         &dir.join(format!("{stem}.json")),
         &json!({
             "schema": "extensor-sensitivity/1",
-            "model": model.source,
+            "model": crate::paths::shown(std::path::Path::new(&model.source)),
             "posture": posture,
             "loads_n": loads,
             "solve": {"iterations": eq.minimum.iterations, "max_residual_n": eq.minimum.max_residual, "stable": eq.minimum.stable},
