@@ -47,6 +47,8 @@ enum Command {
     Feasible(commands::feasible::FeasibleArgs),
     /// Exact derivatives of an equilibrium's forces and torques with respect to parameters.
     Sensitivity(commands::sensitivity::SensitivityArgs),
+    /// Join the parts of a sharded Monte Carlo into what one run writes.
+    Merge(commands::merge::MergeArgs),
     /// Rerun the study end to end.
     ReproducePaper(commands::reproduce::ReproduceArgs),
 }
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Command::Anova(a) => commands::stats::run_anova(a),
         Command::Feasible(a) => commands::feasible::run(a),
         Command::Sensitivity(a) => commands::sensitivity::run(a),
+        Command::Merge(a) => commands::merge::run(a),
         Command::ReproducePaper(a) => commands::reproduce::run(a),
     };
     match result {

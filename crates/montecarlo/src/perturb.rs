@@ -64,6 +64,25 @@ impl Quantity {
         }
     }
 
+    /// The quantity a [`Quantity::name`] names; `None` for any other text.
+    pub fn from_name(name: &str) -> Option<Quantity> {
+        if let Some(s) = name.strip_prefix("E.string.") {
+            return Some(Quantity::YoungsModulus(s.to_string()));
+        }
+        if let Some(s) = name.strip_prefix("L.string.") {
+            return Some(Quantity::RestLength(s.to_string()));
+        }
+        let rest = name.strip_prefix("bone.")?;
+        let (bone, what) = rest.split_once('.')?;
+        let body = Body::from_name(bone)?;
+        match what {
+            "length" => Some(Quantity::BoneLength(body)),
+            "radius" => Some(Quantity::BoneRadius(body)),
+            "head_radius" => Some(Quantity::HeadRadius(body)),
+            _ => None,
+        }
+    }
+
     /// Its unit.
     pub fn unit(&self) -> &'static str {
         match self {

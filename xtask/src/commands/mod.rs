@@ -3,6 +3,7 @@
 pub mod draw;
 pub mod feasible;
 pub mod identify;
+pub mod merge;
 pub mod moment_arms;
 pub mod montecarlo;
 pub mod reproduce;
