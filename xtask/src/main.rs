@@ -49,6 +49,8 @@ enum Command {
     Sensitivity(commands::sensitivity::SensitivityArgs),
     /// Join the parts of a sharded Monte Carlo into what one run writes.
     Merge(commands::merge::MergeArgs),
+    /// How reliably the solver finds the equilibria of random parameter sets.
+    Robustness(commands::robustness::RobustnessArgs),
     /// Rerun the study end to end.
     ReproducePaper(commands::reproduce::ReproduceArgs),
 }
@@ -69,6 +71,7 @@ fn main() -> ExitCode {
         Command::Feasible(a) => commands::feasible::run(a),
         Command::Sensitivity(a) => commands::sensitivity::run(a),
         Command::Merge(a) => commands::merge::run(a),
+        Command::Robustness(a) => commands::robustness::run(a),
         Command::ReproducePaper(a) => commands::reproduce::run(a),
     };
     match result {

@@ -67,6 +67,19 @@ pub struct StrainData {
     pub rows: Vec<StrainRow>,
 }
 
+/// A CSV cell as written: quoted (quotes doubled) where the reader would otherwise split it,
+/// trim it or, for the first cell of a line, take the line for a comment.
+fn quoted(cell: &str, first: bool) -> String {
+    let needs = cell.contains([',', '"', '\n', '\r'])
+        || cell.trim() != cell
+        || (first && cell.starts_with('#'));
+    if needs {
+        format!("\"{}\"", cell.replace('"', "\"\""))
+    } else {
+        cell.to_string()
+    }
+}
+
 const REQUIRED: [&str; 6] = [
     "condition",
     "mcp_deg",
@@ -75,6 +88,10 @@ const REQUIRED: [&str; 6] = [
     "structure",
     "strain",
 ];
+
+/// The smallest standard deviation of strain accepted: far below any measurement's, and
+/// its inverse, the residual's weight, stays finite.
+pub const MIN_SD: f64 = 1e-9;
 
 /// Most rows a strain file may have.
 pub const MAX_ROWS: usize = 1_000_000;
@@ -103,11 +120,23 @@ impl StrainData {
                 comments.push(c);
             }
         }
+        // Whitespace-only lines are blank lines (the reader skips empty ones and keeps
+        // counting lines).
+        let cleaned: String = text
+            .split_inclusive('\n')
+            .map(|l| {
+                if l.trim().is_empty() {
+                    if l.ends_with('\n') { "\n" } else { "" }
+                } else {
+                    l
+                }
+            })
+            .collect();
         let mut reader = csv::ReaderBuilder::new()
             .comment(Some(b'#'))
             .trim(csv::Trim::All)
             .flexible(false)
-            .from_reader(text.as_bytes());
+            .from_reader(cleaned.as_bytes());
         let headers = reader
             .headers()
             .map_err(|e| {
@@ -247,9 +276,15 @@ impl StrainData {
             }
             let sd = number("sd", None)?;
             if let Some(s) = sd
-                && s <= 0.0
+                && s < MIN_SD
             {
-                return Err(err(line, Some("sd"), format!("{s} must be > 0")));
+                return Err(err(
+                    line,
+                    Some("sd"),
+                    format!(
+                        "{s} must be at least {MIN_SD} (a standard deviation of strain; its inverse weights the residual)"
+                    ),
+                ));
             }
             let specimens = match number("n_specimens", None)? {
                 None => None,
@@ -341,13 +376,19 @@ impl StrainData {
     }
 
     /// The data as CSV text in this format, comments first; `muscles` are the force columns
-    /// written (in that order).
+    /// written (in that order). Cells are quoted where CSV needs it (a comma, a quote, a line
+    /// break, a leading `#`), so that [`StrainData::parse`] reads back what was written.
     pub fn to_csv(&self, muscles: &[&str]) -> String {
         let mut out = String::new();
         for c in &self.comments {
-            out.push_str("# ");
-            out.push_str(c);
-            out.push('\n');
+            for line in c.split('\n') {
+                out.push('#');
+                if !line.is_empty() {
+                    out.push(' ');
+                    out.push_str(line);
+                }
+                out.push('\n');
+            }
         }
         let with_sd = self.rows.iter().any(|r| r.sd.is_some());
         let with_n = self.rows.iter().any(|r| r.specimens.is_some());
@@ -369,8 +410,7 @@ impl StrainData {
         if with_n {
             header.push("n_specimens".into());
         }
-        out.push_str(&header.join(","));
-        out.push('\n');
+        let mut out_rows = vec![header];
         for r in &self.rows {
             let c = &self.conditions[r.condition];
             let mut cells = vec![
@@ -395,7 +435,15 @@ impl StrainData {
             if with_n {
                 cells.push(r.specimens.map(|n| n.to_string()).unwrap_or_default());
             }
-            out.push_str(&cells.join(","));
+            out_rows.push(cells);
+        }
+        for cells in out_rows {
+            let line: Vec<String> = cells
+                .iter()
+                .enumerate()
+                .map(|(k, c)| quoted(c, k == 0))
+                .collect();
+            out.push_str(&line.join(","));
             out.push('\n');
         }
         out

@@ -12,16 +12,20 @@
 //! memory cap (4 x the budget) stops the whole binary with the input printed on stderr,
 //! before it can exhaust the machine.
 //!
-//! The number of cases per property is `EXTENSOR_FUZZ_CASES` (default 64, about ten seconds
-//! in all); the seed is fixed (so CI always runs the same cases) unless `EXTENSOR_FUZZ_SEED`
-//! is set to a number or to `random`; `EXTENSOR_FUZZ_BUDGET_MS` and `EXTENSOR_FUZZ_MEMORY_MB`
+//! The number of cases per property is `EXTENSOR_FUZZ_CASES` (default 256, about two
+//! seconds in all); the seed is fixed (so CI always runs the same cases) unless `EXTENSOR_FUZZ_SEED`
+//! is set to a number or to `random` (the seed of each property is printed with its
+//! results, and with a failure); `EXTENSOR_FUZZ_BUDGET_MS` and `EXTENSOR_FUZZ_MEMORY_MB`
 //! change the budgets. A long campaign (the slowest case and the largest allocation of each
 //! property are printed with `--nocapture`):
 //!
 //! ```text
 //! EXTENSOR_FUZZ_CASES=100000 EXTENSOR_FUZZ_SEED=random \
-//!     cargo test -p extensor-model --test fuzz_inputs --release -- --nocapture
+//!     cargo test -p extensor-model --test fuzz_inputs -- --nocapture
 //! ```
+//!
+//! in the dev profile, which is optimised and keeps overflow checks and debug assertions (a
+//! fuzzer wants them); `--release` runs faster but checks less.
 //!
 //! Failures are not persisted (`failure_persistence: None`, no `proptest-regressions/`
 //! folder): a failure prints the shrunk input in words (the JSON pointers mutated and their
@@ -37,7 +41,7 @@ use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 use extensor_model::network::{
-    BoneParams, Loads, Model, ModelFile, Params, PulleyParams, StringParams, assemble,
+    BoneParams, Loads, MAX_ELEMENTS, Model, ModelFile, Params, PulleyParams, StringParams, assemble,
 };
 use extensor_model::skeleton::{Body, Posture, SkeletonSpec};
 use extensor_model::{Scene, SolverOptions, solve};
@@ -175,7 +179,7 @@ fn env_u64(name: &str, default: u64) -> u64 {
 
 /// Cases per property.
 fn cases() -> u32 {
-    env_u64("EXTENSOR_FUZZ_CASES", 64) as u32
+    env_u64("EXTENSOR_FUZZ_CASES", 256) as u32
 }
 
 /// Wall-clock budget of one case.
@@ -192,18 +196,23 @@ fn hard_memory_cap() -> usize {
     4 * memory_budget()
 }
 
-/// The seed of a property: fixed (from its name) unless `EXTENSOR_FUZZ_SEED` says otherwise.
-fn seed(property: &str) -> RngSeed {
+/// The seed of a property: fixed (from its name) unless `EXTENSOR_FUZZ_SEED` is a number
+/// (that seed) or `random` (a fresh one, printed with the results so that it can be rerun).
+fn seed(property: &str) -> u64 {
     match std::env::var("EXTENSOR_FUZZ_SEED") {
-        Ok(v) if v == "random" => RngSeed::Random,
-        Ok(v) => RngSeed::Fixed(
-            v.trim()
-                .parse()
-                .expect("EXTENSOR_FUZZ_SEED: a number or random"),
-        ),
-        Err(_) => RngSeed::Fixed(property.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        Ok(v) if v == "random" => {
+            use std::hash::{BuildHasher, Hasher};
+            std::collections::hash_map::RandomState::new()
+                .build_hasher()
+                .finish()
+        }
+        Ok(v) => v
+            .trim()
+            .parse()
+            .expect("EXTENSOR_FUZZ_SEED: a number or random"),
+        Err(_) => property.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
             (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
-        })),
+        }),
     }
 }
 
@@ -263,6 +272,7 @@ fn install_panic_hook() {
 /// What one property saw: its slowest case and its largest allocation.
 #[derive(Default)]
 struct Record {
+    /// Cases run, counting shrink steps.
     cases: u64,
     /// How the cases ended, by outcome.
     outcomes: BTreeMap<&'static str, u64>,
@@ -348,11 +358,12 @@ fn fuzz<S: Strategy>(
 ) where
     S::Value: std::fmt::Debug,
 {
+    let seed = seed(name);
     let config = Config {
         cases: cases(),
         failure_persistence: None,
         max_shrink_iters: 2048,
-        rng_seed: seed(name),
+        rng_seed: RngSeed::Fixed(seed),
         ..Config::default()
     };
     let mut runner = TestRunner::new(config);
@@ -361,7 +372,8 @@ fn fuzz<S: Strategy>(
     let result = runner.run(&strategy, |v| property(v, &record));
     let r = record.into_inner().unwrap();
     println!(
-        "fuzz {name}: {} cases in {:?} ({:?}); slowest {:?}: {}; largest allocation {:.1} MiB: {}",
+        "fuzz {name} (seed {seed}): {} runs (cases and shrink steps) in {:?} ({:?}); slowest \
+         {:?}: {}; largest allocation {:.1} MiB: {}",
         r.cases,
         start.elapsed(),
         r.outcomes,
@@ -373,8 +385,8 @@ fn fuzz<S: Strategy>(
     match result {
         Ok(()) => {}
         Err(TestError::Fail(why, value)) => panic!(
-            "fuzz {name} failed (seed {:?}): {why}\n  minimal generated value: {value:?}",
-            seed(name)
+            "fuzz {name} failed (EXTENSOR_FUZZ_SEED={seed} reruns it): {why}\n  minimal \
+             generated value: {value:?}"
         ),
         Err(e) => panic!("fuzz {name}: {e}"),
     }
@@ -864,10 +876,17 @@ fn posture() -> impl Strategy<Value = Posture> {
     ]
 }
 
+/// Scenes up to this many nodes are written to JSON and read back. The round trip goes
+/// through `serde_json::Value`s (about 5 kB a node), so that of the largest scene the model
+/// limits allow (200,000 elements, a 100 MB text) takes about 1 GB and 2-4 s: the cost of
+/// the JSON layer, proportional to the scene, which the budgets of one case are not for.
+const REREAD_NODES: usize = 20_000;
+
 /// Assembles `model` at `posture`, and reads the scene back: what assemble writes must
 /// read. Err(..) only for a broken property; rejections are fine.
 fn assemble_and_reread(model: &Model, posture: Posture) -> Result<&'static str, String> {
     match assemble(model, posture, &loads_of(model)) {
+        Ok(scene) if scene.nodes.len() > REREAD_NODES => Ok("assembled (large)"),
         Ok(scene) => match Scene::from_json(&scene.to_json(None)) {
             Ok(back) if back == scene => Ok("assembled"),
             Ok(_) => Err("the assembled scene reads back different".into()),
@@ -1261,4 +1280,46 @@ fn the_issue_inputs_are_refused_quickly() {
         })
         .unwrap_or_else(|e| panic!("{label}: {e}"));
     }
+}
+
+/// The largest model the limits let through: every string of the full model divided into
+/// elements so fine that the model has just under [`MAX_ELEMENTS`] of them. Loading and
+/// assembling it must stay within the budgets of one case.
+#[test]
+fn the_largest_model_the_limits_allow_assembles_within_budget() {
+    let record = Mutex::new(Record::default());
+    let mut doc = parse(FULL);
+    let strings = &full_model().layout.strings;
+    let per_string = (MAX_ELEMENTS / strings.len()) as f64 * 0.995;
+    for (s, layout) in doc["strings"]
+        .as_array_mut()
+        .unwrap()
+        .iter_mut()
+        .zip(strings)
+    {
+        s["element_length"] = Value::from(layout.rest_length / per_string);
+    }
+    let label = format!("full.json with every string in {per_string:.0} elements");
+    bounded(&record, label.clone(), || {
+        let file: ModelFile = serde_json::from_value(doc).unwrap();
+        let model = Model::from_parts(file, skeleton()).map_err(|e| e.to_string())?;
+        let elements: usize = model
+            .layout
+            .strings
+            .iter()
+            .flat_map(|s| &s.spans)
+            .map(|s| s.elements)
+            .sum();
+        assert!(elements > MAX_ELEMENTS * 9 / 10, "{elements} elements");
+        assemble(&model, Posture::new(45.0, 45.0, 10.0), &loads_of(&model))
+            .map_err(|e| e.to_string())?;
+        Ok("assembled")
+    })
+    .unwrap_or_else(|e| panic!("{label}: {e}"));
+    let r = record.into_inner().unwrap();
+    println!(
+        "{label}: {:?}, {:.1} MiB",
+        r.slowest.0,
+        r.largest.0 as f64 / 1048576.0
+    );
 }

@@ -7,6 +7,7 @@ pub mod merge;
 pub mod moment_arms;
 pub mod montecarlo;
 pub mod reproduce;
+pub mod robustness;
 pub mod scene;
 pub mod sensitivity;
 pub mod solve;
