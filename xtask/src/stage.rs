@@ -47,6 +47,7 @@ impl StageDir {
             .to_string_lossy()
             .into_owned();
         std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        remove_stale(parent, &name);
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&tmp);
         std::fs::create_dir_all(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
@@ -90,6 +91,27 @@ impl StageDir {
     fn forget(&self) {
         if let Ok(mut v) = IN_PROGRESS.lock() {
             v.retain(|p| p != &self.tmp);
+        }
+    }
+}
+
+/// Removes the temporary folders `.NAME.tmp-PID` and `.NAME.old-PID` that a process which
+/// no longer runs (killed before it could clean up) left beside `NAME`.
+fn remove_stale(parent: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let file = e.file_name().to_string_lossy().into_owned();
+        let pid = file
+            .strip_prefix(&format!(".{name}.tmp-"))
+            .or_else(|| file.strip_prefix(&format!(".{name}.old-")))
+            .and_then(|p| p.parse::<u32>().ok());
+        if let Some(pid) = pid
+            && pid != std::process::id()
+            && !Path::new(&format!("/proc/{pid}")).exists()
+        {
+            let _ = std::fs::remove_dir_all(e.path());
         }
     }
 }

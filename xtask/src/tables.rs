@@ -40,13 +40,6 @@ impl<'a, R> Table<'a, R> {
         self
     }
 
-    /// Adds a column of signed integers.
-    pub fn i64(mut self, name: &str, value: impl Fn(&R) -> i64) -> Self {
-        let values: Vec<i64> = self.rows.iter().map(value).collect();
-        self.columns.push(Column::new(name.into(), values));
-        self
-    }
-
     /// The table as a frame.
     pub fn frame(self) -> Result<DataFrame, Box<dyn std::error::Error>> {
         Ok(DataFrame::new_infer_height(self.columns)?)
@@ -138,11 +131,6 @@ impl ReadTable {
                 })
             })
             .collect()
-    }
-
-    /// The frame itself.
-    pub fn frame(&self) -> &DataFrame {
-        &self.df
     }
 }
 

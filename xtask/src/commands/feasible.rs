@@ -121,8 +121,6 @@ pub struct Record {
 pub struct Outcome {
     /// The nominal records.
     pub records: Vec<Record>,
-    /// The summary written to areas.json.
-    pub summary: serde_json::Value,
     /// Solves.
     pub solves: usize,
 }
@@ -385,11 +383,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     write_summary(&stage.path().join("areas.json"), &summary)?;
     stage.commit()?;
     draw(&a.out.join("figures"), &exp, &records)?;
-    Ok(Outcome {
-        records,
-        summary,
-        solves,
-    })
+    Ok(Outcome { records, solves })
 }
 
 fn write_points(records: &[Record], path: &Path) -> Result<(), Box<dyn std::error::Error>> {

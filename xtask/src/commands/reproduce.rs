@@ -518,7 +518,7 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
     let mut cmp = |what: String, a: &Value, b: &Value, rel: f64| match (a.as_f64(), b.as_f64()) {
         (Some(x), Some(y)) => {
             let d = (x - y).abs() / x.abs().max(1e-12);
-            if !(d <= rel) {
+            if d.is_nan() || d > rel {
                 out.push(format!("  {what}: golden {x:.9e}, now {y:.9e} (relative change {d:.2e}, tolerance {rel:.0e})"));
             }
         }

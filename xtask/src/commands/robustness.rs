@@ -16,7 +16,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use extensor_montecarlo::{MonteCarloError, SetResult, Study};
+use extensor_montecarlo::{MonteCarloError, SetResult};
 use extensor_stats::percentiles;
 use rayon::prelude::*;
 use serde_json::json;

@@ -21,7 +21,7 @@ pub struct NetworkArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub posture: String,
     /// Puts EDC, UI, RI and LU at this force (N).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub load: Option<f64>,
     /// Muscle forces, e.g. EDC=2.9,UI=0 (N); these override --load.
     #[arg(long)]

@@ -232,8 +232,6 @@ pub struct Outcome {
     pub line: String,
     /// Time of the derivatives (ms).
     pub derivative_ms: f64,
-    /// Number of parameters.
-    pub parameters: usize,
 }
 
 /// Computes and writes the sensitivities of `a`.
@@ -422,6 +420,5 @@ pub fn execute(a: &SensitivityArgs) -> Result<Outcome, Box<dyn std::error::Error
         kinks: kink_names,
         line,
         derivative_ms,
-        parameters: params.len(),
     })
 }

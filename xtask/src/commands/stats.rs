@@ -284,13 +284,16 @@ pub fn run_anova(a: AnovaArgs) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
+/// A response column and two factor columns.
+type Columns = (Vec<f64>, Vec<String>, Vec<String>);
+
 /// Reads the response and two factor columns of a CSV or Parquet file (by extension).
 fn read_columns(
     path: &Path,
     response: &str,
     fa: &str,
     fb: &str,
-) -> Result<(Vec<f64>, Vec<String>, Vec<String>), Box<dyn std::error::Error>> {
+) -> Result<Columns, Box<dyn std::error::Error>> {
     let name = path.display().to_string();
     let parquet = path
         .extension()

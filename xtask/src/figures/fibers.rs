@@ -270,7 +270,7 @@ where
         }
     }
     if median.is_finite() {
-        if li % 2 == 0 {
+        if li.is_multiple_of(2) {
             chart.draw_series(std::iter::once(
                 EmptyElement::at((x, median))
                     + Circle::new((0, 0), 5, c.filled())

@@ -1,0 +1,753 @@
+//! What a lab relies on when it runs the pipeline unattended: every kind of bad input is an
+//! error naming the file and the key or line, with a non-zero exit and nothing written (an
+//! earlier result stays as it was); a Monte Carlo killed midway leaves the old result, never
+//! a partial table; the batch commands give byte-identical tables on one thread and on two;
+//! a sharded Monte Carlo merged equals an unsharded one; the robustness study runs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn xtask() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_xtask"));
+    c.current_dir(root());
+    c
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("extensor-rel-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str], threads: Option<usize>) -> Output {
+    let mut c = xtask();
+    c.args(args);
+    if let Some(t) = threads {
+        c.env("RAYON_NUM_THREADS", t.to_string());
+    }
+    c.output().unwrap()
+}
+
+/// Asserts that `o` failed and that its error mentions every one of `words`.
+fn assert_refused(o: &Output, words: &[&str]) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "should fail: {err}");
+    for w in words {
+        assert!(err.contains(w), "error should mention {w:?}: {err}");
+    }
+}
+
+/// Every file under `dir` with its bytes, sorted by path (a folder's exact content).
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push((
+                    p.strip_prefix(dir).unwrap().display().to_string(),
+                    std::fs::read(&p).unwrap(),
+                ));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn write(path: &Path, text: &str) {
+    std::fs::write(path, text).unwrap();
+}
+
+/// Model files: a coordinate far beyond any finger (the 1e8 mm that once allocated 15 GB),
+/// a non-finite one, an unknown node, a fixed node inside a bone.
+#[test]
+fn bad_model_files_are_named_and_nothing_is_written() {
+    let dir = temp_dir("model");
+    let full: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("data/models/full.json")).unwrap(),
+    )
+    .unwrap();
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(&str, Edit, Vec<&str>)> = vec![
+        (
+            "coordinate",
+            Box::new(|v| v["nodes"][5]["local"][0] = 1e8.into()),
+            vec!["beyond the limit", "local"],
+        ),
+        (
+            "huge",
+            Box::new(|v| v["nodes"][5]["local"][1] = 9.2e18.into()),
+            vec!["beyond the limit"],
+        ),
+        (
+            "node",
+            Box::new(|v| v["strings"][0]["path"][1] = "nowhere".into()),
+            vec!["unknown node \"nowhere\""],
+        ),
+        (
+            "inside",
+            Box::new(|v| {
+                let n = v["nodes"]
+                    .as_array_mut()
+                    .unwrap()
+                    .iter_mut()
+                    .find(|n| n["name"] == "medial_tendon.ins")
+                    .unwrap();
+                n["local"] = serde_json::json!([5.26, 1.0, 0.0]);
+            }),
+            vec!["medial_tendon.ins", "inside"],
+        ),
+    ];
+    for (tag, edit, words) in cases {
+        let mut v = full.clone();
+        edit(&mut v);
+        v["skeleton"] = root()
+            .join("data/skeleton/middle_finger.json")
+            .display()
+            .to_string()
+            .into();
+        let path = dir.join(format!("{tag}.json"));
+        write(&path, &serde_json::to_string(&v).unwrap());
+        let out = dir.join(format!("{tag}-scene.json"));
+        let o = run(
+            &[
+                "scene",
+                "--model",
+                path.to_str().unwrap(),
+                "--posture",
+                "extension",
+                "--load",
+                "2.9",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            None,
+        );
+        let mut w = words.clone();
+        w.push(path.to_str().unwrap());
+        assert_refused(&o, &w);
+        assert!(!out.exists(), "{tag}: a scene was written");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Parameter files: a phalanx of 0.001 mm, a shaft of 30 mm, pulley b at 40 mm and at 1e6
+/// mm, a rest length of 1e9 mm, an unknown structure: refused at load time, before any
+/// solve, naming the file and the part.
+#[test]
+fn bad_parameter_files_are_named_before_any_solve() {
+    let dir = temp_dir("params");
+    let cases = [
+        (
+            r#"{"schema": "extensor-params/1", "bones": {"proximal": {"length": 0.001}}}"#,
+            "proximal.length",
+        ),
+        (
+            r#"{"schema": "extensor-params/1", "bones": {"proximal": {"radius": 30}}}"#,
+            "proximal.radius",
+        ),
+        (
+            r#"{"schema": "extensor-params/1", "pulleys": {"b": {"radius": 40}}}"#,
+            "\"b\".radius",
+        ),
+        (
+            r#"{"schema": "extensor-params/1", "pulleys": {"b": {"radius": 1e6}}}"#,
+            "\"b\".radius",
+        ),
+        (
+            r#"{"schema": "extensor-params/1", "strings": {"terminal_tendon": {"rest_length": 1e9}}}"#,
+            "terminal_tendon",
+        ),
+        (
+            r#"{"schema": "extensor-params/1", "structures": {"no_such": {"youngs_modulus": 100}}}"#,
+            "structures.no_such",
+        ),
+        (r#"{"schema": "extensor-params/1", "kappa": -1}"#, "kappa"),
+        (r#"{"schema": "extensor-params/2"}"#, "schema"),
+    ];
+    for (i, (text, key)) in cases.iter().enumerate() {
+        let p = dir.join(format!("p{i}.json"));
+        write(&p, text);
+        let out = dir.join(format!("s{i}.json"));
+        let start = std::time::Instant::now();
+        let o = run(
+            &[
+                "scene",
+                "--model",
+                "full",
+                "--posture",
+                "extension",
+                "--load",
+                "2.9",
+                "--params",
+                p.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            None,
+        );
+        assert_refused(&o, &[p.to_str().unwrap(), key]);
+        assert!(!out.exists());
+        assert!(
+            start.elapsed().as_secs_f64() < 10.0,
+            "case {i} took {:?}",
+            start.elapsed()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Command-line values: a posture a finger cannot take, a negative load, `--sets 0`,
+/// `--shard 3/2`, an unknown parameter name.
+#[test]
+fn bad_command_line_values_are_named() {
+    let dir = temp_dir("cli");
+    let out = dir.join("x.json");
+    let o = out.to_str().unwrap();
+    assert_refused(
+        &run(
+            &[
+                "scene",
+                "--model",
+                "full",
+                "--posture",
+                "200,0,0",
+                "--out",
+                o,
+            ],
+            None,
+        ),
+        &["mcp = 200", "range"],
+    );
+    assert_refused(
+        &run(
+            &[
+                "scene",
+                "--model",
+                "full",
+                "--posture",
+                "extension",
+                "--load",
+                "-1",
+                "--out",
+                o,
+            ],
+            None,
+        ),
+        &["--load -1"],
+    );
+    assert_refused(
+        &run(
+            &[
+                "scene",
+                "--model",
+                "full",
+                "--posture",
+                "extension",
+                "--muscles",
+                "EDC=abc",
+                "--out",
+                o,
+            ],
+            None,
+        ),
+        &["EDC=abc"],
+    );
+    let d = dir.to_str().unwrap();
+    assert_refused(
+        &run(&["montecarlo", "--sets", "0", "--out", d], None),
+        &["--sets 0"],
+    );
+    assert_refused(
+        &run(&["montecarlo", "--shard", "3/2", "--out", d], None),
+        &["--shard", "3/2"],
+    );
+    assert_refused(
+        &run(&["montecarlo", "--shard", "0/2", "--out", d], None),
+        &["--shard"],
+    );
+    assert_refused(
+        &run(
+            &[
+                "sensitivity",
+                "--model",
+                "full",
+                "--posture",
+                "extension",
+                "--load",
+                "2.9",
+                "--wrt",
+                "E.nothing",
+                "--out",
+                d,
+            ],
+            None,
+        ),
+        &["--wrt", "E.nothing"],
+    );
+    assert!(!out.exists());
+    assert!(!dir.join("montecarlo").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Experiment files and strain data: errors name the file and the key or line and column,
+/// and an earlier result in the output folder is left exactly as it was.
+#[test]
+fn bad_experiments_and_strain_files_leave_earlier_results_alone() {
+    let dir = temp_dir("exp");
+    let d = dir.to_str().unwrap();
+    // An earlier result.
+    assert!(
+        run(&["montecarlo", "--sets", "2", "--out", d], None)
+            .status
+            .success()
+    );
+    let before = snapshot(&dir);
+    let mc: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("experiments/montecarlo.json")).unwrap(),
+    )
+    .unwrap();
+    for (tag, key, edit) in [
+        ("sets", "sets", serde_json::json!(0)),
+        ("loads", "loads_n[0]", serde_json::json!(-2.9)),
+        ("range", "ranges.bone_length_mm", serde_json::json!(-1)),
+    ] {
+        let mut v = mc.clone();
+        match key {
+            "sets" => v["sets"] = edit,
+            "loads_n[0]" => v["loads_n"][0] = edit,
+            _ => v["ranges"]["bone_length_mm"] = edit,
+        }
+        let p = dir.join(format!("{tag}.json"));
+        write(&p, &serde_json::to_string(&v).unwrap());
+        assert_refused(
+            &run(
+                &[
+                    "montecarlo",
+                    "--experiment",
+                    p.to_str().unwrap(),
+                    "--out",
+                    d,
+                ],
+                None,
+            ),
+            &[p.to_str().unwrap(), key],
+        );
+    }
+    let bad_csv = dir.join("lab.csv");
+    write(
+        &bad_csv,
+        "condition,mcp_deg,pip_deg,dip_deg,EDC_n,structure,strain\nc1,10,10,10,2.9,extensor_medial_band,0.01\nc2,10,10,10,-1,terminal_tendon,0.01\n",
+    );
+    assert_refused(
+        &run(
+            &["identify", "--data", bad_csv.to_str().unwrap(), "--out", d],
+            None,
+        ),
+        &["lab.csv", "line 3", "EDC_n", "negative"],
+    );
+    write(
+        &bad_csv,
+        "condition,mcp_deg,pip_deg,dip_deg,EDC_n,structure,strain\nc1,10,10,10,2.9,hood,0.01\n",
+    );
+    assert_refused(
+        &run(
+            &["identify", "--data", bad_csv.to_str().unwrap(), "--out", d],
+            None,
+        ),
+        &["lab.csv", "line 2", "structure"],
+    );
+    std::fs::remove_file(&bad_csv).unwrap();
+    for f in ["sets.json", "loads.json", "range.json"] {
+        std::fs::remove_file(dir.join(f)).unwrap();
+    }
+    assert_eq!(
+        before,
+        snapshot(&dir),
+        "a failed run changed the output folder"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `anova` on a user's file: a missing column, a non-numeric response, NaN, an unbalanced
+/// design, each named; and a good CSV with text factor levels gives R's table.
+#[test]
+fn anova_input_is_checked() {
+    let dir = temp_dir("anova");
+    let f = dir.join("t.csv");
+    let good = "y,a,b\n1,x,p\n2,x,p\n3,x,q\n5,x,q\n2,z,p\n4,z,p\n7,z,q\n9,z,q\n";
+    write(&f, good);
+    let fs = f.to_str().unwrap();
+    let o = run(
+        &[
+            "anova",
+            "--input",
+            fs,
+            "--response",
+            "y",
+            "--factors",
+            "a,b",
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("a:b") && table.contains("Residuals"),
+        "{table}"
+    );
+    assert_refused(
+        &run(
+            &[
+                "anova",
+                "--input",
+                fs,
+                "--response",
+                "w",
+                "--factors",
+                "a,b",
+            ],
+            None,
+        ),
+        &["no column \"w\""],
+    );
+    assert_refused(
+        &run(
+            &["anova", "--input", fs, "--response", "y", "--factors", "a"],
+            None,
+        ),
+        &["--factors"],
+    );
+    write(&f, &good.replace("3,x,q", "abc,x,q"));
+    assert_refused(
+        &run(
+            &[
+                "anova",
+                "--input",
+                fs,
+                "--response",
+                "y",
+                "--factors",
+                "a,b",
+            ],
+            None,
+        ),
+        &["line 4", "not a number"],
+    );
+    write(&f, &good.replace("3,x,q", "NaN,x,q"));
+    assert_refused(
+        &run(
+            &[
+                "anova",
+                "--input",
+                fs,
+                "--response",
+                "y",
+                "--factors",
+                "a,b",
+            ],
+            None,
+        ),
+        &["line 4", "finite"],
+    );
+    write(&f, &good.replace("9,z,q\n", ""));
+    assert_refused(
+        &run(
+            &[
+                "anova",
+                "--input",
+                fs,
+                "--response",
+                "y",
+                "--factors",
+                "a,b",
+            ],
+            None,
+        ),
+        &["unbalanced"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A Monte Carlo killed with SIGKILL midway leaves the earlier result exactly as it was (its
+/// folder is renamed into place only when complete), never a partial table; the next run
+/// cleans up the dead run's temporary folder.
+#[test]
+fn a_killed_run_leaves_the_old_result() {
+    let dir = temp_dir("kill");
+    let d = dir.to_str().unwrap();
+    assert!(
+        run(&["montecarlo", "--sets", "2", "--out", d], None)
+            .status
+            .success()
+    );
+    let before = snapshot(&dir.join("montecarlo"));
+    let mut child = xtask()
+        .args(["montecarlo", "--sets", "60", "--out", d])
+        .spawn()
+        .unwrap();
+    // Long enough to be solving, too short to finish (60 sets take ~15 s here).
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run finished before it was killed"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(
+        before,
+        snapshot(&dir.join("montecarlo")),
+        "the killed run changed the result"
+    );
+    assert!(
+        run(&["montecarlo", "--sets", "1", "--out", d], None)
+            .status
+            .success()
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".montecarlo."))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn without(mut v: serde_json::Value, keys: &[&str]) -> serde_json::Value {
+    for k in keys {
+        v.as_object_mut().unwrap().remove(*k);
+    }
+    v
+}
+
+/// The batch commands on one thread and on two: the Monte Carlo's tables and summary, the
+/// feasible sets' points, and the identification (a small swarm) are the same byte for
+/// byte (the summaries apart from their run's provenance and timing).
+#[test]
+fn one_and_two_threads_write_the_same_results() {
+    let dir = temp_dir("threads");
+    let identify: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("experiments/identify.json")).unwrap(),
+    )
+    .unwrap();
+    let mut small = identify.clone();
+    small["swarm"]["particles"] = 4.into();
+    small["swarm"]["iterations"] = 1.into();
+    small["refine"]["max_iterations"] = 2.into();
+    let exp = dir.join("identify.json");
+    write(&exp, &serde_json::to_string(&small).unwrap());
+    let mut outs = Vec::new();
+    for t in [1, 2] {
+        let o = dir.join(format!("t{t}"));
+        let os = o.to_str().unwrap();
+        for args in [
+            vec!["montecarlo", "--sets", "3", "--out", os],
+            vec!["feasible", "--out", os],
+            vec![
+                "identify",
+                "--experiment",
+                exp.to_str().unwrap(),
+                "--out",
+                os,
+            ],
+        ] {
+            let r = run(&args, Some(t));
+            assert!(
+                r.status.success(),
+                "{args:?}: {}",
+                String::from_utf8_lossy(&r.stderr)
+            );
+        }
+        outs.push(o);
+    }
+    let read = |p: PathBuf| std::fs::read(p).unwrap();
+    for f in [
+        "montecarlo/fiber_forces.parquet",
+        "montecarlo/bundle_means.parquet",
+        "montecarlo/sets.parquet",
+        "montecarlo/solves.parquet",
+        "montecarlo/summary.json",
+        "feasible/points.parquet",
+        "identified_params.json",
+    ] {
+        assert!(
+            read(outs[0].join(f)) == read(outs[1].join(f)),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+    let json = |p: PathBuf| -> serde_json::Value { serde_json::from_slice(&read(p)).unwrap() };
+    assert_eq!(
+        without(
+            json(outs[0].join("identification.json")),
+            &["timing", "provenance"]
+        ),
+        without(
+            json(outs[1].join("identification.json")),
+            &["timing", "provenance"]
+        )
+    );
+    assert_eq!(
+        without(json(outs[0].join("feasible/areas.json")), &["provenance"]),
+        without(json(outs[1].join("feasible/areas.json")), &["provenance"])
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Five sets in two shards, merged, equal five sets in one run, byte for byte; merging one
+/// shard alone, or one twice, is refused naming the shard.
+#[test]
+fn shards_merge_into_what_one_run_writes() {
+    let dir = temp_dir("shards");
+    let (whole, parts, merged) = (dir.join("whole"), dir.join("parts"), dir.join("merged"));
+    assert!(
+        run(
+            &[
+                "montecarlo",
+                "--sets",
+                "5",
+                "--out",
+                whole.to_str().unwrap()
+            ],
+            None
+        )
+        .status
+        .success()
+    );
+    for k in ["1/2", "2/2"] {
+        assert!(
+            run(
+                &[
+                    "montecarlo",
+                    "--sets",
+                    "5",
+                    "--shard",
+                    k,
+                    "--out",
+                    parts.to_str().unwrap()
+                ],
+                None
+            )
+            .status
+            .success()
+        );
+    }
+    let o = run(
+        &[
+            "merge",
+            parts.to_str().unwrap(),
+            "--out",
+            merged.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "fiber_forces.parquet",
+        "bundle_means.parquet",
+        "sets.parquet",
+        "solves.parquet",
+        "summary.json",
+    ] {
+        assert!(
+            std::fs::read(whole.join("montecarlo").join(f)).unwrap()
+                == std::fs::read(merged.join("montecarlo").join(f)).unwrap(),
+            "{f}: merged differs from one run"
+        );
+    }
+    let one = parts.join("montecarlo-shard-1-of-2");
+    assert_refused(
+        &run(
+            &[
+                "merge",
+                one.to_str().unwrap(),
+                "--out",
+                dir.join("m2").to_str().unwrap(),
+            ],
+            None,
+        ),
+        &["missing shard(s) 2 of 2"],
+    );
+    assert_refused(
+        &run(
+            &[
+                "merge",
+                one.to_str().unwrap(),
+                one.to_str().unwrap(),
+                "--out",
+                dir.join("m3").to_str().unwrap(),
+            ],
+            None,
+        ),
+        &["given twice"],
+    );
+    // Parts of another run (another seed) are refused.
+    let other = dir.join("other");
+    assert!(
+        run(
+            &[
+                "montecarlo",
+                "--sets",
+                "5",
+                "--seed",
+                "7",
+                "--shard",
+                "2/2",
+                "--out",
+                other.to_str().unwrap()
+            ],
+            None
+        )
+        .status
+        .success()
+    );
+    assert_refused(
+        &run(
+            &[
+                "merge",
+                one.to_str().unwrap(),
+                other.join("montecarlo-shard-2-of-2").to_str().unwrap(),
+                "--out",
+                dir.join("m4").to_str().unwrap(),
+            ],
+            None,
+        ),
+        &["differs"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The robustness study on a reduced count: every solve of 3 sets per range converges and
+/// the summary says so.
+#[test]
+fn the_robustness_study_runs_on_a_reduced_count() {
+    let dir = temp_dir("robust");
+    let o = run(
+        &["robustness", "--sets", "3", "--out", dir.to_str().unwrap()],
+        None,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("robustness/summary.json")).unwrap(),
+    )
+    .unwrap();
+    for g in s["groups"].as_array().unwrap() {
+        assert_eq!(g["sets"], 3);
+        assert_eq!(g["failed"], 0, "{g}");
+        assert_eq!(g["converged"], 18);
+    }
+    assert!(dir.join("figures/robustness.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
