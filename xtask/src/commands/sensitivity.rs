@@ -4,7 +4,8 @@
 //! Writes DIR/sensitivity/MODEL_POSTURE.parquet, one row per (output, parameter): output,
 //! output_value, parameter, parameter_value, derivative (output unit per parameter unit) and
 //! elasticity d ln y / d ln p; DIR/sensitivity/MODEL_POSTURE.json (the solve, the kinks, the
-//! largest elasticities first) and the heat map DIR/figures/sensitivity_MODEL_POSTURE.
+//! largest elasticities first, among outputs not near zero: see [`ranking_floor`]) and the
+//! heat map DIR/figures/sensitivity_MODEL_POSTURE.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -83,6 +84,19 @@ pub struct Row {
     pub derivative: f64,
     /// d ln output / d ln parameter (NaN where the output or the parameter is 0).
     pub elasticity: f64,
+}
+
+/// Outputs smaller than this are left out of the ranking of the largest elasticities (they
+/// stay in the table): a nearly slack bundle's elasticity is huge for a tiny derivative.
+/// 0.05 N for forces, 0.5 N·mm for torques, 1e-4 for strains.
+pub fn ranking_floor(output: &str) -> f64 {
+    if output.starts_with("strain_") {
+        1e-4
+    } else if output.ends_with("_nmm") {
+        0.5
+    } else {
+        0.05
+    }
 }
 
 /// The default parameters of `model` under `scene`'s loads.
@@ -340,7 +354,10 @@ pub fn execute(a: &SensitivityArgs) -> Result<Outcome, Box<dyn std::error::Error
         .f64("derivative", |r| r.derivative)
         .f64("elasticity", |r| r.elasticity)
         .write_parquet(&dir.join(format!("{stem}.parquet")))?;
-    let mut ranked: Vec<&Row> = rows.iter().filter(|r| r.elasticity.is_finite()).collect();
+    let mut ranked: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.elasticity.is_finite() && r.output_value.abs() >= ranking_floor(&r.output))
+        .collect();
     ranked.sort_by(|a, b| b.elasticity.abs().total_cmp(&a.elasticity.abs()));
     let kink_names: Vec<String> = kinks
         .iter()
