@@ -8,7 +8,7 @@
 //! predicted strain of a row is the strain of its structure: the total stretch of the
 //! structure's elements over their total rest length ([`structure_strain`]).
 
-use extensor_model::network::{Model, Params, ScenePatch, assemble};
+use extensor_model::network::{Loads, Model, Params, ScenePatch, assemble};
 use extensor_model::scene::Scene;
 use extensor_model::sensitivity::{SceneDirection, structure_strain};
 use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
@@ -45,6 +45,8 @@ pub struct Problem {
     pub data: StrainData,
     /// Solver settings.
     pub opts: SolverOptions,
+    /// The muscles that pull in some condition (the others' strings are left out).
+    pub active: Vec<String>,
     cases: Vec<Case>,
     /// Residual weights, one per row: 1/SD where the data give an SD, else 1.
     weights: Vec<f64>,
@@ -129,10 +131,32 @@ impl Problem {
         data: StrainData,
         opts: SolverOptions,
     ) -> Result<Problem, IdentifyError> {
-        let base_model = base.apply(&model, "base parameters")?;
+        // Only the muscles that pull in some condition matter: the parts of the network none
+        // of them reach (unloaded flexors) carry nothing and are left out
+        // (Model::restricted_to).
+        let active: Vec<String> = model
+            .file
+            .muscles
+            .iter()
+            .filter(|m| {
+                data.conditions
+                    .iter()
+                    .any(|c| c.loads.get(&m.name).is_some_and(|f| *f > 0.0))
+            })
+            .map(|m| m.name.clone())
+            .collect();
+        let base_model = base
+            .apply(&model, "base parameters")?
+            .restricted_to(&active);
         let mut cases = Vec::with_capacity(data.conditions.len());
         for (ci, c) in data.conditions.iter().enumerate() {
-            let scene = assemble(&base_model, c.posture, &c.loads)?;
+            let loads: Loads = c
+                .loads
+                .iter()
+                .filter(|(m, _)| active.contains(m))
+                .map(|(m, f)| (m.clone(), *f))
+                .collect();
+            let scene = assemble(&base_model, c.posture, &loads)?;
             let patch = ScenePatch::new(&base_model, &scene)?;
             let eq = SceneSolver::new(&scene)
                 .solve(&scene, None, &opts)
@@ -160,6 +184,7 @@ impl Problem {
             .map(|r| r.sd.map_or(1.0, |s| 1.0 / s))
             .collect();
         Ok(Problem {
+            active,
             model,
             base,
             base_model,
@@ -215,7 +240,10 @@ impl Problem {
 
     /// The model at `x`.
     pub fn model_at(&self, x: &[f64]) -> Result<Model, ModelError> {
-        self.params(x).apply(&self.model, "free parameters")
+        Ok(self
+            .params(x)
+            .apply(&self.model, "free parameters")?
+            .restricted_to(&self.active))
     }
 
     /// The weighted root-mean-square error of predictions against the data:

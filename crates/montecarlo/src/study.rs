@@ -158,7 +158,11 @@ impl Study {
         postures: Vec<(String, Posture)>,
         opts: SolverOptions,
     ) -> Result<Study, MonteCarloError> {
-        let base_model = base.apply(&model, "base parameters")?;
+        // Only the experiment's muscles pull: the parts of the network none of them reach
+        // (the unloaded flexors) carry nothing and are left out (Model::restricted_to).
+        let base_model = base
+            .apply(&model, "base parameters")?
+            .restricted_to(&experiment.muscles);
         for m in &experiment.muscles {
             if !base_model.file.muscles.iter().any(|x| &x.name == m) {
                 return Err(MonteCarloError::Mismatch(format!(
@@ -290,7 +294,8 @@ impl Study {
             .map_err(|source| MonteCarloError::ImpossibleSet {
                 set: set_id,
                 source,
-            })?;
+            })?
+            .restricted_to(&self.experiment.muscles);
         let mut out = SetResult {
             set_id,
             perturbed,

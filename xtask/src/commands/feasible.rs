@@ -291,12 +291,16 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         let path = paths::model(m);
         files.push(InputFile::of("model", &path)?);
         let model = Model::load(&path)?;
-        let applied = restrict(&base, &model).apply(
-            &model,
-            &a.params
-                .as_ref()
-                .map_or("-".into(), |p| p.display().to_string()),
-        )?;
+        // Only the experiment's muscles pull: the rest of the network is left out
+        // (Model::restricted_to: it carries nothing).
+        let applied = restrict(&base, &model)
+            .apply(
+                &model,
+                &a.params
+                    .as_ref()
+                    .map_or("-".into(), |p| p.display().to_string()),
+            )?
+            .restricted_to(&exp.muscles);
         raw.push(model);
         models.push(applied);
     }
@@ -342,7 +346,11 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
                         .cloned()
                         .collect();
                     let p = extensor_montecarlo::perturb::params_of(&restrict(&base, m), &kept);
-                    set_models.push(p.apply(m, &format!("set {k}")).map_err(|e| e.to_string())?);
+                    set_models.push(
+                        p.apply(m, &format!("set {k}"))
+                            .map_err(|e| e.to_string())?
+                            .restricted_to(&exp.muscles),
+                    );
                 }
                 let r = solve_all(&exp, &set_models, &postures, &opts, &|| {})
                     .map_err(|e| format!("set {k}: {e}"))?;

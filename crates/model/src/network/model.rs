@@ -165,6 +165,81 @@ impl Model {
         Ok(model)
     }
 
+    /// The model without the strings that none of `muscles` can pull: those of every
+    /// connected part of the network (strings joined through free nodes) that holds no node
+    /// of one of these muscles, with their named nodes and their muscles. For a batch in
+    /// which only `muscles` ever pull, this changes no result: with no force on it, a part
+    /// that is attached to the bones at most at fixed nodes has all its elements slack at
+    /// equilibrium (its free ends can always move to make them so), so it puts no force on
+    /// anything; only its nodes' resting places, which nothing determines, go. Solves are
+    /// faster without them (an unloaded flexor's slack chain costs a Newton solve tens of
+    /// iterations). The layout of the strings that stay is unchanged.
+    pub fn restricted_to(&self, muscles: &[String]) -> Model {
+        let f = &self.file;
+        let fixed: HashSet<&str> = f
+            .nodes
+            .iter()
+            .filter(|n| n.fixed)
+            .map(|n| n.name.as_str())
+            .collect();
+        // Union-find over strings: two strings are joined when they share a free node.
+        let mut parent: Vec<usize> = (0..f.strings.len()).collect();
+        fn find(p: &mut [usize], i: usize) -> usize {
+            let mut r = i;
+            while p[r] != r {
+                r = p[r];
+            }
+            let mut j = i;
+            while p[j] != r {
+                let next = p[j];
+                p[j] = r;
+                j = next;
+            }
+            r
+        }
+        let mut owner: HashMap<&str, usize> = HashMap::new();
+        for (i, s) in f.strings.iter().enumerate() {
+            for n in s.path.iter().filter(|n| !fixed.contains(n.as_str())) {
+                if let Some(&j) = owner.get(n.as_str()) {
+                    let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                    parent[a] = b;
+                } else {
+                    owner.insert(n.as_str(), i);
+                }
+            }
+        }
+        let mut live: HashSet<usize> = HashSet::new();
+        for m in f.muscles.iter().filter(|m| muscles.contains(&m.name)) {
+            if let Some(&i) = owner.get(m.node.as_str()) {
+                live.insert(find(&mut parent, i));
+            }
+        }
+        let keep: Vec<bool> = (0..f.strings.len())
+            .map(|i| live.contains(&find(&mut parent, i)))
+            .collect();
+        let mut out = self.clone();
+        let mut k = 0;
+        out.file.strings.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
+        let mut k = 0;
+        out.layout.strings.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
+        let used: HashSet<&str> = out
+            .file
+            .strings
+            .iter()
+            .flat_map(|s| s.path.iter().map(String::as_str))
+            .collect();
+        let used: HashSet<String> = used.into_iter().map(str::to_string).collect();
+        out.file.nodes.retain(|n| used.contains(&n.name));
+        out.file.muscles.retain(|m| used.contains(&m.node));
+        out
+    }
+
     /// The index of a string by name in the model file (and its layout).
     pub fn string_index(&self, name: &str) -> Option<usize> {
         self.file.strings.iter().position(|s| s.name == name)

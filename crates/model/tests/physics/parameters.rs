@@ -264,3 +264,57 @@ fn impossible_geometry_is_refused_at_load_time() {
         assert!(e.contains("bad.json") && e.contains(key), "{key}: {e}");
     }
 }
+
+/// Leaving out the parts of the network that no loaded muscle reaches (the unloaded
+/// flexors) leaves every force where it was: with no force on them their elements are all
+/// slack at equilibrium, so they put nothing on the bones. Tendon forces and joint torques
+/// agree to the solver's tolerance (1e-6 N per node, ~1e-5 N and 1e-4 N·mm here), and the
+/// flexors' strings, nodes and muscles are gone.
+#[test]
+fn leaving_out_what_no_muscle_pulls_changes_no_force() {
+    let study: Vec<String> = ["EDC", "UI", "RI", "LU"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for name in ["full", "trivial"] {
+        let base = model(name);
+        let small = base.restricted_to(&study);
+        assert!(
+            small
+                .file
+                .strings
+                .iter()
+                .all(|s| s.structure != "fds" && s.structure != "fdp")
+        );
+        assert!(small.file.muscles.iter().all(|m| study.contains(&m.name)));
+        assert_eq!(small.layout.strings.len(), small.file.strings.len());
+        assert!(small.file.strings.len() < base.file.strings.len());
+        small.validate().unwrap();
+        for posture in [
+            Posture::new(10.0, 10.0, 10.0),
+            Posture::new(90.0, 90.0, 80.0),
+        ] {
+            let a = assemble(&base, posture, &loads()).unwrap();
+            let b = assemble(&small, posture, &loads()).unwrap();
+            assert!(b.nodes.len() < a.nodes.len());
+            let opts = extensor_model::SolverOptions::default();
+            let ea = extensor_model::solve(&a, &opts).unwrap();
+            let eb = extensor_model::solve(&b, &opts).unwrap();
+            for s in ["medial_tendon", "terminal_tendon"] {
+                let fa = ea.readout.structure_attachment_forces[s];
+                let fb = eb.readout.structure_attachment_forces[s];
+                assert!(
+                    (fa - fb).norm() < 1e-5,
+                    "{name} {posture:?} {s}: {fa:?} vs {fb:?}"
+                );
+            }
+            for (j, t) in &ea.readout.joint_torques {
+                assert!(
+                    (t - eb.readout.joint_torques[j]).abs() < 1e-4,
+                    "{name} {j}: {t} vs {}",
+                    eb.readout.joint_torques[j]
+                );
+            }
+        }
+    }
+}
