@@ -1,0 +1,276 @@
+#!/usr/bin/env bash
+# End-to-end test of the SLURM scripts on this machine alone:
+#   1. installs slurm-wlm and munge from the distribution's packages if they are missing;
+#   2. starts a private one-node cluster (munged, slurmctld, slurmd, as root, in the
+#      foreground in the background: no systemd needed) with its config, keys, spool, state
+#      and logs in one temporary folder, on free ports: nothing in /etc is written and a SLURM
+#      or munge already running on the machine is not touched;
+#   3. submits SETS sets in SHARDS array tasks with submit.sh, waits for the merge job;
+#   4. runs the same sets unsharded and compares every file of the two montecarlo/ folders
+#      (Parquet tables, summary.json, failed/) byte for byte with cmp; only run.json (wall
+#      time, command line) may differ;
+#   5. prints the time of each phase, stops the daemons it started (trap on EXIT).
+# Exits non-zero on any failure. Run it as root (apt-get, and slurmd runs the jobs).
+#
+#   bash scripts/slurm/test-local.sh
+#
+# Environment: XTASK (default target/debug/xtask of this repository: build it first),
+# SETS=6 SHARDS=3, TIMEOUT=600 (seconds to wait for the jobs), KEEP=1 keeps the temporary
+# folder even when the test passes (it is always kept when it fails), TEST_ARRAY_OPTS (sbatch
+# options of the array job; default "--cpus-per-task=1 --time=00:10:00", empty: the
+# #SBATCH lines of montecarlo.sbatch as they are).
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+repo=$(cd "$here/../.." && pwd)
+XTASK=${XTASK:-$repo/target/debug/xtask}
+SETS=${SETS:-6}
+SHARDS=${SHARDS:-3}
+TIMEOUT=${TIMEOUT:-600}
+
+now() { date +%s.%N; }
+since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
+t_start=$(now)
+phases=()
+phase_start=$t_start
+phase_name=""
+phase() { # ends the current phase (if any) and starts the next
+  if [ -n "$phase_name" ]; then
+    local took
+    took=$(since "$phase_start")
+    phases+=("$(printf '%-28s %7s s' "$phase_name" "$took")")
+    echo "   ($phase_name: $took s)"
+  fi
+  phase_name=$1
+  phase_start=$(now)
+  [ -n "$phase_name" ] && echo "== $phase_name"
+  return 0
+}
+checks=0
+pass() { checks=$((checks + 1)); echo "ok: $*"; }
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+[ "$(id -u)" -eq 0 ] || fail "run as root (installs packages, starts slurmd)"
+[ -x "$XTASK" ] || fail "$XTASK is missing: build it first (cargo build -p xtask)"
+
+# ---------------------------------------------------------------------------------------------
+phase "install slurm-wlm, munge"
+need=(slurm-wlm munge)
+missing=()
+for p in "${need[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq "${missing[@]}" >/dev/null
+else
+  echo "already installed: ${need[*]}"
+fi
+for c in munged munge slurmctld slurmd sbatch sinfo scontrol squeue scancel; do
+  command -v "$c" >/dev/null || fail "$c not found after installing ${need[*]}"
+done
+echo "$(slurmctld -V), $(munged -V 2>&1 | head -n1)"
+
+# ---------------------------------------------------------------------------------------------
+phase "start a one-node cluster"
+T=$(mktemp -d "${TMPDIR:-/tmp}/extensor-slurm-test.XXXXXX")
+# munged refuses a socket in a folder that others cannot traverse (mktemp makes it 0700).
+chmod 755 "$T"
+echo "state, logs and outputs: $T"
+mkdir -p "$T/etc" "$T/munge" "$T/state" "$T/spool" "$T/log" "$T/run"
+
+pids=()
+cleanup() {
+  local rc=$?
+  trap - EXIT
+  set +e
+  if [ -n "${SLURM_CONF:-}" ] && [ ${#pids[@]} -gt 1 ]; then
+    scancel --user="$(id -un)" >/dev/null 2>&1 # our private cluster holds only our jobs
+    for _ in 1 2 3 4 5 6 7 8 9 10; do
+      [ -z "$(squeue -h 2>/dev/null)" ] && break
+      sleep 1
+    done
+  fi
+  # Stop in reverse order of start: slurmd, slurmctld, munged.
+  for ((i = ${#pids[@]} - 1; i >= 0; i--)); do
+    kill "${pids[$i]}" 2>/dev/null
+  done
+  for p in "${pids[@]}"; do
+    for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -9 "$p" 2>/dev/null
+    wait "$p" 2>/dev/null
+  done
+  [ ${#pids[@]} -gt 0 ] && echo "stopped the daemons started (pids ${pids[*]})"
+  if [ "$rc" -ne 0 ]; then
+    echo "test-local.sh FAILED (exit $rc); everything is in $T:" >&2
+    for f in "$T"/log/* "$T"/out/logs/*; do
+      [ -f "$f" ] || continue
+      echo "---- $f (last lines)" >&2
+      tail -n 15 "$f" >&2
+    done
+  elif [ "${KEEP:-0}" = 1 ]; then
+    echo "kept $T"
+  else
+    rm -rf "$T"
+  fi
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# Munge: a key and a daemon of our own, on a socket in $T.
+sock=$T/munge/munge.socket
+if command -v mungekey >/dev/null; then
+  mungekey --create --keyfile="$T/munge/munge.key"
+else # munge < 0.5.14 has no mungekey; any 1 KiB of randomness is a key
+  dd if=/dev/urandom of="$T/munge/munge.key" bs=1024 count=1 status=none
+fi
+chmod 600 "$T/munge/munge.key"
+munged --foreground --socket="$sock" --key-file="$T/munge/munge.key" \
+  --log-file="$T/log/munged.log" --pid-file="$T/run/munged.pid" \
+  --seed-file="$T/munge/munged.seed" >"$T/log/munged.out" 2>&1 &
+pids+=($!)
+for _ in $(seq 100); do [ -S "$sock" ] && break; sleep 0.1; done
+munge --socket="$sock" -n | unmunge --socket="$sock" >/dev/null ||
+  fail "munge does not work (see $T/log/munged.log)"
+pass "munged runs (socket $sock)"
+
+# Two free TCP ports (a SLURM already on the machine keeps 6817/6818).
+port_used() { (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
+free_port() {
+  local p=$1
+  while port_used "$p" || [ "$p" = "${2:-}" ]; do p=$((p + 1)); done
+  echo "$p"
+}
+ctld_port=$(free_port 16817)
+d_port=$(free_port $((ctld_port + 1)) "$ctld_port")
+
+node=$(hostname -s)
+cpus=$(nproc)
+mem=$(free -m | awk '/^Mem:/ { print $2 }')
+mkdir -p "$T/spool/slurmd"
+cat >"$T/etc/slurm.conf" <<CONF
+# A one-node cluster for scripts/slurm/test-local.sh (SLURM $(slurmctld -V | awk '{print $2}')).
+ClusterName=extensortest
+SlurmctldHost=$node(127.0.0.1)
+SlurmctldPort=$ctld_port
+SlurmdPort=$d_port
+AuthType=auth/munge
+CredType=cred/munge
+AuthInfo=socket=$sock
+SlurmUser=root
+SlurmdUser=root
+StateSaveLocation=$T/state
+SlurmdSpoolDir=$T/spool/slurmd
+SlurmctldPidFile=$T/run/slurmctld.pid
+SlurmdPidFile=$T/run/slurmd.pid
+SlurmctldLogFile=$T/log/slurmctld.log
+SlurmdLogFile=$T/log/slurmd.log
+# No mail is sent (the default mail program is not installed, and slurmctld says so).
+MailProg=/bin/true
+MpiDefault=none
+# No cgroups in a container: track processes by parent pid, bind nothing.
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+SchedulerType=sched/backfill
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core_Memory
+ReturnToService=2
+# Keep finished jobs' records (scontrol show job is how we learn how they ended: no sacct).
+MinJobAge=3600
+PropagateResourceLimits=NONE
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
+PartitionName=test Nodes=$node Default=YES MaxTime=INFINITE State=UP
+CONF
+export SLURM_CONF=$T/etc/slurm.conf
+echo "slurm.conf: node $node, $cpus CPUs, $mem MB, ports $ctld_port/$d_port"
+
+# -D: stay in the foreground (as children of this script, stopped by the trap); what they
+# print before their log file is open goes to *.out.
+slurmctld -D -f "$SLURM_CONF" >"$T/log/slurmctld.out" 2>&1 &
+pids+=($!)
+slurmd -D -f "$SLURM_CONF" -N "$node" >"$T/log/slurmd.out" 2>&1 &
+pids+=($!)
+state=""
+for _ in $(seq 120); do
+  for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null || fail "a daemon (pid $p) exited: see $T/log"; done
+  state=$(sinfo -h -n "$node" -o %t 2>/dev/null || true)
+  [ "$state" = idle ] && break
+  sleep 0.5
+done
+[ "$state" = idle ] || fail "node $node is not idle after 60 s (sinfo says '$state')"
+pass "slurmctld and slurmd up, node $node idle"
+
+# ---------------------------------------------------------------------------------------------
+phase "array job + merge (sbatch)"
+cd "$T"
+# One CPU per task by default, so that two tasks run at once on a 2-CPU machine.
+submitted=$(SETS=$SETS SHARDS=$SHARDS OUT=$T/out XTASK=$XTASK \
+  ARRAY_OPTS="${TEST_ARRAY_OPTS---cpus-per-task=1 --time=00:10:00}" MERGE_OPTS="--time=00:10:00" \
+  bash "$here/submit.sh")
+echo "$submitted"
+array_job=$(sed -n 's/^array_job=//p' <<<"$submitted")
+merge_job=$(sed -n 's/^merge_job=//p' <<<"$submitted")
+if [ -z "$array_job" ] || [ -z "$merge_job" ]; then fail "submit.sh printed no job ids"; fi
+
+# The merge job ends last (afterany on the whole array); poll its state.
+terminal='^(COMPLETED|FAILED|CANCELLED|TIMEOUT|NODE_FAIL|OUT_OF_MEMORY|PREEMPTED|BOOT_FAIL|DEADLINE)$'
+job_states() { scontrol show job -o "$1" | grep -o 'JobState=[A-Z_]*' | cut -d= -f2; }
+deadline=$(($(date +%s) + TIMEOUT))
+while :; do
+  ms=$(job_states "$merge_job")
+  [[ "$ms" =~ $terminal ]] && break
+  [ "$(date +%s)" -lt "$deadline" ] || fail "merge job $merge_job still $ms after $TIMEOUT s"
+  sleep 1
+done
+echo "array tasks:"
+scontrol show job -o "$array_job" | grep -o 'ArrayTaskId=[^ ]*\|JobState=[^ ]*\|ExitCode=[^ ]*\|RunTime=[^ ]*' |
+  paste -d' ' - - - - | sed 's/^/  /'
+n_ok=$(scontrol show job -o "$array_job" | grep -c 'JobState=COMPLETED .*ExitCode=0:0' || true)
+[ "$n_ok" -eq "$SHARDS" ] || fail "$n_ok of $SHARDS array tasks completed with exit 0"
+pass "$SHARDS array tasks completed"
+merge_line=$(scontrol show job -o "$merge_job")
+[[ "$merge_line" =~ JobState=COMPLETED\ .*ExitCode=0:0 ]] ||
+  fail "merge job $merge_job: $(grep -o 'JobState=[^ ]*\|ExitCode=[^ ]*' <<<"$merge_line" | tr '\n' ' ')"
+pass "merge job completed"
+for ((k = 1; k <= SHARDS; k++)); do
+  [ -f "$T/out/montecarlo-shard-$k-of-$SHARDS/summary.json" ] || fail "no part $k of $SHARDS"
+done
+grep -h 'merge:' "$T"/out/logs/extensor-merge-*.out || true
+
+# ---------------------------------------------------------------------------------------------
+phase "unsharded run"
+"$XTASK" montecarlo --sets "$SETS" --out "$T/unsharded" --allow-failures
+
+# ---------------------------------------------------------------------------------------------
+phase "compare (cmp)"
+a=$T/unsharded/montecarlo
+b=$T/out/montecarlo
+list() { (cd "$1" && find . -type f ! -name run.json | sort); }
+list "$a" >"$T/files.unsharded"
+list "$b" >"$T/files.merged"
+diff "$T/files.unsharded" "$T/files.merged" || fail "the two folders do not hold the same files"
+for f in fiber_forces.parquet bundle_means.parquet sets.parquet solves.parquet summary.json; do
+  grep -qx "./$f" "$T/files.merged" || fail "$f missing from $b"
+done
+while read -r f; do
+  if ! cmp "$a/$f" "$b/$f"; then
+    case $f in
+    *.json) diff -u "$a/$f" "$b/$f" | head -n 40 >&2 ;;
+    esac
+    # summary.json records the checkout's git revision at run time: a commit or an edit of a
+    # tracked file during the test changes it (a shared checkout; CI's clone is left alone).
+    fail "$f differs between the unsharded run and the merge"
+  fi
+  pass "identical: ${f#./}"
+done <"$T/files.merged"
+
+phase ""
+echo "== timings"
+printf '  %s\n' "${phases[@]}"
+printf '  %-28s %7s s\n' "total" "$(since "$t_start")"
+echo "test-local: $checks passed, 0 failed"
