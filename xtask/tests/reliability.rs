@@ -751,3 +751,92 @@ fn the_robustness_study_runs_on_a_reduced_count() {
     assert!(dir.join("figures/robustness.png").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A small end-to-end Monte Carlo (2 sets) and its statistics write the tables DESIGN.md
+/// names, with its columns and one row per set x posture x load x fibre (or bundle, or
+/// quantity), and anova.json one row per load and term.
+#[test]
+fn a_small_monte_carlo_writes_the_documented_tables() {
+    use polars::prelude::*;
+    let dir = temp_dir("tables");
+    let d = dir.to_str().unwrap();
+    for args in [
+        vec!["montecarlo", "--sets", "2", "--out", d],
+        vec!["stats", "--out", d],
+    ] {
+        let o = run(&args, None);
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let read = |p: &str| -> DataFrame {
+        ParquetReader::new(std::fs::File::open(dir.join(p)).unwrap())
+            .finish()
+            .unwrap()
+    };
+    let names = |df: &DataFrame| -> Vec<String> {
+        df.get_column_names()
+            .iter()
+            .map(|n| n.to_string())
+            .collect()
+    };
+    // 2 sets x 3 postures x 2 loads; the full model's 4 bundles have 5 fibres each.
+    let fibers = read("montecarlo/fiber_forces.parquet");
+    assert_eq!(
+        names(&fibers),
+        [
+            "set_id",
+            "posture",
+            "load_n",
+            "structure",
+            "fiber",
+            "force_n"
+        ]
+    );
+    assert_eq!(fibers.height(), 2 * 3 * 2 * 20);
+    let bundles = read("montecarlo/bundle_means.parquet");
+    assert_eq!(
+        names(&bundles),
+        ["set_id", "posture", "load_n", "bundle", "mean_force_n"]
+    );
+    assert_eq!(bundles.height(), 2 * 3 * 2 * 4);
+    let sets = read("montecarlo/sets.parquet");
+    assert_eq!(
+        names(&sets),
+        ["set_id", "quantity", "unit", "nominal", "delta", "value"]
+    );
+    assert_eq!(sets.height() % 2, 0);
+    let pct = read("stats/fiber_percentiles.parquet");
+    assert_eq!(
+        names(&pct),
+        [
+            "posture",
+            "load_n",
+            "structure",
+            "fiber",
+            "p05_n",
+            "median_n",
+            "p95_n"
+        ]
+    );
+    assert_eq!(pct.height(), 3 * 2 * 20);
+    let anova: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("stats/anova.json")).unwrap())
+            .unwrap();
+    let rows = anova["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2 * 4);
+    let terms: Vec<&str> = rows
+        .iter()
+        .take(4)
+        .map(|r| r["term"].as_str().unwrap())
+        .collect();
+    assert_eq!(terms, ["bundle", "posture", "bundle:posture", "residual"]);
+    // 2 sets x 12 cells = 24 observations, 12 cells: error df 12.
+    assert_eq!(rows[3]["df"], 12.0);
+    for k in ["load_n", "term", "df", "sum_sq", "mean_sq", "f", "p"] {
+        assert!(rows[0].get(k).is_some(), "{k}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
