@@ -27,7 +27,9 @@ pub struct SolveArgs {
 
 /// Runs the command.
 pub fn run(a: SolveArgs) -> CmdResult {
+    let read_start = Instant::now();
     let (mut scene, raw) = Scene::read(&a.scene)?;
+    let read_ms = read_start.elapsed().as_secs_f64() * 1e3;
     let opts = SolverOptions {
         method: if a.lbfgs {
             extensor_model::Method::Lbfgs
@@ -62,11 +64,13 @@ pub fn run(a: SolveArgs) -> CmdResult {
             a.scene.display()
         );
     }
+    let write_start = Instant::now();
     scene.solution = Some(eq.to_scene_solution(&scene));
     let out = a.out.unwrap_or_else(|| a.scene.clone());
     scene.write(&out, Some(&raw))?;
+    let write_ms = write_start.elapsed().as_secs_f64() * 1e3;
     eprintln!(
-        "{}: converged in {} iterations ({:.1} ms), max residual {:.2e} N; wrote {}",
+        "{}: converged in {} iterations ({:.1} ms; reading the scene {read_ms:.1} ms, writing it {write_ms:.1} ms), max residual {:.2e} N; wrote {}",
         a.scene.display(),
         eq.minimum.iterations,
         elapsed.as_secs_f64() * 1e3,
