@@ -26,7 +26,7 @@ use super::montecarlo::MonteCarloArgs;
 use crate::figures;
 use crate::progress;
 use crate::provenance::{Provenance, write_summary};
-use crate::stage::{Shard, StageDir};
+use crate::stage::StageDir;
 use crate::tables::Table;
 
 /// Arguments of `cargo xtask robustness`.
@@ -51,9 +51,6 @@ pub struct RobustnessArgs {
     /// Output folder.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
-    /// Run only shard K of N of each range's sets.
-    #[arg(long)]
-    pub shard: Option<Shard>,
 }
 
 /// One solve's row.
@@ -78,7 +75,6 @@ pub fn run(a: RobustnessArgs) -> CmdResult {
     if !(a.wide.is_finite() && (a.wide == 0.0 || a.wide >= 1.0) && a.wide <= 10.0) {
         return Err(format!("--wide {}: must be 0 (none) or between 1 and 10", a.wide).into());
     }
-    let shard = a.shard.unwrap_or(Shard::ALL);
     let mc_args = MonteCarloArgs {
         experiment: a.experiment.clone(),
         params: a.params.clone(),
@@ -101,11 +97,8 @@ pub fn run(a: RobustnessArgs) -> CmdResult {
             extensor_montecarlo::perturb::perturbables(&wide.experiment, &wide.base_model)?;
         ranges.push((format!("{}x wider", a.wide), wide));
     }
-    let ids: Vec<usize> = (0..a.sets).filter(|&k| shard.owns(k)).collect();
-    let dir = a.out.join(match a.shard {
-        Some(s) => format!("robustness-{}", s.name()),
-        None => "robustness".into(),
-    });
+    let ids: Vec<usize> = (0..a.sets).collect();
+    let dir = a.out.join("robustness");
     let stage = StageDir::begin(&dir)?;
     let mut rows: Vec<SolveRow> = Vec::new();
     let mut groups = Vec::new();
@@ -230,7 +223,6 @@ pub fn run(a: RobustnessArgs) -> CmdResult {
         &json!({
             "schema": "extensor-robustness/1",
             "sets_per_range": a.sets,
-            "shard": shard,
             "seed": ranges[0].1.experiment.seed,
             "postures": ranges[0].1.experiment.postures,
             "loads_n": ranges[0].1.experiment.loads_n,
