@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use clap::Args;
 use extensor_model::SolverOptions;
-use extensor_model::network::{Model, Params};
+use extensor_model::network::{Model, Params, carry_positions};
 use extensor_model::skeleton::Posture;
 use extensor_montecarlo::MonteCarloExperiment;
 use extensor_montecarlo::feasible::{PatternPoint, PatternSet, solve_patterns};
@@ -35,6 +35,10 @@ use crate::progress;
 use crate::provenance::{InputFile, Provenance, write_summary};
 use crate::stage::StageDir;
 use crate::tables::Table;
+
+/// Nodes within this distance of a bone's axis (mm) move with it when a nominal solution is
+/// carried over to a perturbed set's bones (every node of the finger).
+const CARRY_REACH_MM: f64 = 60.0;
 
 /// Arguments of `cargo xtask feasible`.
 #[derive(Args, Clone)]
@@ -115,6 +119,8 @@ pub struct Record {
     pub failed_patterns: Vec<String>,
     #[serde(skip)]
     points: Vec<PatternPoint>,
+    #[serde(skip)]
+    all_on: Option<Vec<nalgebra::Point3<f64>>>,
 }
 
 /// What a run hands to reproduce-paper's report.
@@ -206,16 +212,21 @@ fn record(model: &str, posture: &str, load: f64, set: &PatternSet) -> Record {
             .map(|f| format!("{}: {}", f.pattern, f.reason))
             .collect(),
         points: pts.clone(),
+        all_on: set.all_on.clone(),
     }
 }
 
 /// Solves every model x posture x load of `exp` for the models `models` (one per experiment
 /// model, parameters applied), in parallel over models and postures.
+/// `nominal`, when given, holds the nominal records (and `nominal_models` their models):
+/// each group's first all-on pattern then starts from the nominal one carried over to the
+/// group's bones (as the Monte Carlo does), instead of cold.
 fn solve_all(
     exp: &FeasibleExperiment,
     models: &[Model],
     postures: &[(String, Posture)],
     opts: &SolverOptions,
+    nominal: Option<(&[Record], &[Model])>,
     on_group: &(dyn Fn() + Sync),
 ) -> Result<Vec<Record>, Box<dyn std::error::Error + Send + Sync>> {
     let groups: Vec<(usize, usize)> = (0..models.len())
@@ -225,7 +236,21 @@ fn solve_all(
         .par_iter()
         .map(|&(mi, pi)| {
             let mut out = Vec::new();
-            let mut start: Option<Vec<nalgebra::Point3<f64>>> = None;
+            let mut start: Option<Vec<nalgebra::Point3<f64>>> =
+                nominal.and_then(|(records, nominal_models)| {
+                    let r = records.iter().find(|r| {
+                        r.model == exp.models[mi]
+                            && r.posture == postures[pi].0
+                            && Some(&r.load_n) == exp.loads_n.first()
+                    })?;
+                    Some(carry_positions(
+                        r.all_on.as_ref()?,
+                        &nominal_models[mi].skeleton,
+                        &models[mi].skeleton,
+                        postures[pi].1,
+                        CARRY_REACH_MM,
+                    ))
+                });
             for &load in &exp.loads_n {
                 let set = solve_patterns(
                     &models[mi],
@@ -311,8 +336,8 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     let opts = SolverOptions::default();
     let groups = (models.len() * postures.len()) as u64;
     let bar = progress::bar("feasible", groups);
-    let records =
-        solve_all(&exp, &models, &postures, &opts, &|| bar.inc(1)).map_err(|e| e.to_string())?;
+    let records = solve_all(&exp, &models, &postures, &opts, None, &|| bar.inc(1))
+        .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     let patterns = 1usize << exp.muscles.len();
     let mut solves = records.len() * (patterns - 1);
@@ -352,8 +377,15 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
                             .restricted_to(&exp.muscles),
                     );
                 }
-                let r = solve_all(&exp, &set_models, &postures, &opts, &|| {})
-                    .map_err(|e| format!("set {k}: {e}"))?;
+                let r = solve_all(
+                    &exp,
+                    &set_models,
+                    &postures,
+                    &opts,
+                    Some((&records, &models)),
+                    &|| {},
+                )
+                .map_err(|e| format!("set {k}: {e}"))?;
                 bar.inc(1);
                 Ok((k, r))
             })
