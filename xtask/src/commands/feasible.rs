@@ -351,7 +351,11 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
             &mc_path.display().to_string(),
         )?;
         if n == 0 || n > extensor_montecarlo::experiment::MAX_SETS {
-            return Err(format!("--sets {n}: must be at least 1").into());
+            return Err(format!(
+                "--sets {n}: must be between 1 and {}",
+                extensor_montecarlo::experiment::MAX_SETS
+            )
+            .into());
         }
         mc.sets = n;
         // The draws come from the first model's perturbables (the full model's: it has every

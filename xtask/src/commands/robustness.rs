@@ -70,7 +70,12 @@ struct SolveRow {
 pub fn run(a: RobustnessArgs) -> CmdResult {
     let start = Instant::now();
     if a.sets == 0 || a.sets > extensor_montecarlo::experiment::MAX_SETS {
-        return Err(format!("--sets {}: must be at least 1", a.sets).into());
+        return Err(format!(
+            "--sets {}: must be between 1 and {}",
+            a.sets,
+            extensor_montecarlo::experiment::MAX_SETS
+        )
+        .into());
     }
     if !(a.wide.is_finite() && (a.wide == 0.0 || a.wide >= 1.0) && a.wide <= 10.0) {
         return Err(format!("--wide {}: must be 0 (none) or between 1 and 10", a.wide).into());
@@ -172,7 +177,7 @@ pub fn run(a: RobustnessArgs) -> CmdResult {
         let q = percentiles(&iterations, &[0.5, 0.9, 0.99, 1.0]).unwrap_or_default();
         let mean = iterations.iter().sum::<f64>() / iterations.len().max(1) as f64;
         eprintln!(
-            "robustness {name}: {} sets ({} refused as impossible), {} solves converged, {} failed; iterations mean {mean:.0}, median {}, 99th percentile {}, max {}; worst residual {:.2e} N",
+            "robustness {name}: {} sets ({} refused as impossible), {} solves converged, {} failed; iterations mean {mean:.0}, median {:.0}, 99th percentile {:.0}, max {:.0}; worst residual {:.2e} N",
             results.len(),
             refused.len(),
             iterations.len(),
