@@ -44,6 +44,24 @@ pub fn read_text(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// Reads an experiment file (schema `extensor-experiment/1`) into `T`, whose schema key
+/// `schema` returns: errors name the file and, for malformed JSON or a bad value, the line
+/// and column.
+pub fn read_experiment<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    schema: fn(&T) -> &str,
+) -> Result<T, String> {
+    let exp: T =
+        serde_json::from_str(&read_text(path)?).map_err(|e| format!("{}: {e}", path.display()))?;
+    if schema(&exp) != "extensor-experiment/1" {
+        return Err(format!(
+            "{}: key `schema`: expected \"extensor-experiment/1\"",
+            path.display()
+        ));
+    }
+    Ok(exp)
+}
+
 /// A path as results record it: relative to the repository root when inside it (so that
 /// results do not depend on where the repository is checked out), else as given.
 pub fn shown(path: &Path) -> String {

@@ -22,10 +22,7 @@ fn model() -> Model {
 }
 
 fn none() -> Params {
-    Params {
-        schema: Params::SCHEMA.into(),
-        ..Params::default()
-    }
+    Params::none()
 }
 
 /// Over 200 sets of the study's experiment: every draw is within its range of its nominal

@@ -283,15 +283,8 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         .experiment
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/feasible.json"));
-    let exp: FeasibleExperiment = serde_json::from_str(&paths::read_text(&exp_path)?)
-        .map_err(|e| format!("{}: {e}", exp_path.display()))?;
-    if exp.schema != "extensor-experiment/1" {
-        return Err(format!(
-            "{}: key `schema`: expected \"extensor-experiment/1\"",
-            exp_path.display()
-        )
-        .into());
-    }
+    let exp: FeasibleExperiment =
+        paths::read_experiment(&exp_path, |e: &FeasibleExperiment| &e.schema)?;
     if exp.muscles.is_empty() || exp.muscles.len() > 8 {
         return Err(format!(
             "{}: key `muscles`: between 1 and 8 muscles (2^n patterns)",
@@ -305,10 +298,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
             files.push(InputFile::of("params", p)?);
             Params::read(p)?
         }
-        None => Params {
-            schema: Params::SCHEMA.into(),
-            ..Params::default()
-        },
+        None => Params::none(),
     };
     let mut raw = Vec::new();
     let mut models = Vec::new();

@@ -109,10 +109,7 @@ pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
         .or_else(|| experiment.params.as_deref().map(paths::in_repo));
     let base = match &params_path {
         Some(p) => Params::read(p)?,
-        None => Params {
-            schema: Params::SCHEMA.into(),
-            ..Params::default()
-        },
+        None => Params::none(),
     };
     let base_model = base.apply(
         &model,

@@ -128,10 +128,7 @@ pub fn study(a: &MonteCarloArgs) -> Result<(Study, Vec<InputFile>), Box<dyn std:
             files.push(InputFile::of("params", p)?);
             Params::read(p)?
         }
-        None => Params {
-            schema: Params::SCHEMA.into(),
-            ..Params::default()
-        },
+        None => Params::none(),
     };
     let mut postures = Vec::new();
     for p in &exp.postures {

@@ -109,15 +109,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         .experiment
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/paper.json"));
-    let exp: PaperExperiment = serde_json::from_str(&paths::read_text(&exp_path)?)
-        .map_err(|e| format!("{}: {e}", exp_path.display()))?;
-    if exp.schema != "extensor-experiment/1" {
-        return Err(format!(
-            "{}: key `schema`: expected \"extensor-experiment/1\"",
-            exp_path.display()
-        )
-        .into());
-    }
+    let exp: PaperExperiment = paths::read_experiment(&exp_path, |e: &PaperExperiment| &e.schema)?;
     let out = a.out.clone().unwrap_or_else(|| paths::in_repo(&exp.out));
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let identify_exp = paths::in_repo(&exp.identify);

@@ -62,16 +62,7 @@ pub fn run(a: SynthArgs) -> CmdResult {
         .experiment
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/synthetic_strains.json"));
-    let text = paths::read_text(&exp_path)?;
-    let exp: SynthExperiment =
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", exp_path.display()))?;
-    if exp.schema != "extensor-experiment/1" {
-        return Err(format!(
-            "{}: key `schema`: expected \"extensor-experiment/1\"",
-            exp_path.display()
-        )
-        .into());
-    }
+    let exp: SynthExperiment = paths::read_experiment(&exp_path, |e: &SynthExperiment| &e.schema)?;
     let truth_path = a
         .truth
         .clone()

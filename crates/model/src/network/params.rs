@@ -79,6 +79,14 @@ impl Params {
     /// Schema name of parameter files.
     pub const SCHEMA: &'static str = "extensor-params/1";
 
+    /// No overrides: applied, it leaves the model as its file gives it.
+    pub fn none() -> Params {
+        Params {
+            schema: Self::SCHEMA.into(),
+            ..Params::default()
+        }
+    }
+
     /// Reads a parameter file.
     pub fn read(path: &Path) -> Result<Params, ModelError> {
         let (p, _): (Params, _) = read_json(path)?;

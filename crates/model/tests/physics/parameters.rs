@@ -15,10 +15,7 @@ fn model(name: &str) -> Model {
 }
 
 fn params() -> Params {
-    Params {
-        schema: Params::SCHEMA.into(),
-        ..Params::default()
-    }
+    Params::none()
 }
 
 fn loads() -> Loads {

@@ -383,10 +383,7 @@ fn study_loads(n: f64) -> Loads {
 
 /// A parameter file changing one model-level parameter by `h` from `model`'s value.
 fn shifted(model: &Model, p: &Parameter, h: f64) -> (Model, Option<(String, f64)>) {
-    let mut params = Params {
-        schema: Params::SCHEMA.into(),
-        ..Params::default()
-    };
+    let mut params = Params::none();
     let mut load = None;
     match p {
         Parameter::StructureModulus(s) => {
