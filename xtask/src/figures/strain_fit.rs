@@ -33,10 +33,11 @@ pub struct StrainFit {
     pub title: String,
     /// The fitted strains.
     pub points: Vec<FitPoint>,
-    /// Best cost of the swarm after each iteration (the cost's own units, > 0 for the log
-    /// axis; others are skipped).
+    /// Best cost of the swarm among its initial particles, then after each iteration (the
+    /// cost's own units, > 0 for the log axis; others are skipped).
     pub swarm_best_cost: Vec<f64>,
-    /// Cost after each iteration of the local refinement that follows the swarm; may be empty.
+    /// Cost of the local refinement that follows the swarm: at its start (the swarm's best),
+    /// then after each iteration; may be empty.
     pub refine_cost: Vec<f64>,
 }
 
@@ -68,11 +69,23 @@ fn condition_color(i: usize) -> RGBColor {
     style::PALETTE[i % style::PALETTE.len()]
 }
 
+/// The marker of condition `i`: colours cycle through the palette, and each cycle has its
+/// own shape (filled circle, filled square, open circle), so that up to 30 conditions stay
+/// distinct (the study's: 10 per posture, in posture order).
+fn condition_mark(i: usize) -> Mark {
+    let col = condition_color(i);
+    match (i / style::PALETTE.len()) % 3 {
+        0 => Mark::Dot(col),
+        1 => Mark::Square(col),
+        _ => Mark::Ring(col),
+    }
+}
+
 /// Draws the fit figure to `STEM.svg` and `STEM.png` (see [`style::render`]).
 ///
 /// One scatter panel per structure (in order of first appearance): x the measured, y the
 /// predicted strain, both in percent over the same range, the identity line dashed, +-1 SD of
-/// the measurement as a horizontal bar, points coloured by condition, the panel's RMSE (in
+/// the measurement as a horizontal bar, points marked by condition (colour and shape), the panel's RMSE (in
 /// percent strain) in its caption. A last panel shows the cost per iteration on a log axis:
 /// the swarm's best cost, then the refinement continuing the x axis in another colour.
 /// Non-finite values are skipped; an empty fit still renders, with notes.
@@ -88,7 +101,7 @@ pub fn draw(stem: &Path, fit: &StrainFit) -> Result<(), Box<dyn Error>> {
     let mut legend: Vec<LegendItem> = conditions
         .iter()
         .enumerate()
-        .map(|(i, c)| LegendItem::new(Mark::Dot(condition_color(i)), c.clone()))
+        .map(|(i, c)| LegendItem::new(condition_mark(i), c.clone()))
         .collect();
     legend.push(LegendItem::new(
         Mark::Dashed(style::REFERENCE_GREY),
@@ -231,11 +244,21 @@ impl Plot<'_> {
                     ))?;
                 }
             }
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((x, y))
-                    + Circle::new((0, 0), 6, col.filled())
-                    + Circle::new((0, 0), 6, WHITE.stroke_width(1)),
-            ))?;
+            match condition_mark(ci) {
+                Mark::Square(_) => chart.draw_series(std::iter::once(
+                    EmptyElement::at((x, y))
+                        + Rectangle::new([(-5, -5), (5, 5)], col.filled())
+                        + Rectangle::new([(-5, -5), (5, 5)], WHITE.stroke_width(1)),
+                ))?,
+                Mark::Ring(_) => chart.draw_series(std::iter::once(
+                    EmptyElement::at((x, y)) + Circle::new((0, 0), 6, col.stroke_width(2)),
+                ))?,
+                _ => chart.draw_series(std::iter::once(
+                    EmptyElement::at((x, y))
+                        + Circle::new((0, 0), 6, col.filled())
+                        + Circle::new((0, 0), 6, WHITE.stroke_width(1)),
+                ))?,
+            };
         }
         Ok(())
     }
@@ -245,13 +268,16 @@ impl Plot<'_> {
         DB::ErrorType: 'static,
     {
         let area = style::draw_caption(area, "cost per iteration")?;
+        // Both histories start with the cost before their first iteration (x = 0 for the
+        // swarm's initial particles); the refinement starts from the swarm's last point.
         let ns = self.fit.swarm_best_cost.len();
+        let nr = self.fit.refine_cost.len();
         let swarm: Vec<(f64, f64)> = self
             .fit
             .swarm_best_cost
             .iter()
             .enumerate()
-            .map(|(i, c)| ((i + 1) as f64, *c))
+            .map(|(i, c)| (i as f64, *c))
             .filter(|(_, c)| c.is_finite() && *c > 0.0)
             .collect();
         let refine: Vec<(f64, f64)> = self
@@ -259,10 +285,10 @@ impl Plot<'_> {
             .refine_cost
             .iter()
             .enumerate()
-            .map(|(i, c)| ((ns + i + 1) as f64, *c))
+            .map(|(i, c)| ((ns.saturating_sub(1) + i) as f64, *c))
             .filter(|(_, c)| c.is_finite() && *c > 0.0)
             .collect();
-        let n = (ns + self.fit.refine_cost.len()).max(1) as f64;
+        let n = (ns.saturating_sub(1) + nr.saturating_sub(1)).max(1) as f64;
         let (ylo, yhi) = match style::finite_extent(swarm.iter().chain(&refine).map(|p| p.1)) {
             Some((lo, hi)) => {
                 let (lo, hi) = (lo.log10(), hi.log10());
@@ -275,11 +301,11 @@ impl Plot<'_> {
             .margin(style::MARGIN)
             .x_label_area_size(style::X_LABEL_AREA)
             .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(0.5..n + 0.5, (ylo..yhi).log_scale())?;
+            .build_cartesian_2d(-0.5..n + 0.5, (ylo..yhi).log_scale())?;
         chart
             .configure_mesh()
-            .x_desc("iteration")
-            .y_desc("cost")
+            .x_desc("iteration (swarm, then refinement)")
+            .y_desc("cost (RMSE of the strains)")
             .label_style(style::text(style::TICK_SIZE))
             .axis_desc_style(style::text(style::LABEL_SIZE))
             .bold_line_style(style::GRID_GREY)
@@ -300,11 +326,15 @@ impl Plot<'_> {
             return Ok(());
         }
         for (pts, col, label) in [
-            (&swarm, SWARM, format!("swarm best ({} iterations)", ns)),
+            (
+                &swarm,
+                SWARM,
+                format!("swarm best ({} iterations)", ns.saturating_sub(1)),
+            ),
             (
                 &refine,
                 REFINE,
-                format!("refinement ({} iterations)", self.fit.refine_cost.len()),
+                format!("refinement ({} iterations)", nr.saturating_sub(1)),
             ),
         ] {
             if pts.is_empty() {
@@ -328,8 +358,9 @@ impl Plot<'_> {
             )))?;
         }
         chart
+            // The costs fall from the upper left to the lower right.
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::LowerLeft)
             .label_font(style::text(style::LEGEND_SIZE))
             .background_style(WHITE.mix(0.9))
             .border_style(style::GRID_GREY)
