@@ -31,8 +31,8 @@ const WIDTH: u32 = 1500;
 const PANEL_H: u32 = 560;
 /// Histogram bins per decade of residual.
 const BINS_PER_DECADE: f64 = 4.0;
-/// At most this many iteration bins (wider bins beyond).
-const MAX_ITER_BINS: u32 = 40;
+/// Bins per decade of the iteration histogram.
+const ITER_BINS_PER_DECADE: f64 = 8.0;
 
 fn group_color(i: usize) -> RGBColor {
     style::PALETTE[i % style::PALETTE.len()]
@@ -45,7 +45,7 @@ struct Plot<'a> {
 
 /// Draws the robustness figure to `STEM.svg` and `STEM.png` (see [`style::render`]).
 ///
-/// Two panels: the histogram of Newton iterations, and the histogram of log10 of the final
+/// Two panels: the histogram of log10 of the Newton iterations, and the histogram of log10 of the final
 /// residual force with the convergence tolerance marked; each group's bars side by side in
 /// its colour. The legend gives each group's number of converged and failed solves (and of
 /// residuals that cannot go on a log axis, which are left out). An empty figure still
@@ -131,41 +131,43 @@ impl Plot<'_> {
         DB::ErrorType: 'static,
     {
         let area = style::draw_caption(area, "Newton iterations of the converged solves")?;
-        let all = self.f.groups.iter().flat_map(|g| g.1.iter().copied());
-        let (lo, hi) = all.fold((u32::MAX, 0), |(lo, hi), v| (lo.min(v), hi.max(v)));
-        let empty = lo > hi;
-        let (lo, hi) = if empty { (0, 10) } else { (lo, hi) };
-        let (lo, hi) = (lo as u64, hi as u64);
-        let w = (hi - lo + 1).div_ceil(MAX_ITER_BINS as u64).max(1);
-        let nbins = (hi - lo) / w + 1;
-        let counts: Vec<Vec<u32>> = self
+        // On a log axis, so that the tail (a few solves of hundreds of iterations) shows
+        // beside the thousands of 10-50; a solve of 0 iterations (already converged) counts
+        // as 1.
+        let logs: Vec<Vec<f64>> = self
             .f
             .groups
             .iter()
-            .map(|g| {
-                let mut c = vec![0u32; nbins as usize];
-                for v in &g.1 {
-                    c[((*v as u64 - lo) / w) as usize] += 1;
+            .map(|g| g.1.iter().map(|&v| f64::from(v.max(1)).log10()).collect())
+            .collect();
+        let ext = style::finite_extent(logs.iter().flatten().copied());
+        let empty = ext.is_none();
+        let (lo, hi) = ext.unwrap_or((0.0, 2.0));
+        let w = 1.0 / ITER_BINS_PER_DECADE;
+        let edge0 = (lo / w).floor() * w;
+        let nbins = (((hi - edge0) / w).floor() as usize + 1).max(1);
+        let counts: Vec<Vec<u32>> = logs
+            .iter()
+            .map(|l| {
+                let mut c = vec![0u32; nbins];
+                for v in l {
+                    let j = (((v - edge0) / w).floor().max(0.0) as usize).min(nbins - 1);
+                    c[j] += 1;
                 }
                 c
             })
             .collect();
-        let edge0 = lo as f64 - 0.5;
-        let edge1 = edge0 + (nbins * w) as f64;
-        let pad = 0.03 * (edge1 - edge0);
+        let edge1 = edge0 + nbins as f64 * w;
+        let (xlo, xhi) = (edge0.min(lo.floor()) - 0.1, edge1.max(hi.ceil()) + 0.1);
         let mut chart = ChartBuilder::on(&area)
             .margin(style::MARGIN)
             .x_label_area_size(style::X_LABEL_AREA)
             .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(edge0 - pad..edge1 + pad, 0.0..max_count(&counts) * 1.08)?;
+            .build_cartesian_2d(xlo..xhi, 0.0..max_count(&counts) * 1.08)?;
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_desc(if w == 1 {
-                "Newton iterations".to_string()
-            } else {
-                format!("Newton iterations (bins of {w})")
-            })
+            .x_desc("Newton iterations (log scale)")
             .y_desc("solves")
             .label_style(style::text(style::TICK_SIZE))
             .axis_desc_style(style::text(style::LABEL_SIZE))
@@ -175,7 +177,7 @@ impl Plot<'_> {
             .y_labels(8)
             .x_label_formatter(&|v| {
                 if (v - v.round()).abs() < 1e-9 {
-                    format!("{}", v.round() as i64)
+                    format!("{}", 10f64.powf(v.round()) as i64)
                 } else {
                     String::new()
                 }
@@ -192,7 +194,7 @@ impl Plot<'_> {
             style::draw_chart_note(chart.plotting_area(), "no converged solve")?;
             return Ok(());
         }
-        bars(&mut chart, &counts, edge0, w as f64)
+        bars(&mut chart, &counts, edge0, w)
     }
 
     fn residuals<DB: DrawingBackend>(
