@@ -334,6 +334,9 @@ impl Plot<'_> {
             (
                 &refine,
                 REFINE,
+                // Its solves start from its previous ones; the RMSE in the title is the
+                // identified point re-solved from the nominal solutions, which differs by
+                // the solver tolerance's path dependence (~1e-7 in strain).
                 format!("refinement ({} iterations)", nr.saturating_sub(1)),
             ),
         ] {
