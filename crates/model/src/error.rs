@@ -74,7 +74,7 @@ pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(
         file: file.to_string(),
         message: format!("not valid JSON: {e}"),
     })?;
-    let typed = serde_path_to_error::deserialize(value.clone()).map_err(
+    let typed = serde_path_to_error::deserialize(&value).map_err(
         |e: serde_path_to_error::Error<serde_json::Error>| {
             let path = e.path().to_string();
             ModelError::Parse {
