@@ -35,6 +35,17 @@ pub enum IdentifyError {
     /// No particle of the initial swarm had a model that solved every condition.
     #[error("every particle of the swarm failed to solve at least one condition: {0}")]
     AllFailed(String),
+    /// The identified point (the refined one, or the swarm's best) solved every condition
+    /// during the search but not when re-evaluated from the base model's solutions.
+    #[error(
+        "the identified point does not solve when re-evaluated from the base model's solutions: condition {condition}: {reason}"
+    )]
+    IdentifiedPointFails {
+        /// The condition that failed.
+        condition: String,
+        /// What the solver said.
+        reason: String,
+    },
 }
 
 impl IdentifyError {

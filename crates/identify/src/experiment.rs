@@ -29,7 +29,7 @@ use crate::swarm::SwarmSettings;
 pub const EXPERIMENT_SCHEMA: &str = "extensor-experiment/1";
 
 /// What kind of number a free parameter is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FreeKind {
     /// Young's modulus E (MPa) of structures.
@@ -109,7 +109,10 @@ pub struct RefineSettings {
     pub relative_tolerance: f64,
     /// Stop when the cost falls below this (the RMSE, in the cost's units).
     pub absolute_tolerance: f64,
-    /// Starting damping, relative to the largest diagonal entry of J^T J.
+    /// Starting damping lambda (dimensionless, Marquardt's scaling): each step solves
+    /// (J^T J + lambda D) dx = -J^T r with D_kk = max((J^T J)_kk, 1e-12 max_j (J^T J)_jj);
+    /// lambda is divided by 3 after an accepted step, multiplied by 10 after a rejected one,
+    /// and the refinement stops (`no_decrease`) once it exceeds 1e16.
     pub initial_damping: f64,
 }
 
@@ -159,10 +162,20 @@ impl IdentifyExperiment {
     /// Parses and checks an experiment file's text against `model` (which must be the model
     /// it names, with its base parameters applied).
     pub fn parse(text: &str, file: &str) -> Result<IdentifyExperiment, IdentifyError> {
-        let value: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| IdentifyError::experiment(file, ".", format!("not valid JSON: {e}")))?;
-        let exp: IdentifyExperiment = serde_json::from_value(value)
-            .map_err(|e| IdentifyError::experiment(file, ".", e.to_string()))?;
+        // Straight from the text (not through a Value) so that errors keep both the key
+        // path (serde_path_to_error) and serde_json's line and column.
+        let json_error = |path: String, e: serde_json::Error| {
+            use serde_json::error::Category;
+            let message = match e.classify() {
+                Category::Syntax | Category::Eof | Category::Io => format!("not valid JSON: {e}"),
+                Category::Data => e.to_string(),
+            };
+            IdentifyError::experiment(file, path, message)
+        };
+        let mut de = serde_json::Deserializer::from_str(text);
+        let exp: IdentifyExperiment = serde_path_to_error::deserialize(&mut de)
+            .map_err(|e| json_error(e.path().to_string(), e.into_inner()))?;
+        de.end().map_err(|e| json_error(".".into(), e))?;
         if exp.schema != EXPERIMENT_SCHEMA {
             return Err(IdentifyError::experiment(
                 file,
@@ -193,6 +206,39 @@ impl IdentifyExperiment {
     pub fn check_against(&self, model: &Model, file: &str) -> Result<(), IdentifyError> {
         if self.free.is_empty() {
             return Err(IdentifyError::experiment(file, "free", "no free parameter"));
+        }
+        // Each structure's modulus, string's rest length and pulley's radius is one number:
+        // two free parameters setting it (or one listing it twice) would overwrite each other.
+        let mut seen: BTreeMap<(FreeKind, &str), usize> = BTreeMap::new();
+        for (i, p) in self.free.iter().enumerate() {
+            let (k, targets): (&str, Vec<&str>) = match p.kind {
+                FreeKind::YoungsModulus => (
+                    "structures",
+                    p.structures.iter().map(String::as_str).collect(),
+                ),
+                FreeKind::RestLength => ("strings", p.strings.iter().map(String::as_str).collect()),
+                FreeKind::PulleyRadius => ("pulley", p.pulley.as_deref().into_iter().collect()),
+            };
+            for t in targets {
+                if let Some(&j) = seen.get(&(p.kind, t)) {
+                    let what = match p.kind {
+                        FreeKind::YoungsModulus => "the modulus of structure",
+                        FreeKind::RestLength => "the rest length of string",
+                        FreeKind::PulleyRadius => "the radius of pulley",
+                    };
+                    let where_ = if j == i {
+                        "twice in this entry".to_string()
+                    } else {
+                        format!("already by free[{j}]")
+                    };
+                    return Err(IdentifyError::experiment(
+                        file,
+                        format!("free[{i}].{k}"),
+                        format!("{what} {t:?} is set {where_}: each may be free once"),
+                    ));
+                }
+                seen.insert((p.kind, t), i);
+            }
         }
         for (i, p) in self.free.iter().enumerate() {
             let key = |k: &str| format!("free[{i}].{k}");

@@ -72,7 +72,10 @@ pub struct Identification {
 /// every condition from the nearest solution of the previous iteration), then the refinement unless the
 /// experiment disables it. `on_evaluation` is called after each particle's evaluation (from
 /// any thread), `on_iteration` after each swarm iteration. Errors if every particle of the
-/// initial swarm fails.
+/// initial swarm fails ([`IdentifyError::AllFailed`]), or if the identified point does not
+/// solve when re-evaluated ([`IdentifyError::IdentifiedPointFails`]). The refined point is
+/// used only when its cost is no higher than the swarm's; a refinement that could not start
+/// ([`refine::RefineStop::StartFailed`]) leaves the swarm's best (callers should say so).
 pub fn identify(
     problem: &Problem,
     on_evaluation: &(dyn Fn() + Sync),
@@ -155,11 +158,9 @@ pub fn identify(
     };
     let prediction = problem
         .evaluate(&best, &mut problem.fresh_warm_starts())
-        .map_err(|f| {
-            IdentifyError::AllFailed(format!(
-                "the identified point does not solve condition {}: {}",
-                f.condition, f.reason
-            ))
+        .map_err(|f| IdentifyError::IdentifiedPointFails {
+            condition: f.condition,
+            reason: f.reason,
         })?;
     Ok(Identification {
         params: problem.params(&best),

@@ -17,7 +17,71 @@ use rayon::prelude::*;
 
 use crate::data::StrainData;
 use crate::error::IdentifyError;
-use crate::experiment::{IdentifyExperiment, merge_params};
+use crate::experiment::{FreeKind, IdentifyExperiment, merge_params};
+
+/// Checks that the restricted model `base_model` (the strings some loaded muscle of
+/// `active` reaches) still holds every structure the data measure and every target of the
+/// free parameters: the others carry nothing in any condition, so nothing could be predicted
+/// or identified there.
+fn check_reached(
+    base_model: &Model,
+    active: &[String],
+    experiment: &IdentifyExperiment,
+    data: &StrainData,
+) -> Result<(), IdentifyError> {
+    let has_structure = |s: &str| base_model.file.strings.iter().any(|x| x.structure == s);
+    let loaded = if active.is_empty() {
+        "none".to_string()
+    } else {
+        active.join(", ")
+    };
+    if let Some(r) = data.rows.iter().find(|r| !has_structure(&r.structure)) {
+        return Err(IdentifyError::data(
+            &data.file,
+            r.line,
+            Some("structure"),
+            format!(
+                "{:?}: no loaded muscle reaches this structure in any condition (muscles loaded somewhere: {loaded}); it carries no force and has no predicted strain",
+                r.structure
+            ),
+        ));
+    }
+    let file = format!("experiment {:?}", experiment.name);
+    for (i, p) in experiment.free.iter().enumerate() {
+        let unreached = |k: &str, what: &str, name: &str| {
+            Err(IdentifyError::experiment(
+                &file,
+                format!("free[{i}].{k}"),
+                format!(
+                    "{what} {name:?}: no loaded muscle of the data reaches it in any condition (muscles loaded somewhere: {loaded}), so the data cannot identify it"
+                ),
+            ))
+        };
+        match p.kind {
+            FreeKind::YoungsModulus => {
+                if let Some(s) = p.structures.iter().find(|s| !has_structure(s)) {
+                    return unreached("structures", "structure", s);
+                }
+            }
+            FreeKind::RestLength => {
+                if let Some(s) = p
+                    .strings
+                    .iter()
+                    .find(|s| base_model.string_index(s).is_none())
+                {
+                    return unreached("strings", "string", s);
+                }
+            }
+            FreeKind::PulleyRadius => {
+                let name = p.pulley.as_deref().unwrap_or_default();
+                if !base_model.skeleton.pulleys.iter().any(|q| q.name == name) {
+                    return unreached("pulley", "pulley", name);
+                }
+            }
+        }
+    }
+    Ok(())
+}
 
 /// One loading condition, assembled.
 #[derive(Debug, Clone)]
@@ -48,7 +112,7 @@ pub struct Problem {
     /// The muscles that pull in some condition (the others' strings are left out).
     pub active: Vec<String>,
     cases: Vec<Case>,
-    /// Residual weights, one per row: 1/SD where the data give an SD, else 1.
+    /// Residual weights, one per row: 1/SD when the data give an SD (on every row), else 1.
     weights: Vec<f64>,
 }
 
@@ -123,7 +187,10 @@ pub struct Failure {
 
 impl Problem {
     /// Assembles every condition of `data` on the base model and solves it cold. Errors if
-    /// the base model does not solve a condition (the swarm's warm starts come from these).
+    /// a row measures, or a free parameter sets, a structure, string or pulley that no
+    /// loaded muscle reaches (left out of the model), if some rows give an sd and others
+    /// not, or if the base model does not solve a condition (the swarm's warm starts come
+    /// from these).
     pub fn new(
         model: Model,
         base: Params,
@@ -148,6 +215,24 @@ impl Problem {
         let base_model = base
             .apply(&model, "base parameters")?
             .restricted_to(&active);
+        check_reached(&base_model, &active, &experiment, &data)?;
+        // Weights 1/SD for some rows and 1 for others would mix units: all rows or none.
+        if let Some(first) = data.rows.first() {
+            let with_sd = first.sd.is_some();
+            if let Some(r) = data.rows.iter().find(|r| r.sd.is_some() != with_sd) {
+                return Err(IdentifyError::data(
+                    &data.file,
+                    r.line,
+                    Some("sd"),
+                    format!(
+                        "{}, but line {} (the first row) {}: give an sd on every row or on none (rows are weighted by 1/sd, which mixed with unweighted rows would add up numbers of different units)",
+                        if with_sd { "no sd" } else { "an sd" },
+                        first.line,
+                        if with_sd { "gives one" } else { "gives none" },
+                    ),
+                ));
+            }
+        }
         let mut cases = Vec::with_capacity(data.conditions.len());
         for (ci, c) in data.conditions.iter().enumerate() {
             let loads: Loads = c

@@ -4,14 +4,16 @@
 //! point inside the same bounds. Each step solves
 //!
 //! ```text
-//! (J^T J + lambda diag(J^T J)) dx = -J^T r
+//! (J^T J + lambda D) dx = -J^T r,   D_kk = max((J^T J)_kk, 1e-12 max_j (J^T J)_jj)
 //! ```
 //!
-//! (Marquardt's scaling; D. W. Marquardt, J. SIAM 11(2):431-441, 1963), projects x + dx
-//! onto the bounds and is accepted only if S decreases, so the refinement never increases
-//! the cost; lambda is divided by 3 after an accepted step and multiplied by 10 after a
-//! rejected one. J comes from the equilibria's sensitivities ([`Problem::evaluate_with_jacobian`]),
-//! not from finite differences. It stops when an accepted step lowers the cost by less than
+//! (Marquardt's scaling; D. W. Marquardt, J. SIAM 11(2):431-441, 1963: lambda is
+//! dimensionless, the damping of each parameter is relative to its own curvature, floored
+//! at 1e-12 of the largest so a parameter the data barely see is still damped), projects
+//! x + dx onto the bounds and is accepted only if S decreases, so the refinement never
+//! increases the cost. lambda starts at `initial_damping`, is divided by 3 after an
+//! accepted step and multiplied by 10 after a rejected one. J comes from the equilibria's
+//! sensitivities ([`Problem::evaluate_with_jacobian`]), not from finite differences. It stops when an accepted step lowers the cost by less than
 //! `relative_tolerance` of it, when the cost is below `absolute_tolerance`, when lambda
 //! exceeds 1e16 (no step along which S decreases: a minimum to the Jacobian's accuracy), or
 //! after `max_iterations`.
@@ -88,7 +90,7 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
     let start_cost = current.cost;
     let mut history = vec![current.cost];
     let n = x.len();
-    let mut lambda: Option<f64> = None;
+    let mut lambda = settings.initial_damping;
     let mut accepted = 0;
     let mut stop = RefineStop::MaxIterations;
     let mut iterations = 0;
@@ -103,7 +105,7 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
             let jtj = j.transpose() * &j;
             let g = j.transpose() * &r;
             let max_diag = (0..n).map(|k| jtj[(k, k)]).fold(0.0, f64::max).max(1e-300);
-            let lam = *lambda.get_or_insert(settings.initial_damping * max_diag);
+            let lam = lambda;
             let mut a = jtj.clone();
             for k in 0..n {
                 a[(k, k)] += lam * jtj[(k, k)].max(1e-12 * max_diag);
@@ -136,7 +138,7 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
                     jac = jt;
                     warm = trial_warm;
                     accepted += 1;
-                    lambda = Some(lam / 3.0);
+                    lambda = lam / 3.0;
                     history.push(current.cost);
                     if current.cost <= settings.absolute_tolerance {
                         stop = RefineStop::AbsoluteTolerance;
@@ -149,8 +151,8 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
                 }
                 _ => {
                     history.push(current.cost);
-                    lambda = Some(lam * 10.0);
-                    if lam * 10.0 > 1e16 * max_diag {
+                    lambda = lam * 10.0;
+                    if lambda > 1e16 {
                         stop = RefineStop::NoDecrease;
                         break;
                     }

@@ -302,3 +302,168 @@ fn bad_strain_files_name_the_line_and_column() {
         );
     }
 }
+
+/// A problem over strain file `text` (through [`parse`]) with `exp`: the error's text.
+fn problem_error(text: &str, exp: IdentifyExperiment) -> String {
+    let data = parse(text).unwrap();
+    match Problem::new(
+        model(),
+        Params::default(),
+        exp,
+        data,
+        SolverOptions::default(),
+    ) {
+        Ok(_) => panic!("a problem was made"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// With the flexors unloaded in every condition the model leaves them out: a row measuring
+/// one of their structures is refused (naming the file, the line and the column), not a
+/// panic in the middle of the swarm.
+#[test]
+fn a_row_on_a_structure_no_loaded_muscle_reaches_is_refused() {
+    let text = format!(
+        "{HEADER}\nc1,10,10,10,2.9,0,extensor_medial_band,0.01\nc1,10,10,10,2.9,0,fdp,0.01\n"
+    );
+    let e = problem_error(&text, experiment(1, 0, false));
+    assert!(
+        e.starts_with("lab.csv: line 3, column structure: ")
+            && e.contains("\"fdp\"")
+            && e.contains("no loaded muscle reaches"),
+        "{e}"
+    );
+}
+
+/// A free rest length on a flexor string, with the flexors unloaded: accepted against the
+/// full model, refused once the model is restricted to the loaded muscles.
+#[test]
+fn a_free_parameter_no_loaded_muscle_reaches_is_refused() {
+    let mut exp = experiment(1, 0, false);
+    exp.free.push(FreeParameter {
+        kind: FreeKind::RestLength,
+        structures: vec![],
+        strings: vec!["fdp".into()],
+        pulley: None,
+        bounds: [-1.0, 1.0],
+    });
+    exp.check_against(&model(), "exp.json").unwrap();
+    let text = format!("{HEADER}\nc1,10,10,10,2.9,0,extensor_medial_band,0.01\n");
+    let e = problem_error(&text, exp);
+    assert!(
+        e.contains("key `free[3].strings`")
+            && e.contains("\"fdp\"")
+            && e.contains("no loaded muscle"),
+        "{e}"
+    );
+}
+
+/// An sd on some rows and not on others is refused at the first row that differs.
+#[test]
+fn an_sd_on_some_rows_only_is_refused() {
+    let text = format!(
+        "{HEADER},sd\nc1,10,10,10,2.9,0,extensor_medial_band,0.01,0.001\nc1,10,10,10,2.9,0,terminal_tendon,0.01,\n"
+    );
+    let e = problem_error(&text, experiment(1, 0, false));
+    assert!(
+        e.starts_with("lab.csv: line 3, column sd: ") && e.contains("every row or on none"),
+        "{e}"
+    );
+    let text = format!(
+        "{HEADER},sd\nc1,10,10,10,2.9,0,extensor_medial_band,0.01,\nc1,10,10,10,2.9,0,terminal_tendon,0.01,0.001\n"
+    );
+    let e = problem_error(&text, experiment(1, 0, false));
+    assert!(e.starts_with("lab.csv: line 3, column sd: "), "{e}");
+}
+
+/// One structure's modulus, one string's rest length or one pulley's radius set by two
+/// free parameters (or listed twice in one) is refused, naming the entry and the name.
+#[test]
+fn overlapping_free_parameters_are_refused() {
+    let fp =
+        |kind, structures: &[&str], strings: &[&str], pulley: Option<&str>, bounds| FreeParameter {
+            kind,
+            structures: structures.iter().map(|s| s.to_string()).collect(),
+            strings: strings.iter().map(|s| s.to_string()).collect(),
+            pulley: pulley.map(str::to_string),
+            bounds,
+        };
+    let e_of = |s: &[&str]| fp(FreeKind::YoungsModulus, s, &[], None, [65.0, 157.0]);
+    let dl_of = |s: &[&str]| fp(FreeKind::RestLength, &[], s, None, [-1.0, 1.0]);
+    let r_of = |p: &str| fp(FreeKind::PulleyRadius, &[], &[], Some(p), [1.0, 3.0]);
+    let cases = [
+        (
+            vec![
+                e_of(&["extensor_medial_band"]),
+                e_of(&["ulnar_lateral_band", "extensor_medial_band"]),
+            ],
+            "free[1].structures",
+            "\"extensor_medial_band\"",
+        ),
+        (
+            vec![dl_of(&["ulnar_lateral_band", "ulnar_lateral_band"])],
+            "free[0].strings",
+            "\"ulnar_lateral_band\"",
+        ),
+        (
+            vec![
+                dl_of(&["radial_lateral_band"]),
+                e_of(&["radial_lateral_band"]),
+                dl_of(&["ulnar_lateral_band", "radial_lateral_band"]),
+            ],
+            "free[2].strings",
+            "\"radial_lateral_band\"",
+        ),
+        (vec![r_of("b"), r_of("b")], "free[1].pulley", "\"b\""),
+    ];
+    for (free, key, name) in cases {
+        let mut exp = experiment(1, 0, false);
+        exp.free = free;
+        let e = exp
+            .check_against(&model(), "exp.json")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(&format!("exp.json: key `{key}`: ")) && e.contains(name),
+            "{e} should name {key} and {name}"
+        );
+    }
+    // A modulus and a rest length of the same structure are different numbers.
+    let mut exp = experiment(1, 0, false);
+    exp.free = vec![
+        e_of(&["ulnar_lateral_band"]),
+        dl_of(&["ulnar_lateral_band"]),
+    ];
+    exp.check_against(&model(), "exp.json").unwrap();
+}
+
+/// Experiment parse errors name the key path, and the line and column of malformed JSON.
+#[test]
+fn experiment_parse_errors_name_the_key_and_position() {
+    let good = serde_json::to_string_pretty(&experiment(4, 2, true)).unwrap();
+    IdentifyExperiment::parse(&good, "exp.json").unwrap();
+    let bad_type = good.replacen("[\n        65.0,", "[\n        \"low\",", 1);
+    assert_ne!(bad_type, good);
+    let e = IdentifyExperiment::parse(&bad_type, "exp.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("exp.json: key `free[0].bounds[0]`: "), "{e}");
+    let unknown = good.replacen("\"seed\"", "\"sed\"", 1);
+    let e = IdentifyExperiment::parse(&unknown, "exp.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sed"), "{e}");
+    let malformed = good.replacen("\"seed\":", "\"seed\"", 1);
+    let e = IdentifyExperiment::parse(&malformed, "exp.json")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("not valid JSON") && e.contains("line ") && e.contains("column "),
+        "{e}"
+    );
+    let trailing = format!("{good} x");
+    let e = IdentifyExperiment::parse(&trailing, "exp.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not valid JSON") && e.contains("line "), "{e}");
+}

@@ -12,6 +12,7 @@ use std::time::Instant;
 
 use clap::Args;
 use extensor_identify::data::StrainData;
+use extensor_identify::refine::RefineStop;
 use extensor_identify::{Identification, IdentifyExperiment, Problem, identify};
 use extensor_model::SolverOptions;
 use extensor_model::network::{Model, Params};
@@ -176,6 +177,18 @@ pub fn execute(a: &IdentifyArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         bar.set_message(format!("best cost {:.3e}", rec.best_cost))
     })?;
     bar.finish_and_clear();
+    if let Some(r) = &id.refinement {
+        if r.stop == RefineStop::StartFailed {
+            eprintln!(
+                "identify: warning: the refinement could not start (the swarm's best point did not solve every condition from the base model's solutions); the result is the swarm's best, unrefined"
+            );
+        } else if r.cost > id.swarm.best_cost {
+            eprintln!(
+                "identify: warning: the refined cost {:.3e} is above the swarm's {:.3e}; the result is the swarm's best, unrefined",
+                r.cost, id.swarm.best_cost
+            );
+        }
+    }
     let swarm_prediction = problem
         .evaluate(&id.swarm.best, &mut problem.fresh_warm_starts())
         .map_err(|f| {
