@@ -381,6 +381,56 @@ fn bad_experiments_and_strain_files_leave_earlier_results_alone() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Feasible experiments: an empty model list, a misspelled medial structure (which once read
+/// as 0 N) and a negative load are each refused naming the file and the key, before anything
+/// is written.
+#[test]
+fn bad_feasible_experiments_are_named_and_nothing_is_written() {
+    let dir = temp_dir("feasible-exp");
+    let out = dir.join("out");
+    let fs: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("experiments/feasible.json")).unwrap(),
+    )
+    .unwrap();
+    for (tag, key, sets) in [
+        ("models", "models", true),
+        ("medial", "medial", false),
+        ("loads", "loads_n[1]", false),
+    ] {
+        let mut v = fs.clone();
+        match tag {
+            "models" => v["models"] = serde_json::json!([]),
+            "medial" => v["medial"] = serde_json::json!("medial_tendonn"),
+            _ => v["loads_n"][1] = serde_json::json!(-5.9),
+        }
+        let p = dir.join(format!("{tag}.json"));
+        write(&p, &serde_json::to_string(&v).unwrap());
+        let mut args = vec![
+            "feasible",
+            "--experiment",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if sets {
+            args.extend(["--sets", "2"]);
+        }
+        let o = run(&args, None);
+        assert_refused(&o, &[p.to_str().unwrap(), &format!("key `{key}`")]);
+        assert!(
+            !String::from_utf8_lossy(&o.stderr).contains("panicked"),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            !out.exists(),
+            "{tag}: a refused run wrote {}",
+            out.display()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `anova` on a user's file: a missing column, a non-numeric response, NaN, an unbalanced
 /// design, each named; and a good CSV with text factor levels gives R's table.
 #[test]

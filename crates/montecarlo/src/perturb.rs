@@ -12,7 +12,10 @@
 //! (+-0.5 mm on the metacarpal's 4.5 mm shaft and on the 5.0 mm MCP head) independent draws
 //! break it in about one set in ten, so a shaft radius that would reach within
 //! [`SHAFT_HEAD_GAP`] of a head is drawn again, from the same stream: the shafts' draws are
-//! uniform on the part of their range the heads leave them.
+//! uniform on the part of their range the heads leave them. [`perturbables`] refuses ranges
+//! where a shaft's smallest value does not stay clear of a covering head's smallest value, so
+//! a valid draw always exists; should all of the (1000) redraws miss it, the shaft takes its
+//! smallest value.
 //!
 //! What follows a bone (see [`extensor_model::network::morph_bone`]): a bone's pulleys and
 //! the nodes given in its frame keep their fraction of its length and their distance from
@@ -183,14 +186,38 @@ pub fn perturbables(
             range: r.bone_radius_mm,
         });
     }
+    // Every shaft's smallest value must stay SHAFT_HEAD_GAP below every covering head's
+    // smallest value: then whatever the heads draw, the shaft has a valid draw (its own
+    // smallest value, which draw() falls back to).
+    for p in &out {
+        let Quantity::BoneRadius(body) = p.quantity else {
+            continue;
+        };
+        let shaft_min = p.nominal - p.range;
+        for b in covering_heads(body).into_iter().flatten() {
+            let Some(h) = out.iter().find(|x| x.quantity == Quantity::HeadRadius(b)) else {
+                continue;
+            };
+            let head_min = h.nominal - h.range;
+            if shaft_min >= head_min - SHAFT_HEAD_GAP {
+                return Err(MonteCarloError::Mismatch(format!(
+                    "{}: the {body} shaft radius {} +- {} mm can reach within {SHAFT_HEAD_GAP} mm \
+                     of the {b} head radius {} +- {} mm whatever the head draws (its smallest \
+                     value {shaft_min} mm is not below the head's smallest {head_min} mm minus \
+                     {SHAFT_HEAD_GAP} mm): narrow ranges.bone_radius_mm or thin the shaft",
+                    model.source, p.nominal, p.range, h.nominal, h.range
+                )));
+            }
+        }
+    }
     Ok(out)
 }
 
 /// How much thinner than the heads at its ends a perturbed shaft must stay (mm).
 pub const SHAFT_HEAD_GAP: f64 = 0.05;
 
-/// Most redraws of one shaft radius before giving up (the set is then impossible, and says
-/// so when it is applied).
+/// Most redraws of one shaft radius before it falls back to its smallest value (which
+/// [`perturbables`] guarantees is thinner than any draw of the heads at its ends).
 const MAX_REDRAWS: usize = 1000;
 
 /// The bones whose heads cover the ends of `body`'s shaft: the bone before it (its head is
@@ -245,11 +272,17 @@ pub fn draw(perturbables: &[Perturbable], seed: u64, set: usize) -> Vec<Perturbe
                     q.map(|q| q.value()).or(nominal)
                 })
                 .fold(f64::INFINITY, f64::min);
+            let valid = |delta: f64| p.nominal + delta < limit - SHAFT_HEAD_GAP;
             for _ in 0..MAX_REDRAWS {
-                if p.nominal + delta < limit - SHAFT_HEAD_GAP {
+                if valid(delta) {
                     break;
                 }
                 delta = p.range * (2.0 * rng.random::<f64>() - 1.0);
+            }
+            if !valid(delta) {
+                // No redraw fitted (the heads left the shaft a sliver of its range): its
+                // smallest value, which perturbables() guarantees fits any head draw.
+                delta = -p.range;
             }
         }
         out.push(Perturbed {

@@ -131,3 +131,22 @@ fn the_unperturbed_set_reproduces_the_nominal_equilibria() {
         assert!((a.force_n - b.force_n).abs() < 1e-5, "{a:?} vs {b:?}");
     }
 }
+
+/// A shaft whose smallest value cannot stay SHAFT_HEAD_GAP below a covering head's smallest
+/// value (so that some head draw would leave it no valid draw) is refused up front, naming the
+/// bone and the ranges.
+#[test]
+fn a_shaft_that_could_reach_its_head_is_refused() {
+    let exp = experiment();
+    let mut m = model();
+    let d = m.skeleton.dims_mut(Body::Metacarpal).unwrap();
+    let head = d.head_radius.expect("the MCP head");
+    d.radius = head - SHAFT_HEAD_GAP / 2.0;
+    let e = Sampler::new(&exp, &m).unwrap_err().to_string();
+    assert!(e.contains("metacarpal shaft radius"), "{e}");
+    assert!(e.contains("metacarpal head radius"), "{e}");
+    assert!(
+        e.contains(&format!("+- {}", exp.ranges.bone_radius_mm)),
+        "{e}"
+    );
+}

@@ -7,7 +7,9 @@
 //! vertices and areas, the full-loading point, the medial/terminal ratio and the angle of the
 //! full-loading fingertip force to the distal phalanx, the largest medial and terminal
 //! forces; and the full/trivial area ratios), with `--sets N` also set_points.parquet and the
-//! 5th-50th-95th percentile bands of every area and ratio over the sets; and the figures
+//! 5th-50th-95th percentile bands of every area and ratio over the sets (a set with a pattern
+//! that did not solve is left out of them and counted in `sets_left_out`; every such pattern
+//! is listed in `set_failed_patterns`); and the figures
 //! DIR/figures/feasible_tendon and feasible_fingertip.
 
 use std::collections::BTreeMap;
@@ -82,6 +84,90 @@ pub struct FeasibleExperiment {
     pub montecarlo: String,
 }
 
+/// The index of the first entry of `v` equal to an earlier one.
+fn first_duplicate<T: PartialEq>(v: &[T]) -> Option<usize> {
+    (1..v.len()).find(|&i| v[..i].contains(&v[i]))
+}
+
+impl FeasibleExperiment {
+    /// Checks the values that need no model; errors name `file` and the key.
+    fn check(&self, file: &Path) -> Result<(), String> {
+        let bad = |key: String, msg: String| Err(format!("{}: key `{key}`: {msg}", file.display()));
+        if self.models.is_empty() {
+            return bad("models".into(), "must name at least one model".into());
+        }
+        if let Some(i) = first_duplicate(&self.models) {
+            return bad(
+                format!("models[{i}]"),
+                format!("{:?} is listed twice", self.models[i]),
+            );
+        }
+        if self.postures.is_empty() {
+            return bad("postures".into(), "must name at least one posture".into());
+        }
+        if let Some(i) = first_duplicate(&self.postures) {
+            return bad(
+                format!("postures[{i}]"),
+                format!("{:?} is listed twice", self.postures[i]),
+            );
+        }
+        if self.loads_n.is_empty() {
+            return bad("loads_n".into(), "must give at least one load".into());
+        }
+        let max = extensor_model::scene::MAX_FORCE;
+        for (i, &l) in self.loads_n.iter().enumerate() {
+            if !(l.is_finite() && l > 0.0 && l <= max) {
+                return bad(
+                    format!("loads_n[{i}]"),
+                    format!("must be finite, > 0 and <= {max} N, is {l}"),
+                );
+            }
+        }
+        if let Some(i) = first_duplicate(&self.loads_n) {
+            return bad(
+                format!("loads_n[{i}]"),
+                format!("{} N is listed twice", self.loads_n[i]),
+            );
+        }
+        if self.muscles.is_empty() || self.muscles.len() > 8 {
+            return bad(
+                "muscles".into(),
+                "between 1 and 8 muscles (2^n patterns)".into(),
+            );
+        }
+        if let Some(i) = first_duplicate(&self.muscles) {
+            return bad(
+                format!("muscles[{i}]"),
+                format!("{:?} is listed twice", self.muscles[i]),
+            );
+        }
+        Ok(())
+    }
+
+    /// Checks that `model` (the experiment's model `name`) has every muscle and both
+    /// structures; errors name `file` and the key.
+    fn check_model(&self, file: &Path, name: &str, model: &Model) -> Result<(), String> {
+        let bad = |key: String, msg: String| Err(format!("{}: key `{key}`: {msg}", file.display()));
+        for (i, m) in self.muscles.iter().enumerate() {
+            if !model.file.muscles.iter().any(|x| &x.name == m) {
+                return bad(
+                    format!("muscles[{i}]"),
+                    format!("model {name:?} ({}) has no muscle {m:?}", model.source),
+                );
+            }
+        }
+        for (key, s) in [("medial", &self.medial), ("terminal", &self.terminal)] {
+            if !model.file.strings.iter().any(|x| &x.structure == s) {
+                return bad(
+                    key.into(),
+                    format!("model {name:?} ({}) has no structure {s:?}", model.source),
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
 /// One model, posture and load: its points and the geometry of its sets.
 #[derive(Debug, Clone, Serialize)]
 pub struct Record {
@@ -129,6 +215,11 @@ pub struct Outcome {
     pub records: Vec<Record>,
     /// Solves.
     pub solves: usize,
+    /// Patterns of the perturbed sets (`--sets`) that did not solve (listed in areas.json
+    /// `set_failed_patterns`).
+    pub set_failures: usize,
+    /// The perturbed sets left out of the bands because one of their patterns did not solve.
+    pub sets_left_out: usize,
 }
 
 /// Runs the command.
@@ -156,7 +247,16 @@ pub fn run(a: FeasibleArgs) -> CmdResult {
     );
     let failed: usize = o.records.iter().map(|r| r.failed_patterns.len()).sum();
     if failed > 0 {
-        eprintln!("{failed} patterns did not solve (listed in areas.json)");
+        eprintln!("{failed} nominal patterns did not solve (listed in areas.json `records`)");
+    }
+    if o.set_failures > 0 {
+        eprintln!(
+            "{} patterns of the perturbed sets did not solve (listed in areas.json \
+             `set_failed_patterns`); {} sets left out of the bands",
+            o.set_failures, o.sets_left_out
+        );
+    }
+    if failed > 0 || o.set_failures > 0 {
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
@@ -285,10 +385,13 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         .unwrap_or_else(|| paths::default_file("experiments/feasible.json"));
     let exp: FeasibleExperiment =
         paths::read_experiment(&exp_path, |e: &FeasibleExperiment| &e.schema)?;
-    if exp.muscles.is_empty() || exp.muscles.len() > 8 {
+    exp.check(&exp_path)?;
+    if let Some(n) = a.sets
+        && (n == 0 || n > extensor_montecarlo::experiment::MAX_SETS)
+    {
         return Err(format!(
-            "{}: key `muscles`: between 1 and 8 muscles (2^n patterns)",
-            exp_path.display()
+            "--sets {n}: must be between 1 and {}",
+            extensor_montecarlo::experiment::MAX_SETS
         )
         .into());
     }
@@ -306,6 +409,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         let path = paths::model(m);
         files.push(InputFile::of("model", &path)?);
         let model = Model::load(&path)?;
+        exp.check_model(&exp_path, m, &model)?;
         // Only the experiment's muscles pull: the rest of the network is left out
         // (Model::restricted_to: it carries nothing).
         let applied = restrict(&base, &model)
@@ -329,6 +433,26 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     let records = solve_all(&exp, &models, &postures, &opts, None, &|| bar.inc(1))
         .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
+    // A scene without a fingertip or joints reads no fingertip force: say so rather than
+    // report a zero fingertip area.
+    for r in &records {
+        if let Some(p) = r
+            .points
+            .iter()
+            .find(|p| !p.tip_sagittal_n.iter().all(|v| v.is_finite()))
+        {
+            return Err(format!(
+                "model {:?} ({}), {} {} N, pattern {}: the fingertip force is not finite \
+                 (does the model's scene have a fingertip and joints?)",
+                r.model,
+                paths::model(&r.model).display(),
+                r.posture,
+                r.load_n,
+                p.pattern
+            )
+            .into());
+        }
+    }
     let patterns = 1usize << exp.muscles.len();
     let mut solves = records.len() * (patterns - 1);
     // The perturbed sets, for percentile bands.
@@ -340,13 +464,6 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
             &paths::read_text(&mc_path)?,
             &mc_path.display().to_string(),
         )?;
-        if n == 0 || n > extensor_montecarlo::experiment::MAX_SETS {
-            return Err(format!(
-                "--sets {n}: must be between 1 and {}",
-                extensor_montecarlo::experiment::MAX_SETS
-            )
-            .into());
-        }
         mc.sets = n;
         // The draws come from the first model's perturbables (the full model's: it has every
         // string the trivial one has), so that a set perturbs both models alike.
@@ -413,11 +530,22 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
             .f64("tip_sagittal_y_n", |(_, _, p)| p.tip_sagittal_n[1])
             .write_parquet(&stage.path().join("set_points.parquet"))?;
     }
+    let set_failures: usize = set_records
+        .iter()
+        .flat_map(|(_, rs)| rs)
+        .map(|r| r.failed_patterns.len())
+        .sum();
+    let sets_left_out = set_records.iter().filter(|(_, rs)| !set_solved(rs)).count();
     let summary = summary(&exp, &records, &set_records, &files);
     write_summary(&stage.path().join("areas.json"), &summary)?;
     stage.commit()?;
     draw(&a.out.join("figures"), &exp, &records)?;
-    Ok(Outcome { records, solves })
+    Ok(Outcome {
+        records,
+        solves,
+        set_failures,
+        sets_left_out,
+    })
 }
 
 fn write_points(records: &[Record], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
@@ -469,12 +597,34 @@ fn band(values: &[f64]) -> serde_json::Value {
     }
 }
 
+/// Whether every pattern of a perturbed set solved (else it is left out of the bands).
+fn set_solved(records: &[Record]) -> bool {
+    records.iter().all(|r| r.failed_patterns.is_empty())
+}
+
 fn summary(
     exp: &FeasibleExperiment,
     records: &[Record],
-    sets: &[(usize, Vec<Record>)],
+    all_sets: &[(usize, Vec<Record>)],
     files: &[InputFile],
 ) -> serde_json::Value {
+    // Every failed pattern of the perturbed sets; a set with one is left out of the bands
+    // (its hulls lack points).
+    let set_failed_patterns: Vec<serde_json::Value> = all_sets
+        .iter()
+        .flat_map(|(k, rs)| {
+            rs.iter().flat_map(move |r| {
+                r.failed_patterns.iter().map(move |f| {
+                    json!({
+                        "set_id": k, "model": r.model, "posture": r.posture,
+                        "load_n": r.load_n, "pattern_and_reason": f,
+                    })
+                })
+            })
+        })
+        .collect();
+    let sets: Vec<&(usize, Vec<Record>)> =
+        all_sets.iter().filter(|(_, rs)| set_solved(rs)).collect();
     let find = |rs: &[Record], m: &str, p: &str, l: f64| {
         rs.iter()
             .find(|r| r.model == m && r.posture == p && r.load_n == l)
@@ -506,7 +656,7 @@ fn summary(
             }
         }
     }
-    let bands: Vec<serde_json::Value> = if sets.is_empty() {
+    let bands: Vec<serde_json::Value> = if all_sets.is_empty() {
         Vec::new()
     } else {
         records
@@ -536,7 +686,9 @@ fn summary(
         "experiment": exp,
         "records": records,
         "comparisons": comparisons,
-        "sets": sets.len(),
+        "sets": all_sets.len(),
+        "sets_left_out": all_sets.len() - sets.len(),
+        "set_failed_patterns": set_failed_patterns,
         "bands": bands,
         "inputs": files,
         "angle_definition": "angle between the full-loading fingertip force's sagittal projection and the distal phalanx's long axis (DIP centre to fingertip) in the sagittal plane, 0-180 deg",
@@ -623,4 +775,90 @@ fn draw(
             orientation,
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn experiment() -> FeasibleExperiment {
+        FeasibleExperiment {
+            schema: "extensor-experiment/1".into(),
+            name: "t".into(),
+            description: String::new(),
+            models: vec!["full".into(), "trivial".into()],
+            postures: vec!["extension".into()],
+            loads_n: vec![2.9],
+            muscles: vec!["EDC".into()],
+            medial: "medial_tendon".into(),
+            terminal: "terminal_tendon".into(),
+            montecarlo: "experiments/montecarlo.json".into(),
+        }
+    }
+
+    /// A record of area `area` (a square tendon hull), with `failed` failed patterns.
+    fn rec(model: &str, area: f64, failed: &[&str]) -> Record {
+        let side = area.sqrt();
+        let point = |pattern: &str, m: f64, t: f64| PatternPoint {
+            pattern: pattern.into(),
+            medial_n: m,
+            terminal_n: t,
+            tip_n: [0.0; 3],
+            tip_sagittal_n: [m, t],
+            torques_nmm: BTreeMap::new(),
+            iterations: 1,
+            max_residual_n: 0.0,
+        };
+        let set = PatternSet {
+            points: vec![
+                point("11", side, side),
+                point("10", side, 0.0),
+                point("01", 0.0, side),
+                point("00", 0.0, 0.0),
+            ],
+            all_on: None,
+            failures: failed
+                .iter()
+                .map(|p| extensor_montecarlo::feasible::PatternFailure {
+                    pattern: (*p).into(),
+                    reason: "did not converge".into(),
+                })
+                .collect(),
+            distal_axis: None,
+        };
+        record(model, "extension", 2.9, &set)
+    }
+
+    /// A perturbed set with a failed pattern is listed in `set_failed_patterns`, counted in
+    /// `sets_left_out` and left out of the bands and the ratio bands.
+    #[test]
+    fn sets_with_failed_patterns_are_listed_and_left_out_of_the_bands() {
+        let exp = experiment();
+        let nominal = vec![rec("full", 4.0, &[]), rec("trivial", 1.0, &[])];
+        let sets = vec![
+            (0, vec![rec("full", 4.0, &[]), rec("trivial", 1.0, &[])]),
+            // Its hulls lack a point: were it kept, its ratio (100) would move the band.
+            (
+                1,
+                vec![rec("full", 100.0, &["10"]), rec("trivial", 1.0, &[])],
+            ),
+            (2, vec![rec("full", 9.0, &[]), rec("trivial", 1.0, &[])]),
+        ];
+        let s = summary(&exp, &nominal, &sets, &[]);
+        assert_eq!(s["sets"], 3);
+        assert_eq!(s["sets_left_out"], 1);
+        let failed = s["set_failed_patterns"].as_array().unwrap();
+        assert_eq!(failed.len(), 1);
+        assert_eq!(failed[0]["set_id"], 1);
+        assert_eq!(failed[0]["model"], "full");
+        assert_eq!(failed[0]["posture"], "extension");
+        assert_eq!(failed[0]["load_n"], 2.9);
+        assert_eq!(failed[0]["pattern_and_reason"], "10: did not converge");
+        let band = &s["bands"][0]["tendon_area_n2"];
+        assert_eq!(band["sets"], 2, "{band}");
+        assert!(band["p95"].as_f64().unwrap() <= 9.0 + 1e-9, "{band}");
+        let ratio = &s["comparisons"][0]["tendon_area_ratio_band"];
+        assert_eq!(ratio["sets"], 2, "{ratio}");
+        assert!(ratio["p95"].as_f64().unwrap() <= 9.0 + 1e-9, "{ratio}");
+    }
 }

@@ -151,14 +151,18 @@ pub fn run(a: MergeArgs) -> CmdResult {
     let model_path = paths::model(&exp.model);
     let model = Model::load(&model_path)?;
     let files: Vec<InputFile> = serde_json::from_value(first["inputs"].clone())?;
-    if let Some(f) = files.iter().find(|f| f.role == "model")
-        && InputFile::of("model", &model_path)?.sha256 != f.sha256
-    {
-        return Err(format!(
-            "{}: the model file changed since the shards ran",
-            model_path.display()
-        )
-        .into());
+    // The merge solves the nominal model again: the files it reads for that (the model, its
+    // skeleton, the postures) must be those the shards read.
+    for now in super::montecarlo::model_inputs(&model_path, &model)? {
+        if let Some(f) = files.iter().find(|f| f.role == now.role)
+            && now.sha256 != f.sha256
+        {
+            return Err(format!(
+                "{}: the {} file changed since the shards ran",
+                now.path, now.role
+            )
+            .into());
+        }
     }
     let mut postures = Vec::new();
     for p in &exp.postures {

@@ -114,15 +114,43 @@ pub fn experiment(
     Ok((exp, path))
 }
 
+/// The files a study of the model at `model_path` (loaded as `model`) reads besides its
+/// experiment and parameters: the model, the skeleton it names and data/postures.json.
+pub fn model_inputs(
+    model_path: &Path,
+    model: &Model,
+) -> Result<Vec<InputFile>, Box<dyn std::error::Error>> {
+    // `..` resolved lexically, so that the record names data/skeleton/..., not
+    // data/models/../skeleton/...
+    let mut skeleton = PathBuf::new();
+    for c in model_path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(&model.file.skeleton)
+        .components()
+    {
+        match c {
+            std::path::Component::ParentDir if skeleton.file_name().is_some() => {
+                skeleton.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => skeleton.push(c),
+        }
+    }
+    Ok(vec![
+        InputFile::of("model", model_path)?,
+        InputFile::of("skeleton", &skeleton)?,
+        InputFile::of("postures", &paths::postures())?,
+    ])
+}
+
 /// Prepares the study (nominal solves included) of `a`.
 pub fn study(a: &MonteCarloArgs) -> Result<(Study, Vec<InputFile>), Box<dyn std::error::Error>> {
     let (exp, exp_path) = experiment(a)?;
     let model_path = paths::model(&exp.model);
     let model = Model::load(&model_path)?;
-    let mut files = vec![
-        InputFile::of("experiment", &exp_path)?,
-        InputFile::of("model", &model_path)?,
-    ];
+    let mut files = vec![InputFile::of("experiment", &exp_path)?];
+    files.extend(model_inputs(&model_path, &model)?);
     let base = match &a.params {
         Some(p) => {
             files.push(InputFile::of("params", p)?);

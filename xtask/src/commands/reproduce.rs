@@ -258,9 +258,12 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         || {
             let o = super::feasible::execute(&fs_args)?;
             let failed: usize = o.records.iter().map(|r| r.failed_patterns.len()).sum();
-            if failed > 0 {
+            if failed > 0 || o.set_failures > 0 {
                 return Err(format!(
-                    "{failed} muscle patterns did not solve (listed in feasible/areas.json)"
+                    "{failed} nominal muscle patterns and {} of the perturbed sets' did not \
+                     solve ({} sets left out of the bands; listed in feasible/areas.json \
+                     `records` and `set_failed_patterns`)",
+                    o.set_failures, o.sets_left_out
                 )
                 .into());
             }
