@@ -150,7 +150,22 @@ impl StrainData {
         if headers.is_empty() || headers.iter().all(str::is_empty) {
             return Err(err(0, None, "empty file: no header line".into()));
         }
-        let header_line = reader.position().line().max(1);
+        // csv's positions are where the reader started scanning, which may be a comment or
+        // blank line it then skipped: the line a record is on is the first one from there
+        // that holds data.
+        let lines: Vec<&str> = cleaned.split('\n').collect();
+        let data_line = |from: u64| -> u64 {
+            let mut l = from.max(1);
+            while let Some(t) = lines.get(l as usize - 1) {
+                if t.trim().is_empty() || t.starts_with('#') {
+                    l += 1;
+                } else {
+                    return l;
+                }
+            }
+            from
+        };
+        let header_line = data_line(headers.position().map_or(1, |p| p.line()));
         let mut index: HashMap<&str, usize> = HashMap::new();
         for (i, h) in headers.iter().enumerate() {
             let known = REQUIRED.contains(&h)
@@ -192,12 +207,12 @@ impl StrainData {
         for record in reader.records() {
             let record = record.map_err(|e| {
                 err(
-                    e.position().map_or(0, |p| p.line()),
+                    data_line(e.position().map_or(0, |p| p.line())),
                     None,
                     format!("malformed row: {e}"),
                 )
             })?;
-            let line = record.position().map_or(0, |p| p.line());
+            let line = data_line(record.position().map_or(0, |p| p.line()));
             if rows.len() >= MAX_ROWS {
                 return Err(err(line, None, format!("more than {MAX_ROWS} rows")));
             }

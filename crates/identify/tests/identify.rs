@@ -222,6 +222,22 @@ fn parse(text: &str) -> Result<StrainData, String> {
 
 const HEADER: &str = "condition,mcp_deg,pip_deg,dip_deg,EDC_n,UI_n,structure,strain";
 
+/// Errors name the line a row or the header is on, also after comment and blank lines
+/// (which the CSV reader skips): the header is on line 3, the bad row on line 7.
+#[test]
+fn error_lines_count_comment_and_blank_lines() {
+    let head = format!("# source: a lab\n# synthetic: false\n{HEADER},XYZ_n\n");
+    let e = parse(&head).unwrap_err();
+    assert!(e.contains("line 3, column XYZ_n"), "{e}");
+    let text = format!(
+        "# source: a lab\n\n{HEADER}\nc1,10,10,10,2.9,0,extensor_medial_band,0.01\n\n# a note\nc2,10,10,10,2.9,0,hood,0.01\n"
+    );
+    let e = parse(&text).unwrap_err();
+    assert!(e.contains("line 7, column structure"), "{e}");
+    let ok = format!("# a\n\n{HEADER}\n\n# b\nc1,10,10,10,2.9,0,extensor_medial_band,0.01\n");
+    assert_eq!(parse(&ok).unwrap().rows[0].line, 6);
+}
+
 /// Each kind of bad strain file: an error naming the file, the line and the column.
 #[test]
 fn bad_strain_files_name_the_line_and_column() {
