@@ -365,14 +365,15 @@ impl Study {
     }
 
     /// Solves the sets `set_ids` in parallel (rayon), in order of the ids given.
-    /// `on_set` is called after each set (from any thread). Stops at the first impossible
-    /// set.
+    /// `on_set` is called after each set (from any thread). An impossible set is an error:
+    /// the first in the order of `set_ids`, whatever the number of threads (every set is
+    /// solved before it is chosen).
     pub fn run(
         &self,
         set_ids: &[usize],
         on_set: &(dyn Fn() + Sync),
     ) -> Result<Vec<SetResult>, MonteCarloError> {
-        set_ids
+        let results: Vec<Result<SetResult, MonteCarloError>> = set_ids
             .par_iter()
             .map_init(
                 || None::<SceneSolver>,
@@ -382,7 +383,8 @@ impl Study {
                     r
                 },
             )
-            .collect()
+            .collect();
+        results.into_iter().collect()
     }
 }
 
