@@ -118,6 +118,35 @@ impl MonteCarloExperiment {
         if self.bundles.is_empty() {
             return Err(("bundles".into(), "names no fibre bundle".into()));
         }
+        // A name given twice would be drawn, solved or tabulated twice.
+        for (key, names) in [
+            ("postures", &self.postures),
+            ("muscles", &self.muscles),
+            ("bundles", &self.bundles),
+            (
+                "ranges.youngs_modulus_structures",
+                &r.youngs_modulus_structures,
+            ),
+            ("ranges.rest_length_structures", &r.rest_length_structures),
+        ] {
+            if let Some((i, j)) = repeated(names) {
+                return Err((
+                    format!("{key}[{j}]"),
+                    format!("{:?} is given twice (also {key}[{i}])", names[j]),
+                ));
+            }
+        }
+        if let Some((i, j)) = repeated(&self.loads_n) {
+            return Err((
+                format!("loads_n[{j}]"),
+                format!("{} N is given twice (also loads_n[{i}])", self.loads_n[j]),
+            ));
+        }
         Ok(())
     }
+}
+
+/// The first pair of indices (i < j) of equal entries of `v`, if any.
+fn repeated<T: PartialEq>(v: &[T]) -> Option<(usize, usize)> {
+    (1..v.len()).find_map(|j| (0..j).find(|&i| v[i] == v[j]).map(|i| (i, j)))
 }

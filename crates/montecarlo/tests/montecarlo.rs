@@ -150,3 +150,26 @@ fn a_shaft_that_could_reach_its_head_is_refused() {
         "{e}"
     );
 }
+
+/// A name or load given twice in the experiment is refused, naming the key and both places
+/// (it would be drawn, solved or tabulated twice).
+#[test]
+fn repeated_names_in_the_experiment_are_refused() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/montecarlo.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for (key, expect) in [
+        ("postures", "postures[1]"),
+        ("loads_n", "loads_n[1]"),
+        ("bundles", "bundles[1]"),
+    ] {
+        let mut w = v.clone();
+        let first = w[key][0].clone();
+        w[key].as_array_mut().unwrap()[1] = first;
+        let e = MonteCarloExperiment::parse(&w.to_string(), "montecarlo.json")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("montecarlo.json"), "{e}");
+        assert!(e.contains(expect) && e.contains("twice"), "{key}: {e}");
+    }
+}
