@@ -155,7 +155,16 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     }
     let mut fiber_rows = Vec::new();
     for k in &order {
-        let q = percentiles(&groups[k], &QUANTILES)?;
+        let q = percentiles(&groups[k], &QUANTILES).map_err(|e| {
+            format!(
+                "{}: {} fibre {} at {}, {} N: {e}",
+                mc.join("fiber_forces.parquet").display(),
+                k.2,
+                k.3,
+                k.1,
+                k.0
+            )
+        })?;
         fiber_rows.push((k.clone(), q));
     }
     let mut bgroups: BTreeMap<(String, String, String), Vec<f64>> = BTreeMap::new();
@@ -170,7 +179,16 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     }
     let mut bundle_rows = Vec::new();
     for k in &border {
-        bundle_rows.push((k.clone(), percentiles(&bgroups[k], &QUANTILES)?));
+        let q = percentiles(&bgroups[k], &QUANTILES).map_err(|e| {
+            format!(
+                "{}: bundle {} at {}, {} N: {e}",
+                mc.join("bundle_means.parquet").display(),
+                k.2,
+                k.1,
+                k.0
+            )
+        })?;
+        bundle_rows.push((k.clone(), q));
     }
     let dir = out.join("stats");
     let stage = StageDir::begin(&dir)?;
