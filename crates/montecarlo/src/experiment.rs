@@ -146,7 +146,8 @@ impl MonteCarloExperiment {
     }
 }
 
-/// The first pair of indices (i < j) of equal entries of `v`, if any.
-fn repeated<T: PartialEq>(v: &[T]) -> Option<(usize, usize)> {
+/// The first pair of indices (i < j) of equal entries of `v`, if any: what the experiment
+/// files' checks use to refuse a name or value given twice.
+pub fn repeated<T: PartialEq>(v: &[T]) -> Option<(usize, usize)> {
     (1..v.len()).find_map(|j| (0..j).find(|&i| v[i] == v[j]).map(|i| (i, j)))
 }

@@ -22,6 +22,7 @@ use extensor_model::SolverOptions;
 use extensor_model::network::{Model, Params, carry_positions};
 use extensor_model::skeleton::Posture;
 use extensor_montecarlo::MonteCarloExperiment;
+use extensor_montecarlo::experiment::repeated;
 use extensor_montecarlo::feasible::{PatternPoint, PatternSet, solve_patterns};
 use extensor_montecarlo::perturb::Sampler;
 use extensor_stats::{Point2, angle_between_deg, convex_hull, percentiles, polygon_area};
@@ -85,31 +86,23 @@ pub struct FeasibleExperiment {
 }
 
 /// The index of the first entry of `v` equal to an earlier one.
-fn first_duplicate<T: PartialEq>(v: &[T]) -> Option<usize> {
-    (1..v.len()).find(|&i| v[..i].contains(&v[i]))
-}
-
 impl FeasibleExperiment {
     /// Checks the values that need no model; errors name `file` and the key.
     fn check(&self, file: &Path) -> Result<(), String> {
         let bad = |key: String, msg: String| Err(format!("{}: key `{key}`: {msg}", file.display()));
-        if self.models.is_empty() {
-            return bad("models".into(), "must name at least one model".into());
-        }
-        if let Some(i) = first_duplicate(&self.models) {
-            return bad(
-                format!("models[{i}]"),
-                format!("{:?} is listed twice", self.models[i]),
-            );
-        }
-        if self.postures.is_empty() {
-            return bad("postures".into(), "must name at least one posture".into());
-        }
-        if let Some(i) = first_duplicate(&self.postures) {
-            return bad(
-                format!("postures[{i}]"),
-                format!("{:?} is listed twice", self.postures[i]),
-            );
+        for (key, list) in [("models", &self.models), ("postures", &self.postures)] {
+            if list.is_empty() {
+                return bad(
+                    key.into(),
+                    format!("must name at least one {}", &key[..key.len() - 1]),
+                );
+            }
+            if let Some((_, j)) = repeated(list) {
+                return bad(
+                    format!("{key}[{j}]"),
+                    format!("{:?} is listed twice", list[j]),
+                );
+            }
         }
         if self.loads_n.is_empty() {
             return bad("loads_n".into(), "must give at least one load".into());
@@ -123,10 +116,10 @@ impl FeasibleExperiment {
                 );
             }
         }
-        if let Some(i) = first_duplicate(&self.loads_n) {
+        if let Some((_, j)) = repeated(&self.loads_n) {
             return bad(
-                format!("loads_n[{i}]"),
-                format!("{} N is listed twice", self.loads_n[i]),
+                format!("loads_n[{j}]"),
+                format!("{} N is listed twice", self.loads_n[j]),
             );
         }
         if self.muscles.is_empty() || self.muscles.len() > 8 {
@@ -135,10 +128,10 @@ impl FeasibleExperiment {
                 "between 1 and 8 muscles (2^n patterns)".into(),
             );
         }
-        if let Some(i) = first_duplicate(&self.muscles) {
+        if let Some((_, j)) = repeated(&self.muscles) {
             return bad(
-                format!("muscles[{i}]"),
-                format!("{:?} is listed twice", self.muscles[i]),
+                format!("muscles[{j}]"),
+                format!("{:?} is listed twice", self.muscles[j]),
             );
         }
         Ok(())

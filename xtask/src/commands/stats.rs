@@ -153,18 +153,14 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
         }
         v.push(f_force[i]);
     }
+    // A percentile error names the table and the group.
+    let quantiles = |v: &[f64], table: &str, what: String| {
+        percentiles(v, &QUANTILES).map_err(|e| format!("{}: {what}: {e}", mc.join(table).display()))
+    };
     let mut fiber_rows = Vec::new();
     for k in &order {
-        let q = percentiles(&groups[k], &QUANTILES).map_err(|e| {
-            format!(
-                "{}: {} fibre {} at {}, {} N: {e}",
-                mc.join("fiber_forces.parquet").display(),
-                k.2,
-                k.3,
-                k.1,
-                k.0
-            )
-        })?;
+        let what = format!("{} fibre {} at {}, {} N", k.2, k.3, k.1, k.0);
+        let q = quantiles(&groups[k], "fiber_forces.parquet", what)?;
         fiber_rows.push((k.clone(), q));
     }
     let mut bgroups: BTreeMap<(String, String, String), Vec<f64>> = BTreeMap::new();
@@ -179,15 +175,8 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     }
     let mut bundle_rows = Vec::new();
     for k in &border {
-        let q = percentiles(&bgroups[k], &QUANTILES).map_err(|e| {
-            format!(
-                "{}: bundle {} at {}, {} N: {e}",
-                mc.join("bundle_means.parquet").display(),
-                k.2,
-                k.1,
-                k.0
-            )
-        })?;
+        let what = format!("bundle {} at {}, {} N", k.2, k.1, k.0);
+        let q = quantiles(&bgroups[k], "bundle_means.parquet", what)?;
         bundle_rows.push((k.clone(), q));
     }
     let dir = out.join("stats");

@@ -118,6 +118,27 @@ where
     Ok(())
 }
 
+/// Counts of each group's values (log10 of the quantity) in bins `w` wide, the first bin's
+/// lower edge `w`-aligned at or below `lo`, the last holding `hi`. Values outside are
+/// counted in the end bins. Returns the first edge, the number of bins and the counts of
+/// each group.
+fn log_histogram(logs: &[Vec<f64>], lo: f64, hi: f64, w: f64) -> (f64, usize, Vec<Vec<u32>>) {
+    let edge0 = (lo / w).floor() * w;
+    let nbins = (((hi - edge0) / w).floor() as usize + 1).max(1);
+    let counts = logs
+        .iter()
+        .map(|l| {
+            let mut c = vec![0u32; nbins];
+            for v in l {
+                let j = (((v - edge0) / w).floor().max(0.0) as usize).min(nbins - 1);
+                c[j] += 1;
+            }
+            c
+        })
+        .collect();
+    (edge0, nbins, counts)
+}
+
 fn max_count(counts: &[Vec<u32>]) -> f64 {
     counts.iter().flatten().copied().max().unwrap_or(0).max(1) as f64
 }
@@ -144,19 +165,7 @@ impl Plot<'_> {
         let empty = ext.is_none();
         let (lo, hi) = ext.unwrap_or((0.0, 2.0));
         let w = 1.0 / ITER_BINS_PER_DECADE;
-        let edge0 = (lo / w).floor() * w;
-        let nbins = (((hi - edge0) / w).floor() as usize + 1).max(1);
-        let counts: Vec<Vec<u32>> = logs
-            .iter()
-            .map(|l| {
-                let mut c = vec![0u32; nbins];
-                for v in l {
-                    let j = (((v - edge0) / w).floor().max(0.0) as usize).min(nbins - 1);
-                    c[j] += 1;
-                }
-                c
-            })
-            .collect();
+        let (edge0, nbins, counts) = log_histogram(&logs, lo, hi, w);
         let edge1 = edge0 + nbins as f64 * w;
         let (xlo, xhi) = (edge0.min(lo.floor()) - 0.1, edge1.max(hi.ceil()) + 0.1);
         let mut chart = ChartBuilder::on(&area)
@@ -220,19 +229,7 @@ impl Plot<'_> {
         let tol = TOLERANCE_N.log10();
         let (lo, hi) = ext.unwrap_or((tol - 4.0, tol));
         let w = 1.0 / BINS_PER_DECADE;
-        let edge0 = (lo / w).floor() * w;
-        let nbins = (((hi - edge0) / w).floor() as usize + 1).max(1);
-        let counts: Vec<Vec<u32>> = logs
-            .iter()
-            .map(|l| {
-                let mut c = vec![0u32; nbins];
-                for v in l {
-                    let j = (((v - edge0) / w).floor().max(0.0) as usize).min(nbins - 1);
-                    c[j] += 1;
-                }
-                c
-            })
-            .collect();
+        let (edge0, nbins, counts) = log_histogram(&logs, lo, hi, w);
         let edge1 = edge0 + nbins as f64 * w;
         let (xlo, xhi) = (edge0.min(tol) - 0.25, edge1.max(tol) + 0.25);
         let span = xhi - xlo;
