@@ -59,6 +59,12 @@ pub struct SparseHessian {
     row_slot: Vec<usize>,
     /// Each pivot block D_k, factorised.
     pivots: Vec<Pivot>,
+    /// Elimination tree: the parent of each row (`NONE` at a root).
+    parent: Vec<usize>,
+    /// Rows of L and D that no longer match the matrix (closed upward in the elimination
+    /// tree), and the lowest of them (`n` when none).
+    dirty: Vec<bool>,
+    lowest_dirty: usize,
     /// Scratch: one block per node for the row being factorised.
     work: Vec<Matrix3<f64>>,
     flat: Vec<Vector3<f64>>,
@@ -185,6 +191,9 @@ impl SparseHessian {
             l_val: vec![Matrix3::zeros(); nnz_l],
             row_slot,
             pivots: vec![Pivot::default(); n],
+            parent,
+            dirty: vec![true; n],
+            lowest_dirty: 0,
             work: vec![Matrix3::zeros(); n],
             flat: vec![Vector3::zeros(); n],
             factorized: false,
@@ -201,9 +210,26 @@ impl SparseHessian {
         self.n + self.l_row.len()
     }
 
-    /// Adds `h` to the diagonal block of free node `node` (N/mm).
+    /// Adds `h` to the diagonal block of free node `node` (N/mm). The next factorisation
+    /// recomputes only the rows this changes: the node's and its ancestors' in the
+    /// elimination tree (a changed A_kk changes D_k, and through it exactly the rows of L
+    /// whose structure holds column k, which are k's ancestors).
     pub fn add_diag(&mut self, node: usize, h: &Matrix3<f64>) {
-        self.diag[self.inv[node]] += h;
+        let k = self.inv[node];
+        self.diag[k] += h;
+        let mut r = k;
+        // The dirty set is closed upward: past a dirty row, every ancestor is dirty.
+        while r != NONE && !self.dirty[r] {
+            self.dirty[r] = true;
+            r = self.parent[r];
+        }
+        self.lowest_dirty = self.lowest_dirty.min(k);
+    }
+
+    /// Marks every row of the factor as out of date.
+    fn mark_all_dirty(&mut self) {
+        self.dirty.iter_mut().for_each(|d| *d = true);
+        self.lowest_dirty = 0;
     }
 
     /// Assembles the Hessian of `system` at `x`, visiting the contact pairs `contacts`
@@ -218,12 +244,14 @@ impl SparseHessian {
     ) {
         self.diag.iter_mut().for_each(|b| *b = Matrix3::zeros());
         self.a_val.iter_mut().for_each(|b| *b = Matrix3::zeros());
+        self.mark_all_dirty();
         let mut sink = Assembler { h: self, system };
         system.hessian_blocks_in(x, contact, slack_coupling, contacts, &mut sink);
     }
 
     /// Adds `shift` to every diagonal entry of the assembled matrix.
     pub fn add_to_diagonal(&mut self, shift: f64) {
+        self.mark_all_dirty();
         for b in &mut self.diag {
             for p in 0..3 {
                 b[(p, p)] += shift;
@@ -260,13 +288,22 @@ impl SparseHessian {
     /// positive definite (a pivot block was not): the caller then shifts the diagonal and
     /// tries again (Nocedal and Wright, Alg. 3.3). The failure is the test of definiteness,
     /// which is why no pivot block may be indefinite, unlike a general LDL^T.
+    ///
+    /// Only the rows changed since the last factorisation are recomputed (all after
+    /// [`Self::assemble`] or [`Self::add_to_diagonal`]; after [`Self::add_diag`], which the
+    /// Newton step's contact toggles use, a node's path up the elimination tree). Each row
+    /// is computed from the same numbers either way, so the factor is bit for bit the one a
+    /// full factorisation gives.
     pub fn factorize(&mut self) -> bool {
         self.factorized = self.factorize_inner();
         self.factorized
     }
 
     fn factorize_inner(&mut self) -> bool {
-        for k in 0..self.n {
+        for k in self.lowest_dirty..self.n {
+            if !self.dirty[k] {
+                continue;
+            }
             let pattern = self.row_ptr[k]..self.row_ptr[k + 1];
             for &i in &self.row_col[pattern.clone()] {
                 self.work[i] = Matrix3::zeros();
@@ -291,9 +328,15 @@ impl SparseHessian {
             }
             match Pivot::new(&d) {
                 Some(p) => self.pivots[k] = p,
-                None => return false,
+                None => {
+                    // Rows before k now match the matrix; k and the dirty rows after it not.
+                    self.lowest_dirty = k;
+                    return false;
+                }
             }
+            self.dirty[k] = false;
         }
+        self.lowest_dirty = self.n;
         true
     }
 
@@ -430,7 +473,8 @@ impl HessianSink for Assembler<'_> {
         let el = &self.system.elements[idx];
         for end in [el.a, el.b] {
             if let End::Free(i) = end {
-                self.h.add_diag(i, k);
+                // Assembly has marked every row dirty: no walk up the tree.
+                self.h.diag[self.h.inv[i]] += k;
             }
         }
         if let Some(slot) = self.h.element_slot[idx] {
@@ -439,7 +483,7 @@ impl HessianSink for Assembler<'_> {
     }
 
     fn diagonal(&mut self, node: usize, h: &Matrix3<f64>) {
-        self.h.add_diag(node, h);
+        self.h.diag[self.h.inv[node]] += h;
     }
 }
 
@@ -584,6 +628,58 @@ mod tests {
         assert!(!h.factorize());
         h.add_to_diagonal(2e-3);
         assert!(h.factorize());
+    }
+
+    /// After diagonal changes of single nodes (the Newton step's contact toggles), the
+    /// factorisation recomputes only their paths up the elimination tree; the factor must be
+    /// bit for bit the one a full factorisation of the same matrix gives, also after a
+    /// change that made the matrix indefinite (refused half way) and its undoing.
+    #[test]
+    fn refactorising_changed_rows_gives_the_full_factorisation_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(10);
+        let n = 150;
+        let system = network(n, &mut rng);
+        let mut h = SparseHessian::new(&system);
+        fill(&mut h, &system, &mut rng, 1e-3, false);
+        assert!(h.factorize());
+        let b: Vec<Vector3<f64>> = (0..n)
+            .map(|_| Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)))
+            .collect();
+        let solve_bits = |h: &mut SparseHessian| {
+            let mut x = b.clone();
+            h.solve(&mut x);
+            x.iter()
+                .flat_map(|v| v.iter().map(|c| c.to_bits()))
+                .collect::<Vec<u64>>()
+        };
+        let mut partial_rows = 0;
+        for round in 0..12 {
+            let mut changed = Vec::new();
+            for _ in 0..1 + round % 4 {
+                let node = rng.random_range(0..n);
+                let u = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)).normalize();
+                let block = u * u.transpose() * 50.0;
+                h.add_diag(node, &block);
+                changed.push((node, block));
+            }
+            partial_rows += h.dirty.iter().filter(|&&d| d).count();
+            if round == 5 {
+                // Indefinite at one node: refused part way, then undone.
+                let node = changed[0].0;
+                let minus = -Matrix3::identity() * 1e6;
+                h.add_diag(node, &minus);
+                assert!(!h.factorize());
+                h.add_diag(node, &-minus);
+            }
+            assert!(h.factorize(), "round {round}");
+            let mut full = SparseHessian::new(&system);
+            full.diag.clone_from(&h.diag);
+            full.a_val.clone_from(&h.a_val);
+            assert!(full.factorize());
+            assert_eq!(solve_bits(&mut h), solve_bits(&mut full), "round {round}");
+        }
+        // The point of it: far fewer rows than 12 full factorisations.
+        assert!(partial_rows < 12 * n / 2, "{partial_rows} rows recomputed");
     }
 
     /// Rank-one element blocks of 1e3 N/mm plus a shift of 1e-6 N/mm (the stability test's
