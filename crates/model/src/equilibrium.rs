@@ -53,7 +53,8 @@ impl SceneSolver {
     /// `scene` must have the topology (nodes, which are fixed, elements) of the scene this
     /// solver was made for; its parameters, loads, obstacles and fixed positions may differ.
     /// A cold Newton solve (no `warm`) goes through softer contacts first (see
-    /// `SolverOptions::contact_continuation`). Returns [`ModelError::NotConverged`] if the
+    /// `SolverOptions::contact_continuation`); a warm one uses the softer slack coupling of
+    /// `SolverOptions::warm_slack_coupling`. Returns [`ModelError::NotConverged`] if the
     /// residual tolerance is not met.
     pub fn solve(
         &mut self,
@@ -79,6 +80,13 @@ impl SceneSolver {
         let minimum = match opts.method {
             Method::Newton if warm.is_none() && opts.contact_continuation => {
                 self.minimize_with_continuation(x0, opts)
+            }
+            Method::Newton if warm.is_some() => {
+                let warm_opts = SolverOptions {
+                    slack_coupling: opts.warm_slack_coupling,
+                    ..*opts
+                };
+                self.newton.minimize(&self.system, x0, &warm_opts)
             }
             Method::Newton => self.newton.minimize(&self.system, x0, opts),
             Method::Lbfgs => Lbfgs::default().minimize(&self.system, x0, opts),

@@ -58,6 +58,16 @@ pub struct SolverOptions {
     /// it the slack chains have found their muscles and the exact Hessian converges faster
     /// (the coupling's stiffness, absent from the energy, makes convergence linear).
     pub slack_coupling_until: f64,
+    /// The slack coupling of a solve from a warm start (see [`crate::SceneSolver::solve`]),
+    /// as a fraction of each element's stiffness: softer than a cold solve's, because the
+    /// slack chains start near their muscles' paths and a stiff coupling then only slows
+    /// the steps of the taut network (1e-3 against 1e-2: 12 % fewer iterations over 324
+    /// warm solves sampled from the identification's swarm). It is used while the residual
+    /// exceeds `slack_coupling_until`, as in a cold solve: kept further down (1e-5 N), it
+    /// saved another 15 % but, solved to 1e-9 N, the trivial model's terminal force then
+    /// depended on the EDC by 5e-4 N, which by that model's structure it cannot: a point
+    /// off the equilibrium along a direction only the weak guides hold.
+    pub warm_slack_coupling: f64,
     /// Start a cold Newton solve with softer contacts (see
     /// [`crate::SceneSolver::solve`]); the answer is that of the scene's own kappa.
     pub contact_continuation: bool,
@@ -73,6 +83,7 @@ impl Default for SolverOptions {
             regularization: 1e-10,
             slack_coupling: 1e-2,
             slack_coupling_until: 1e-3,
+            warm_slack_coupling: 1e-3,
             contact_continuation: true,
         }
     }
