@@ -112,6 +112,8 @@ pub struct Problem {
     /// The muscles that pull in some condition (the others' strings are left out).
     pub active: Vec<String>,
     cases: Vec<Case>,
+    /// The free parameters of the base model (where the cases' nominal solutions are).
+    nominal_x: Vec<f64>,
     /// Residual weights, one per row: 1/SD when the data give an SD (on every row), else 1.
     weights: Vec<f64>,
 }
@@ -268,7 +270,9 @@ impl Problem {
             .iter()
             .map(|r| r.sd.map_or(1.0, |s| 1.0 / s))
             .collect();
+        let nominal_x = experiment.nominal(&base_model);
         Ok(Problem {
+            nominal_x,
             active,
             model,
             base,
@@ -286,9 +290,18 @@ impl Problem {
         self.cases.len()
     }
 
-    /// Empty warm starts (every condition starts from the base model's solution).
+    /// Warm starts from the base model's solutions (at its own values of the free
+    /// parameters, from which each solve's start is predicted).
     pub fn fresh_warm_starts(&self) -> WarmStarts {
-        vec![None; self.cases.len()]
+        self.cases
+            .iter()
+            .map(|c| {
+                Some(Warm {
+                    positions: c.nominal.clone(),
+                    at: self.nominal_x.clone(),
+                })
+            })
+            .collect()
     }
 
     /// For each condition, the warm start among `candidates` (several points' warm starts)
