@@ -12,9 +12,6 @@ use crate::energy::{Contacts, System};
 pub struct Step {
     /// The new positions.
     pub x: Vec<Point3<f64>>,
-    /// Whether they are within the reach of `Trials::near` of the start, so that its contact
-    /// pairs still hold every pair that can touch there.
-    pub within_reach: bool,
 }
 
 /// How the line search forms and evaluates its trial points.
@@ -68,7 +65,6 @@ pub fn backtrack(
         }
         (trials.correct)(alpha, &mut trial);
         let which = pairs(&trial);
-        let within_reach = matches!(which, Contacts::Near(_));
         let e1 = system.energy_in(&trial, x, which);
         if !e1.is_finite() {
             alpha *= 0.25;
@@ -76,20 +72,14 @@ pub fn backtrack(
         }
         let de = e1 - e0;
         if de <= ARMIJO * alpha * slope {
-            return Some(Step {
-                x: trial,
-                within_reach,
-            });
+            return Some(Step { x: trial });
         }
         // The decrease predicted by the slope is below what rounding can resolve:
         // judge the step by the residual instead.
         if (alpha * slope).abs() < 1e-12 * scale && de.abs() < 1e-12 * scale {
             system.gradient_in(&trial, grad_buf, which);
             if System::max_residual(grad_buf) < res0 {
-                return Some(Step {
-                    x: trial,
-                    within_reach,
-                });
+                return Some(Step { x: trial });
             }
         }
         // Quadratic interpolation of the energy along the line, safeguarded.

@@ -91,9 +91,20 @@ pub struct Newton {
     hessian: SparseHessian,
     n_free: usize,
     contacts: Vec<ModelContact>,
-    /// The contact pairs that can touch in this iteration's steps (indices into the system's).
+    /// The contact pairs within `max_step * (1 + NEAR_MARGIN)` of `anchor` (indices into
+    /// the system's): while no node is more than `max_step * NEAR_MARGIN` from `anchor`,
+    /// they hold every pair that can touch at the iterate or within a step of it.
     near: Vec<u32>,
+    /// Where `near` was collected (free node positions, mm); empty before the first.
+    anchor: Vec<Point3<f64>>,
 }
+
+/// How far (in units of `max_step`) the iterates may move from where the near contact pairs
+/// were collected before they are collected again. The collection visits every pair (all
+/// nodes against every obstacle they may touch), which done every iteration took a tenth of
+/// a warm solve; a larger margin makes the list longer and every energy evaluation visit
+/// more pairs.
+const NEAR_MARGIN: f64 = 0.5;
 
 impl Newton {
     /// Prepares the sparse pattern and symbolic factorisation for `system`.
@@ -103,6 +114,7 @@ impl Newton {
             n_free: system.n_free(),
             contacts: Vec::new(),
             near: Vec::new(),
+            anchor: Vec::new(),
         }
     }
 
@@ -125,13 +137,27 @@ impl Newton {
         self.hessian.factorize()
     }
 
-    /// Records the contact pairs of `system` that can touch while no node moves more than
-    /// `reach` (mm) from `x` (no accepted step moves one further), for the energy
-    /// evaluations of this iteration, and those whose node lies within `reach` of the
-    /// obstacle's surface, with signed depth and normal, for the step model (the assembled
-    /// Hessian already holds the closed ones, depth > 0).
+    /// Makes `near` hold every contact pair of `system` that can touch while no node moves
+    /// more than `reach` (mm) from `x` (no accepted step moves one further), collecting it
+    /// anew (with a margin) only when some node has left the margin around the last
+    /// collection's positions.
+    fn update_near(&mut self, system: &System, x: &[Point3<f64>], reach: f64) {
+        let margin = reach * NEAR_MARGIN;
+        let stale = self.anchor.len() != x.len()
+            || x.iter()
+                .zip(&self.anchor)
+                .any(|(p, a)| (p - a).norm_squared() > margin * margin);
+        if stale {
+            system.near_contacts(x, reach + margin, &mut self.near);
+            self.anchor.clear();
+            self.anchor.extend_from_slice(x);
+        }
+    }
+
+    /// Records the contact pairs whose node lies within `reach` of the obstacle's surface at
+    /// `x`, with signed depth and normal, for the step model (the assembled Hessian already
+    /// holds the closed ones, depth > 0). `near` must be up to date for `x`.
     fn collect_contacts(&mut self, system: &System, x: &[Point3<f64>], reach: f64) {
-        system.near_contacts(x, reach, &mut self.near);
         self.contacts.clear();
         self.contacts.extend(self.near.iter().filter_map(|&index| {
             let c = &system.contacts[index as usize];
@@ -279,16 +305,11 @@ impl Newton {
         };
         // The diagonal shift of the last iteration (N/mm).
         let mut tau_memory: f64 = 0.0;
-        let mut near_valid = false;
+        // A new solve may start anywhere: collect the near pairs afresh.
+        self.anchor.clear();
         for it in 0..=opts.max_iterations {
-            // The pairs near the last iterate hold every pair that can touch at x if the
-            // step stayed within their reach: no pass over all pairs then.
-            let pairs = if near_valid {
-                Contacts::Near(&self.near)
-            } else {
-                Contacts::All
-            };
-            system.gradient_in(&x, &mut g, pairs);
+            self.update_near(system, &x, opts.max_step);
+            system.gradient_in(&x, &mut g, Contacts::Near(&self.near));
             let res = System::max_residual(&g);
             history.push(res);
             if !res.is_finite() {
@@ -367,10 +388,7 @@ impl Newton {
             }
             tau_memory = tau;
             match step {
-                Some(s) => {
-                    x = s.x;
-                    near_valid = s.within_reach;
-                }
+                Some(s) => x = s.x,
                 None => {
                     let why = if factorized_once {
                         Termination::LineSearchFailed
