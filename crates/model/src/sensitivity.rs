@@ -362,7 +362,9 @@ pub fn sensitivities(
 /// The derivatives of every node's position (mm per unit, zero for fixed nodes) at the
 /// equilibrium `positions` of `scene` along each of `directions` (see [`sensitivities`]).
 /// With `strict`, a direction acting on a node nothing holds is an error; without, that
-/// node is left where it is (for predicting a warm start, where a rough guess will do).
+/// node is left where it is and the iterative refinement against the regularisation's bias
+/// is skipped (for predicting a warm start, where a rough guess will do: the refinement's
+/// two extra solves and products per direction took half the prediction's time).
 pub fn position_derivatives(
     scene: &Scene,
     positions: &[Point3<f64>],
@@ -408,7 +410,11 @@ pub fn position_derivatives(
         for r in &mut rhs {
             *r = -*r;
         }
-        solve_refined(hessian, shift, &mut rhs);
+        if strict {
+            solve_refined(hessian, shift, &mut rhs);
+        } else {
+            hessian.solve(&mut rhs);
+        }
         let mut dx = vec![Vector3::zeros(); scene.nodes.len()];
         for (f, &i) in system.node_of_free.iter().enumerate() {
             dx[i] = rhs[f];
