@@ -14,6 +14,7 @@ use extensor_model::sensitivity::{SceneDirection, structure_strain};
 use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
 use nalgebra::Point3;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 use crate::data::StrainData;
 use crate::error::IdentifyError;
@@ -160,6 +161,9 @@ pub struct Warm {
     pub positions: Vec<Point3<f64>>,
     /// The free parameters it was solved at.
     pub at: Vec<f64>,
+    /// The model at `at`, where the solve that made it had it (shared by the conditions of
+    /// one evaluation; the prediction from this start needs it); `None`: built on demand.
+    pub model: Option<Arc<Model>>,
 }
 
 /// A particle's (or any point's) warm starts: its last solution of each condition.
@@ -299,6 +303,7 @@ impl Problem {
                 Some(Warm {
                     positions: c.nominal.clone(),
                     at: self.nominal_x.clone(),
+                    model: None,
                 })
             })
             .collect()
@@ -416,7 +421,10 @@ impl Problem {
         x: &[f64],
         solver: &mut SceneSolver,
     ) -> Option<Vec<Point3<f64>>> {
-        let model = self.model_at(&warm.at).ok()?;
+        let model = match &warm.model {
+            Some(m) => Arc::clone(m),
+            None => Arc::new(self.model_at(&warm.at).ok()?),
+        };
         let case = &self.cases[c];
         let mut scene = case.scene.clone();
         case.patch.apply(&model, &mut scene).ok()?;
@@ -487,7 +495,7 @@ impl Problem {
     fn each_condition<T: Send>(
         &self,
         x: &[f64],
-        model: &Model,
+        model: &Arc<Model>,
         warm: &mut WarmStarts,
         read: impl Fn(usize, &Scene, &Equilibrium, &mut SceneSolver) -> Result<T, String> + Sync,
     ) -> Result<(Vec<T>, SolveStats), Failure> {
@@ -510,6 +518,7 @@ impl Problem {
                             *w = Some(Warm {
                                 positions: eq.positions,
                                 at: x.to_vec(),
+                                model: Some(Arc::clone(model)),
                             });
                             Ok(out)
                         });
@@ -542,11 +551,11 @@ impl Problem {
 
     /// Predicts every row at `x`, updating the warm starts (conditions solved in parallel).
     pub fn evaluate(&self, x: &[f64], warm: &mut WarmStarts) -> Result<Prediction, Failure> {
-        let model = self.model_at(x).map_err(|e| Failure {
+        let model = Arc::new(self.model_at(x).map_err(|e| Failure {
             condition: "-".into(),
             reason: e.to_string(),
             stats: SolveStats::default(),
-        })?;
+        })?);
         let (per, stats) = self.each_condition(x, &model, warm, |c, scene, eq, _| {
             Ok(self.cases[c]
                 .rows
@@ -579,11 +588,11 @@ impl Problem {
         x: &[f64],
         warm: &mut WarmStarts,
     ) -> Result<(Prediction, Vec<Vec<f64>>), Failure> {
-        let model = self.model_at(x).map_err(|e| Failure {
+        let model = Arc::new(self.model_at(x).map_err(|e| Failure {
             condition: "-".into(),
             reason: e.to_string(),
             stats: SolveStats::default(),
-        })?;
+        })?);
         let (per, stats) = self.each_condition(x, &model, warm, |c, scene, eq, solver| {
             let directions = self
                 .free_directions(&model, scene)
