@@ -90,6 +90,35 @@ pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(
     Ok((typed, value))
 }
 
+/// Parses JSON text straight into `T` (no intermediate document: twice as fast for a
+/// scene), naming `file` in errors, and the key path where the text is JSON but not a `T`.
+pub(crate) fn parse_json_typed<'a, T: serde::Deserialize<'a>>(
+    text: &'a str,
+    file: &str,
+) -> Result<T, ModelError> {
+    let parse_error = |message: String| ModelError::Parse {
+        file: file.to_string(),
+        message,
+    };
+    let mut de = serde_json::Deserializer::from_str(text);
+    let typed: T = serde_path_to_error::deserialize(&mut de).map_err(
+        |e: serde_path_to_error::Error<serde_json::Error>| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            parse_error(match inner.classify() {
+                serde_json::error::Category::Syntax
+                | serde_json::error::Category::Eof
+                | serde_json::error::Category::Io => format!("not valid JSON: {inner}"),
+                serde_json::error::Category::Data if path == "." => inner.to_string(),
+                serde_json::error::Category::Data => format!("key `{path}`: {inner}"),
+            })
+        },
+    )?;
+    de.end()
+        .map_err(|e| parse_error(format!("not valid JSON: {e}")))?;
+    Ok(typed)
+}
+
 /// The temporary file, in `path`'s folder (created if missing), that an atomic write of
 /// `path` goes through before its rename: `.NAME.PID.tmp` followed by `suffix` (which keeps
 /// an extension a writer needs, e.g. `.png`).

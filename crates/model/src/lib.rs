@@ -44,6 +44,7 @@ pub mod energy;
 pub mod equilibrium;
 pub mod error;
 pub mod geometry;
+mod json_layout;
 pub mod moment_arm;
 pub mod network;
 pub mod readout;

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ModelError, parse_json, read_json, write_atomically};
+use crate::error::{ModelError, parse_json_typed, write_atomically};
 use crate::geometry::Shape;
 use crate::network::MAX_LENGTH_MM;
 
@@ -176,34 +176,77 @@ impl Scene {
     /// The schema name this crate reads and writes.
     pub const SCHEMA: &'static str = "extensor-scene/1";
 
-    /// Reads and validates a scene file. Returns the scene and the raw document (so that
-    /// extra keys can be written back).
+    /// The top-level keys of a scene document this crate reads and writes.
+    pub const KEYS: [&'static str; 10] = [
+        "schema",
+        "kappa",
+        "nodes",
+        "elements",
+        "obstacles",
+        "contacts",
+        "loads",
+        "joints",
+        "fingertip",
+        "solution",
+    ];
+
+    /// Reads and validates a scene file. Returns the scene and the document's other
+    /// top-level keys, as a JSON object (so that they can be written back).
     pub fn read(path: &Path) -> Result<(Scene, serde_json::Value), ModelError> {
-        let (scene, raw): (Scene, _) = read_json(path)?;
-        scene.validate(&path.display().to_string())?;
-        Ok((scene, raw))
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            path: file.clone(),
+            source,
+        })?;
+        let scene: Scene = parse_json_typed(&text, &file)?;
+        scene.validate(&file)?;
+        Ok((scene, Self::extra_keys(&text, &file)?))
+    }
+
+    /// The top-level keys of the JSON object `text` that are not [`Scene::KEYS`], with their
+    /// values: a scan of the document that parses only those values.
+    fn extra_keys(text: &str, file: &str) -> Result<serde_json::Value, ModelError> {
+        let top: std::collections::BTreeMap<String, &serde_json::value::RawValue> =
+            parse_json_typed(text, file)?;
+        let mut extra = serde_json::Map::new();
+        for (k, v) in top {
+            if !Self::KEYS.contains(&k.as_str()) {
+                let value = parse_json_typed(v.get(), file)?;
+                extra.insert(k, value);
+            }
+        }
+        Ok(serde_json::Value::Object(extra))
     }
 
     /// Parses and validates a scene from JSON text.
     pub fn from_json(text: &str) -> Result<Scene, ModelError> {
-        let (scene, _): (Scene, _) = parse_json(text, "<scene>")?;
+        let scene: Scene = parse_json_typed(text, "<scene>")?;
         scene.validate("<scene>")?;
         Ok(scene)
     }
 
-    /// The scene as pretty JSON, keeping the extra keys of `raw` (if given).
+    /// The scene as pretty JSON (arrays of numbers on one line), keeping the keys of `raw`
+    /// (if given) that a scene does not have, except a stale `solution`.
     pub fn to_json(&self, raw: Option<&serde_json::Value>) -> String {
-        let mut value = serde_json::to_value(self).expect("a scene serialises");
-        if let (Some(serde_json::Value::Object(orig)), serde_json::Value::Object(new)) =
-            (raw, &mut value)
-        {
-            for (k, v) in orig {
-                if !new.contains_key(k) && k != "solution" {
+        let extra: Vec<(&String, &serde_json::Value)> = match raw {
+            Some(serde_json::Value::Object(orig)) => orig
+                .iter()
+                .filter(|(k, _)| !Self::KEYS.contains(&k.as_str()))
+                .collect(),
+            _ => Vec::new(),
+        };
+        let pretty = if extra.is_empty() {
+            serde_json::to_string_pretty(self).expect("a scene serialises")
+        } else {
+            let mut value = serde_json::to_value(self).expect("a scene serialises");
+            if let serde_json::Value::Object(new) = &mut value {
+                for (k, v) in extra {
                     new.insert(k.clone(), v.clone());
                 }
             }
-        }
-        let mut text = serde_json::to_string_pretty(&value).expect("JSON");
+            serde_json::to_string_pretty(&value).expect("JSON")
+        };
+        let mut text = crate::json_layout::inline_number_arrays(&pretty);
         text.push('\n');
         text
     }
