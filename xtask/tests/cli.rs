@@ -36,6 +36,10 @@ fn scene_then_solve_writes_a_converged_solution() {
     let out = dir.join("solved.json");
     let st = write_scene("demo", "extension", &["--load", "2.9"], &scene).status;
     assert!(st.success());
+    // A key of a lab's own goes through a solve unchanged.
+    let mut v = read_json(&scene);
+    v["lab_note"] = serde_json::json!({"specimen": "A3", "angles": [10, 20]});
+    std::fs::write(&scene, serde_json::to_string_pretty(&v).unwrap()).unwrap();
     let st = xtask()
         .arg("solve")
         .arg(&scene)
@@ -45,6 +49,16 @@ fn scene_then_solve_writes_a_converged_solution() {
         .unwrap();
     assert!(st.success());
     let v = read_json(&out);
+    assert_eq!(v["lab_note"]["specimen"], "A3");
+    assert_eq!(v["lab_note"]["angles"][1], 20);
+    // Every other key is one the scene reader knows (Scene::KEYS, which decides what is
+    // written back as the lab's own).
+    for k in v.as_object().unwrap().keys() {
+        assert!(
+            k == "lab_note" || extensor_model::Scene::KEYS.contains(&k.as_str()),
+            "{k}"
+        );
+    }
     let sol = &v["solution"];
     assert_eq!(sol["converged"], true);
     assert!(sol["max_residual"].as_f64().unwrap() < 1e-6);
