@@ -545,10 +545,11 @@ fn a_killed_run_leaves_the_old_result() {
     );
     let before = snapshot(&dir.join("montecarlo"));
     let mut child = xtask()
-        .args(["montecarlo", "--sets", "60", "--out", d])
+        .args(["montecarlo", "--sets", "1000", "--out", d])
         .spawn()
         .unwrap();
-    // Long enough to be solving, too short to finish (60 sets take ~15 s here).
+    // Long enough to be solving, too short to finish (1,000 sets take ~30 s here; 60, which
+    // this test used, finished within the 2.5 s once the solver got faster).
     std::thread::sleep(std::time::Duration::from_millis(2500));
     assert!(
         child.try_wait().unwrap().is_none(),
