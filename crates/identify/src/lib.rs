@@ -22,6 +22,7 @@ pub mod refine;
 pub mod swarm;
 pub mod synth;
 
+use extensor_model::SolverOptions;
 use extensor_model::network::Params;
 use rayon::prelude::*;
 
@@ -68,8 +69,9 @@ pub struct Identification {
     pub params: Params,
 }
 
-/// Runs the swarm (particles evaluated in parallel with rayon; each particle warm-starts
-/// every condition from the nearest solution of the previous iteration), then the refinement unless the
+/// Runs the swarm (particles evaluated in parallel with rayon, their equilibria solved to
+/// the swarm's `solver_tolerance_n`; each particle warm-starts every condition from the
+/// nearest solution of the previous iteration), then the refinement unless the
 /// experiment disables it. `on_evaluation` is called after each particle's evaluation (from
 /// any thread), `on_iteration` after each swarm iteration. Errors if every particle of the
 /// initial swarm fails ([`IdentifyError::AllFailed`]), or if the identified point does not
@@ -82,6 +84,12 @@ pub fn identify(
     mut on_iteration: impl FnMut(&IterationRecord),
 ) -> Result<Identification, IdentifyError> {
     let settings = &problem.experiment.swarm;
+    // The swarm ranks its particles by equilibria at its own, looser tolerance.
+    let mut ranking = problem.clone();
+    ranking.opts = SolverOptions {
+        tolerance: settings.solver_tolerance_n,
+        ..problem.opts
+    };
     let mut warm: Vec<WarmStarts> = vec![problem.fresh_warm_starts(); settings.particles];
     let mut stats = SolveStats::default();
     let mut failures = Vec::new();
@@ -103,7 +111,7 @@ pub fn identify(
                 .par_iter()
                 .zip(next.par_iter_mut())
                 .map(|(x, w)| {
-                    let r = problem.evaluate(x, w);
+                    let r = ranking.evaluate(x, w);
                     on_evaluation();
                     r
                 })

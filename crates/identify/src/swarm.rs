@@ -44,6 +44,13 @@ pub struct SwarmSettings {
     pub social: f64,
     /// Largest velocity per iteration, as a fraction of each dimension's range.
     pub max_velocity: f64,
+    /// Residual force tolerance of the equilibria by which the particles are ranked (N).
+    /// Looser than the solver's default 1e-6 N: a residual of 1e-4 N moves a band's strain
+    /// by ~1e-7 (over a band's axial stiffness of ~100 N/mm and ~30 mm length), far below
+    /// the differences in cost the swarm acts on (the default run's best cost is 6.6e-4),
+    /// and it spares the slow last iterations of each solve (a quarter of them). The
+    /// refinement and the reported predictions use the solver's own tolerance.
+    pub solver_tolerance_n: f64,
 }
 
 impl Default for SwarmSettings {
@@ -55,6 +62,7 @@ impl Default for SwarmSettings {
             cognitive: 1.49618,
             social: 1.49618,
             max_velocity: 0.5,
+            solver_tolerance_n: 1e-4,
         }
     }
 }
@@ -82,6 +90,15 @@ impl SwarmSettings {
             if !(v.is_finite() && (0.0..=4.0).contains(&v)) {
                 return Err((k, format!("{v} must be finite, in [0, 4]")));
             }
+        }
+        if !(self.solver_tolerance_n.is_finite()
+            && self.solver_tolerance_n > 0.0
+            && self.solver_tolerance_n <= 1e-2)
+        {
+            return Err((
+                "solver_tolerance_n",
+                format!("{} must be in (0, 0.01] N", self.solver_tolerance_n),
+            ));
         }
         if !(self.max_velocity.is_finite() && self.max_velocity > 0.0 && self.max_velocity <= 1.0) {
             return Err((

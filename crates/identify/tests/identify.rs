@@ -477,6 +477,13 @@ fn experiment_parse_errors_name_the_key_and_position() {
         e.contains("not valid JSON") && e.contains("line ") && e.contains("column "),
         "{e}"
     );
+    let mut loose = experiment(4, 2, true);
+    loose.swarm.solver_tolerance_n = 0.5;
+    let text = serde_json::to_string_pretty(&loose).unwrap();
+    let e = IdentifyExperiment::parse(&text, "exp.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("swarm.solver_tolerance_n"), "{e}");
     let trailing = format!("{good} x");
     let e = IdentifyExperiment::parse(&trailing, "exp.json")
         .unwrap_err()

@@ -365,6 +365,7 @@ fn summary(
         "solver": {
             "method": "newton",
             "tolerance_n": opts.tolerance,
+            "swarm_tolerance_n": exp.swarm.solver_tolerance_n,
             "solves": stats.solves,
             "failed_attempts": stats.failures,
             "iterations": stats.iterations,
