@@ -85,7 +85,6 @@ pub struct FeasibleExperiment {
     pub montecarlo: String,
 }
 
-/// The index of the first entry of `v` equal to an earlier one.
 impl FeasibleExperiment {
     /// Checks the values that need no model; errors name `file` and the key.
     fn check(&self, file: &Path) -> Result<(), String> {
@@ -198,6 +197,8 @@ pub struct Record {
     pub failed_patterns: Vec<String>,
     #[serde(skip)]
     points: Vec<PatternPoint>,
+    /// The all-on pattern's node positions, kept for the nominal records only (the perturbed
+    /// sets' warm starts); `None` in a perturbed set's record.
     #[serde(skip)]
     all_on: Option<Vec<nalgebra::Point3<f64>>>,
 }
@@ -305,7 +306,7 @@ fn record(model: &str, posture: &str, load: f64, set: &PatternSet) -> Record {
             .map(|f| format!("{}: {}", f.pattern, f.reason))
             .collect(),
         points: pts.clone(),
-        all_on: set.all_on.clone(),
+        all_on: None,
     }
 }
 
@@ -356,8 +357,12 @@ fn solve_all(
                     start.as_deref(),
                 )
                 .map_err(|e| format!("{} {} {load} N: {e}", exp.models[mi], postures[pi].0))?;
-                start = set.all_on.clone();
-                out.push(record(&exp.models[mi], &postures[pi].0, load, &set));
+                let mut r = record(&exp.models[mi], &postures[pi].0, load, &set);
+                if nominal.is_none() {
+                    r.all_on = set.all_on.clone();
+                }
+                start = set.all_on;
+                out.push(r);
             }
             on_group();
             Ok(out)
