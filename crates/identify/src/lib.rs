@@ -22,7 +22,6 @@ pub mod refine;
 pub mod swarm;
 pub mod synth;
 
-use extensor_model::SolverOptions;
 use extensor_model::network::Params;
 use rayon::prelude::*;
 
@@ -84,12 +83,6 @@ pub fn identify(
     mut on_iteration: impl FnMut(&IterationRecord),
 ) -> Result<Identification, IdentifyError> {
     let settings = &problem.experiment.swarm;
-    // The swarm ranks its particles by equilibria at its own, looser tolerance.
-    let mut ranking = problem.clone();
-    ranking.opts = SolverOptions {
-        tolerance: settings.solver_tolerance_n,
-        ..problem.opts
-    };
     let mut warm: Vec<WarmStarts> = vec![problem.fresh_warm_starts(); settings.particles];
     let mut stats = SolveStats::default();
     let mut failures = Vec::new();
@@ -111,7 +104,8 @@ pub fn identify(
                 .par_iter()
                 .zip(next.par_iter_mut())
                 .map(|(x, w)| {
-                    let r = ranking.evaluate(x, w);
+                    // The swarm ranks its particles by equilibria at its own, looser tolerance.
+                    let r = problem.evaluate_to(x, w, settings.solver_tolerance_n);
                     on_evaluation();
                     r
                 })

@@ -444,9 +444,10 @@ impl Problem {
             .then_some(out)
     }
 
-    /// Solves condition `c` with `model` (the model at `x`), warm from a prediction out of
-    /// `warm` (the particle's last solution of it), retrying from that solution itself,
-    /// from the base model's, and cold, before giving up.
+    /// Solves condition `c` with `model` (the model at `x`) to `opts`, warm from a prediction
+    /// out of `warm` (the particle's last solution of it), retrying from that solution
+    /// itself, from the base model's, and cold, before giving up.
+    #[allow(clippy::too_many_arguments)]
     fn solve_case(
         &self,
         c: usize,
@@ -454,6 +455,7 @@ impl Problem {
         x: &[f64],
         warm: Option<&Warm>,
         solver: &mut Option<SceneSolver>,
+        opts: &SolverOptions,
         stats: &mut SolveStats,
     ) -> Result<(Scene, Equilibrium), String> {
         let case = &self.cases[c];
@@ -474,7 +476,7 @@ impl Problem {
         attempts.push(None);
         let mut last = String::new();
         for start in attempts {
-            match solver.solve(&scene, start, &self.opts) {
+            match solver.solve(&scene, start, opts) {
                 Ok(eq) => {
                     stats.record(&eq);
                     return Ok((scene, eq));
@@ -488,8 +490,8 @@ impl Problem {
         Err(last)
     }
 
-    /// Solves every condition at `x` (with `model`, the model at `x`) in parallel, each
-    /// warm from its entry of `warm` (updated), and maps each equilibrium with `read`. The
+    /// Solves every condition at `x` (with `model`, the model at `x`) to `opts` in parallel,
+    /// each warm from its entry of `warm` (updated), and maps each equilibrium with `read`. The
     /// conditions are independent, so the results do not depend on the threads; the first
     /// failing condition (in order) is the error.
     fn each_condition<T: Send>(
@@ -497,6 +499,7 @@ impl Problem {
         x: &[f64],
         model: &Arc<Model>,
         warm: &mut WarmStarts,
+        opts: &SolverOptions,
         read: impl Fn(usize, &Scene, &Equilibrium, &mut SceneSolver) -> Result<T, String> + Sync,
     ) -> Result<(Vec<T>, SolveStats), Failure> {
         let results: Vec<(Result<T, String>, SolveStats)> = warm
@@ -507,7 +510,7 @@ impl Problem {
                 |solver, (c, w)| {
                     let mut stats = SolveStats::default();
                     let r = self
-                        .solve_case(c, model, x, w.as_ref(), solver, &mut stats)
+                        .solve_case(c, model, x, w.as_ref(), solver, opts, &mut stats)
                         .and_then(|(scene, eq)| {
                             let out = read(
                                 c,
@@ -549,14 +552,35 @@ impl Problem {
         }
     }
 
-    /// Predicts every row at `x`, updating the warm starts (conditions solved in parallel).
-    pub fn evaluate(&self, x: &[f64], warm: &mut WarmStarts) -> Result<Prediction, Failure> {
-        let model = Arc::new(self.model_at(x).map_err(|e| Failure {
+    /// The model at `x`, shared by its conditions; a failure of the parameters themselves
+    /// (condition "-") where it cannot be built.
+    fn shared_model_at(&self, x: &[f64]) -> Result<Arc<Model>, Failure> {
+        self.model_at(x).map(Arc::new).map_err(|e| Failure {
             condition: "-".into(),
             reason: e.to_string(),
             stats: SolveStats::default(),
-        })?);
-        let (per, stats) = self.each_condition(x, &model, warm, |c, scene, eq, _| {
+        })
+    }
+
+    /// Predicts every row at `x`, updating the warm starts (conditions solved in parallel).
+    pub fn evaluate(&self, x: &[f64], warm: &mut WarmStarts) -> Result<Prediction, Failure> {
+        self.evaluate_to(x, warm, self.opts.tolerance)
+    }
+
+    /// [`Problem::evaluate`] with the equilibria solved to `tolerance` (N) instead of the
+    /// problem's own (the swarm ranks its particles at a looser one).
+    pub fn evaluate_to(
+        &self,
+        x: &[f64],
+        warm: &mut WarmStarts,
+        tolerance: f64,
+    ) -> Result<Prediction, Failure> {
+        let model = self.shared_model_at(x)?;
+        let opts = SolverOptions {
+            tolerance,
+            ..self.opts
+        };
+        let (per, stats) = self.each_condition(x, &model, warm, &opts, |c, scene, eq, _| {
             Ok(self.cases[c]
                 .rows
                 .iter()
@@ -588,37 +612,34 @@ impl Problem {
         x: &[f64],
         warm: &mut WarmStarts,
     ) -> Result<(Prediction, Vec<Vec<f64>>), Failure> {
-        let model = Arc::new(self.model_at(x).map_err(|e| Failure {
-            condition: "-".into(),
-            reason: e.to_string(),
-            stats: SolveStats::default(),
-        })?);
-        let (per, stats) = self.each_condition(x, &model, warm, |c, scene, eq, solver| {
-            let directions = self
-                .free_directions(&model, scene)
-                .map_err(|e| e.to_string())?;
-            let sens = solver
-                .sensitivities(scene, eq, &directions, &self.opts)
-                .map_err(|e| e.to_string())?;
-            Ok(self.cases[c]
-                .rows
-                .iter()
-                .map(|&r| {
-                    let structure = &self.data.rows[r].structure;
-                    let v = structure_strain(scene, &eq.readout.strains, structure)
-                        .expect("a structure of the model");
-                    let row: Vec<f64> = sens
-                        .derivatives
-                        .iter()
-                        .map(|d| {
-                            d.structure_strain(scene, &eq.readout.strains, structure)
-                                .expect("a structure of the model")
-                        })
-                        .collect();
-                    (v, row)
-                })
-                .collect::<Vec<(f64, Vec<f64>)>>())
-        })?;
+        let model = self.shared_model_at(x)?;
+        let (per, stats) =
+            self.each_condition(x, &model, warm, &self.opts, |c, scene, eq, solver| {
+                let directions = self
+                    .free_directions(&model, scene)
+                    .map_err(|e| e.to_string())?;
+                let sens = solver
+                    .sensitivities(scene, eq, &directions, &self.opts)
+                    .map_err(|e| e.to_string())?;
+                Ok(self.cases[c]
+                    .rows
+                    .iter()
+                    .map(|&r| {
+                        let structure = &self.data.rows[r].structure;
+                        let v = structure_strain(scene, &eq.readout.strains, structure)
+                            .expect("a structure of the model");
+                        let row: Vec<f64> = sens
+                            .derivatives
+                            .iter()
+                            .map(|d| {
+                                d.structure_strain(scene, &eq.readout.strains, structure)
+                                    .expect("a structure of the model")
+                            })
+                            .collect();
+                        (v, row)
+                    })
+                    .collect::<Vec<(f64, Vec<f64>)>>())
+            })?;
         let mut strains = vec![f64::NAN; self.data.rows.len()];
         let mut jac = vec![Vec::new(); self.data.rows.len()];
         for (c, values) in per.into_iter().enumerate() {
