@@ -54,40 +54,19 @@ impl ModelError {
     }
 }
 
+/// The text of `path`, with an error that names it.
+pub(crate) fn read_text(path: &std::path::Path) -> Result<String, ModelError> {
+    std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
 /// Reads a JSON file into `T`, with errors that name the file and the line or key path.
 pub(crate) fn read_json<T: serde::de::DeserializeOwned>(
     path: &std::path::Path,
-) -> Result<(T, serde_json::Value), ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
-    parse_json(&text, &path.display().to_string())
-}
-
-/// Parses JSON text into `T` (and the raw document), naming `file` in errors.
-pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(
-    text: &str,
-    file: &str,
-) -> Result<(T, serde_json::Value), ModelError> {
-    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| ModelError::Parse {
-        file: file.to_string(),
-        message: format!("not valid JSON: {e}"),
-    })?;
-    let typed = serde_path_to_error::deserialize(&value).map_err(
-        |e: serde_path_to_error::Error<serde_json::Error>| {
-            let path = e.path().to_string();
-            ModelError::Parse {
-                file: file.to_string(),
-                message: if path == "." {
-                    e.into_inner().to_string()
-                } else {
-                    format!("key `{path}`: {}", e.into_inner())
-                },
-            }
-        },
-    )?;
-    Ok((typed, value))
+) -> Result<T, ModelError> {
+    parse_json_typed(&read_text(path)?, &path.display().to_string())
 }
 
 /// Parses JSON text straight into `T` (no intermediate document: twice as fast for a

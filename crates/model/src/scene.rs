@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ModelError, parse_json_typed, write_atomically};
+use crate::error::{ModelError, parse_json_typed, read_text, write_atomically};
 use crate::geometry::Shape;
 use crate::network::MAX_LENGTH_MM;
 
@@ -194,10 +194,7 @@ impl Scene {
     /// top-level keys, as a JSON object (so that they can be written back).
     pub fn read(path: &Path) -> Result<(Scene, serde_json::Value), ModelError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-            path: file.clone(),
-            source,
-        })?;
+        let text = read_text(path)?;
         let scene: Scene = parse_json_typed(&text, &file)?;
         scene.validate(&file)?;
         Ok((scene, Self::extra_keys(&text, &file)?))

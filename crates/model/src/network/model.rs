@@ -136,9 +136,9 @@ impl ModelFile {
 impl Model {
     /// Reads a model file and the skeleton it names, and validates both.
     pub fn load(path: &Path) -> Result<Model, ModelError> {
-        let (file, _): (ModelFile, _) = read_json(path)?;
+        let file: ModelFile = read_json(path)?;
         let skeleton_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&file.skeleton);
-        let (skeleton, _): (SkeletonSpec, _) = read_json(&skeleton_path)?;
+        let skeleton: SkeletonSpec = read_json(&skeleton_path)?;
         validate_skeleton(&skeleton, &skeleton_path.display().to_string())?;
         let mut model = Model {
             file,

@@ -89,7 +89,7 @@ impl Params {
 
     /// Reads a parameter file.
     pub fn read(path: &Path) -> Result<Params, ModelError> {
-        let (p, _): (Params, _) = read_json(path)?;
+        let p: Params = read_json(path)?;
         if p.schema != Self::SCHEMA {
             return Err(ModelError::invalid(
                 path.display().to_string(),
