@@ -31,6 +31,16 @@
 //! `second_order_correction`), without which warm starts took 3-4x the iterations.
 //! This cut the iterations of a cold solve of the full model 2-3x (flexion: 198 to 67).
 //!
+//! Strings are the contacts' twin: a slack element has (almost) no stiffness in H, so a step
+//! that stretches it past its rest length overshoots as a step into a bone does, and the
+//! line search cut such steps to a tenth iteration after iteration (the residual then falls
+//! by a tenth per iteration). So the model also switches on, k/2 max(0, s + u.(p_a - p_b))^2
+//! (s the stretch at x, negative), each element slack at x that the step would stretch; it
+//! is re-guessed with the contacts, and may switch off again only in the free rounds. Taut
+//! elements keep their stiffness in the model whatever the step does (switching them off
+//! could make it indefinite). Over the identification's swarm this, with the line search's
+//! cut to at least a fifth, took 21 % fewer iterations (251,318 to 198,550).
+//!
 //! ## References
 //! J. Nocedal and S. J. Wright, *Numerical Optimization*, 2nd ed., Springer 2006,
 //! ch. 3.4 (Newton's method with Hessian modification) and 3.5 (step-length selection).
@@ -40,7 +50,7 @@ use nalgebra::{Point3, Vector3};
 use super::line_search::{Trials, backtrack};
 use super::sparse::SparseHessian;
 use super::{Method, Minimum, SolverOptions, Termination};
-use crate::energy::{ContactCurvature, Contacts, System};
+use crate::energy::{ContactCurvature, Contacts, End, System};
 
 /// Most re-guesses of the contact set in one step (each costs a factorisation).
 const MAX_SET_ROUNDS: usize = 8;
@@ -57,6 +67,37 @@ struct ModelContact {
     depth: f64,
     normal: Vector3<f64>,
     closed: bool,
+}
+
+/// An element slack at x whose side of its rest length the step model decides (the
+/// contacts' twin: a slack string that the plain step stretches has no axial stiffness in H,
+/// so the step overshoots and the line search cuts it to a tenth, iteration after
+/// iteration). Its ends (free indices), unit direction u = (x_a - x_b)/l, stretch at x
+/// (l - L, mm, negative), the stiffness the model adds when it closes it (N/mm: the element's,
+/// less the slack coupling H already holds), and whether the model has it taut.
+struct ModelElement {
+    /// Index into the system's elements.
+    index: usize,
+    a: Option<usize>,
+    b: Option<usize>,
+    u: Vector3<f64>,
+    stretch: f64,
+    stiffness: f64,
+    closed: bool,
+}
+
+impl ModelElement {
+    /// The stretch the step `dir` gives it to first order (mm).
+    fn stretch_after(&self, dir: &[Vector3<f64>]) -> f64 {
+        let mut s = self.stretch;
+        if let Some(a) = self.a {
+            s += self.u.dot(&dir[a]);
+        }
+        if let Some(b) = self.b {
+            s -= self.u.dot(&dir[b]);
+        }
+        s
+    }
 }
 
 /// The second-order correction of a trial point `x + alpha dir` (Nocedal and Wright,
@@ -91,6 +132,7 @@ pub struct Newton {
     hessian: SparseHessian,
     n_free: usize,
     contacts: Vec<ModelContact>,
+    elements: Vec<ModelElement>,
     /// The contact pairs within `max_step * (1 + NEAR_MARGIN)` of `anchor` (indices into
     /// the system's): while no node is more than `max_step * NEAR_MARGIN` from `anchor`,
     /// they hold every pair that can touch at the iterate or within a step of it.
@@ -113,6 +155,7 @@ impl Newton {
             hessian: SparseHessian::new(system),
             n_free: system.n_free(),
             contacts: Vec::new(),
+            elements: Vec::new(),
             near: Vec::new(),
             anchor: Vec::new(),
         }
@@ -172,6 +215,38 @@ impl Newton {
         }));
     }
 
+    /// Records the elements slack at `x` that have a free end, for the step model (H holds
+    /// `slack_coupling` times their stiffness, axially).
+    fn collect_elements(&mut self, system: &System, x: &[Point3<f64>], slack_coupling: f64) {
+        self.elements.clear();
+        self.elements.extend(
+            system
+                .elements
+                .iter()
+                .enumerate()
+                .filter_map(|(index, el)| {
+                    let free = |e: End| match e {
+                        End::Free(i) => Some(i),
+                        End::Fixed(_) => None,
+                    };
+                    let (a, b) = (free(el.a), free(el.b));
+                    if a.is_none() && b.is_none() {
+                        return None;
+                    }
+                    let (d, l, stretch) = system.stretch(x, el);
+                    (stretch <= 0.0 && l > 0.0).then(|| ModelElement {
+                        index,
+                        a,
+                        b,
+                        u: d / l,
+                        stretch,
+                        stiffness: el.stiffness * (1.0 - slack_coupling),
+                        closed: false,
+                    })
+                }),
+        );
+    }
+
     /// The minimiser of the step model (see the module doc) with the factorised matrix, and
     /// a descent direction in every case: first with contacts free to open and close for
     /// `FREE_SET_ROUNDS` re-guesses; if that step does not descend (opening a contact removes
@@ -179,14 +254,14 @@ impl Newton {
     /// not be convex), again with contacts only closing (convex: its minimiser descends); if
     /// that has not settled and does not descend either, the plain Newton step. Leaves a
     /// valid factorisation of the matrix that produced `dir`.
-    fn model_step(&mut self, kappa: f64, g: &[Vector3<f64>], dir: &mut [Vector3<f64>]) {
-        self.solve_model(kappa, g, dir);
+    fn model_step(&mut self, system: &System, g: &[Vector3<f64>], dir: &mut [Vector3<f64>]) {
+        self.solve_model(system.kappa, g, dir);
         for free_rounds in [FREE_SET_ROUNDS, 0] {
-            if self.guess_set(kappa, g, dir, free_rounds) {
+            if self.guess_set(system, g, dir, free_rounds) {
                 return;
             }
-            self.reset_set(kappa);
-            self.solve_model(kappa, g, dir);
+            self.reset_set(system);
+            self.solve_model(system.kappa, g, dir);
         }
     }
 
@@ -195,14 +270,16 @@ impl Newton {
     /// Returns whether the final `dir` is a descent direction.
     fn guess_set(
         &mut self,
-        kappa: f64,
+        system: &System,
         g: &[Vector3<f64>],
         dir: &mut [Vector3<f64>],
         free_rounds: usize,
     ) -> bool {
         let mut changed = Vec::new();
+        let mut changed_elements = Vec::new();
         for round in 0..MAX_SET_ROUNDS {
             changed.clear();
+            changed_elements.clear();
             for (i, c) in self.contacts.iter_mut().enumerate() {
                 let closes = c.depth - c.normal.dot(&dir[c.node]) > 0.0;
                 if closes != c.closed && (closes || round < free_rounds) {
@@ -210,56 +287,84 @@ impl Newton {
                     changed.push(i);
                 }
             }
-            if changed.is_empty() {
+            for (i, e) in self.elements.iter_mut().enumerate() {
+                let closes = e.stretch_after(dir) > 0.0;
+                if closes != e.closed && (closes || round < free_rounds) {
+                    e.closed = closes;
+                    changed_elements.push(i);
+                }
+            }
+            if changed.is_empty() && changed_elements.is_empty() {
                 break;
             }
-            self.toggle(&changed, kappa);
+            self.toggle(system, &changed, &changed_elements);
             if !self.hessian.factorize() {
                 // Opening a contact can leave the matrix indefinite (its normal stiffness
                 // was holding up kept curvature): back to the previous guess and its step.
                 for &i in &changed {
                     self.contacts[i].closed = !self.contacts[i].closed;
                 }
-                self.toggle(&changed, kappa);
+                for &i in &changed_elements {
+                    self.elements[i].closed = !self.elements[i].closed;
+                }
+                self.toggle(system, &changed, &changed_elements);
                 let ok = self.hessian.factorize();
                 debug_assert!(ok, "the matrix factorised before");
                 break;
             }
-            self.solve_model(kappa, g, dir);
+            self.solve_model(system.kappa, g, dir);
         }
         let slope: f64 = g.iter().zip(dir.iter()).map(|(a, b)| a.dot(b)).sum();
         slope < 0.0
     }
 
-    /// Puts every contact back in its state at x and refactorises (the matrix assembled at
-    /// x, which factorised).
-    fn reset_set(&mut self, kappa: f64) {
+    /// Puts every contact and element back in its state at x and refactorises (the matrix
+    /// assembled at x, which factorised).
+    fn reset_set(&mut self, system: &System) {
         let changed: Vec<usize> = (0..self.contacts.len())
             .filter(|&i| self.contacts[i].closed != (self.contacts[i].depth > 0.0))
             .collect();
         for &i in &changed {
             self.contacts[i].closed = !self.contacts[i].closed;
         }
-        self.toggle(&changed, kappa);
+        let changed_elements: Vec<usize> = (0..self.elements.len())
+            .filter(|&i| self.elements[i].closed)
+            .collect();
+        for &i in &changed_elements {
+            self.elements[i].closed = false;
+        }
+        self.toggle(system, &changed, &changed_elements);
         let ok = self.hessian.factorize();
         debug_assert!(ok, "the matrix factorised before");
     }
 
     /// Adds (closed) or removes (opened) the normal stiffness kappa n n^T of the contacts
-    /// `which` to match their `closed` flag.
-    fn toggle(&mut self, which: &[usize], kappa: f64) {
-        for &i in which {
+    /// `contacts`, and the axial stiffness k u u^T of the elements `elements`, to match
+    /// their `closed` flags.
+    fn toggle(&mut self, system: &System, contacts: &[usize], elements: &[usize]) {
+        for &i in contacts {
             let c = &self.contacts[i];
-            let sign = if c.closed { kappa } else { -kappa };
+            let sign = if c.closed {
+                system.kappa
+            } else {
+                -system.kappa
+            };
             self.hessian
                 .add_diag(c.node, &(c.normal * c.normal.transpose() * sign));
         }
+        for &i in elements {
+            let e = &self.elements[i];
+            let sign = if e.closed { e.stiffness } else { -e.stiffness };
+            self.hessian
+                .add_element(system, e.index, &(e.u * e.u.transpose() * sign));
+        }
     }
 
-    /// Solves the model's stationarity condition for the current contact set:
-    /// (H + sum_closed kappa n n^T) p = -g + sum_closed kappa d n, where H holds the contacts
-    /// closed at x and g their forces (so they are counted once: those terms are toggled,
-    /// not added, in `toggle`).
+    /// Solves the model's stationarity condition for the current contact and element sets:
+    /// (H + sum_closed kappa n n^T + sum_taut k B_e) p = -g + sum_closed kappa d n +
+    /// sum_taut k (-s_e) b_e, where H holds the contacts closed at x and g their forces (so
+    /// they are counted once: those terms are toggled, not added, in `toggle`), s_e is a
+    /// slack element's stretch at x, b_e = (u, -u) on its ends and B_e = b_e b_e^T.
     fn solve_model(&mut self, kappa: f64, g: &[Vector3<f64>], dir: &mut [Vector3<f64>]) {
         for (d, gi) in dir.iter_mut().zip(g) {
             *d = -gi;
@@ -271,6 +376,15 @@ impl Newton {
             } else if !c.closed && at_x {
                 // Opened by the step: its force at x (in g) and stiffness (removed) vanish.
                 dir[c.node] -= c.normal * (kappa * c.depth);
+            }
+        }
+        for e in self.elements.iter().filter(|e| e.closed) {
+            let f = e.u * (e.stiffness * e.stretch);
+            if let Some(a) = e.a {
+                dir[a] -= f;
+            }
+            if let Some(b) = e.b {
+                dir[b] += f;
             }
         }
         self.hessian.solve(dir);
@@ -330,15 +444,17 @@ impl Newton {
             // eigenvalue: the shift then just exceeds it and the step runs along that
             // direction, cut to `max_step`, which is how the saddle is left.
             self.collect_contacts(system, &x, opts.max_step);
+            let coupling = if res > opts.slack_coupling_until {
+                opts.slack_coupling
+            } else {
+                0.0
+            };
+            self.collect_elements(system, &x, coupling);
             self.hessian.assemble(
                 system,
                 &x,
                 ContactCurvature::Convexified,
-                if res > opts.slack_coupling_until {
-                    opts.slack_coupling
-                } else {
-                    0.0
-                },
+                coupling,
                 Contacts::Near(&self.near),
             );
             let scale = self.hessian.max_diagonal().max(1e-12);
@@ -350,7 +466,7 @@ impl Newton {
             for attempt in 0..40 {
                 if self.hessian.factorize() {
                     factorized_once = true;
-                    self.model_step(system.kappa, &g, &mut dir);
+                    self.model_step(system, &g, &mut dir);
                     let longest = dir.iter().map(|d| d.norm()).fold(0.0, f64::max);
                     if longest.is_finite() && (longest <= opts.max_step || attempt >= 30) {
                         let alpha0 = if longest > opts.max_step {

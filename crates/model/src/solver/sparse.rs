@@ -226,6 +226,23 @@ impl SparseHessian {
         self.lowest_dirty = self.lowest_dirty.min(k);
     }
 
+    /// Adds the stiffness block `k` of element `idx` of `system` (N/mm): `k` on the diagonal
+    /// block of each free end and `-k` off the diagonal, as assembly does. The next
+    /// factorisation recomputes only the rows this changes: both ends' paths up the
+    /// elimination tree (the off-diagonal block lies in the row of the later end, an
+    /// ancestor of the earlier one).
+    pub fn add_element(&mut self, system: &System, idx: usize, k: &Matrix3<f64>) {
+        let el = &system.elements[idx];
+        for end in [el.a, el.b] {
+            if let End::Free(i) = end {
+                self.add_diag(i, k);
+            }
+        }
+        if let Some(slot) = self.element_slot[idx] {
+            self.a_val[slot] -= k;
+        }
+    }
+
     /// Marks every row of the factor as out of date.
     fn mark_all_dirty(&mut self) {
         self.dirty.iter_mut().for_each(|d| *d = true);
@@ -630,8 +647,10 @@ mod tests {
         assert!(h.factorize());
     }
 
-    /// After diagonal changes of single nodes (the Newton step's contact toggles), the
-    /// factorisation recomputes only their paths up the elimination tree; the factor must be
+    /// After diagonal changes of single nodes (the Newton step's contact toggles) and of
+    /// single elements (its slack-string toggles: two diagonal blocks and one off the
+    /// diagonal), the factorisation recomputes only their paths up the elimination tree;
+    /// the factor must be
     /// bit for bit the one a full factorisation of the same matrix gives, also after a
     /// change that made the matrix indefinite (refused half way) and its undoing.
     #[test]
@@ -661,6 +680,12 @@ mod tests {
                 let block = u * u.transpose() * 50.0;
                 h.add_diag(node, &block);
                 changed.push((node, block));
+            }
+            if round % 3 == 1 {
+                // An element's axial stiffness, as the Newton step toggles slack strings.
+                let idx = rng.random_range(0..system.elements.len());
+                let u = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)).normalize();
+                h.add_element(&system, idx, &(u * u.transpose() * 20.0));
             }
             partial_rows += h.dirty.iter().filter(|&&d| d).count();
             if round == 5 {
