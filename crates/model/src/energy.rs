@@ -101,13 +101,20 @@ impl System {
                 stiffness: e.stiffness,
             })
             .collect();
+        // Each obstacle compiled once, not once per pair (a scene of the full model has 15
+        // obstacles and 8,472 pairs).
+        let shapes: Vec<CompiledShape> = scene
+            .obstacles
+            .iter()
+            .map(|o| CompiledShape::from(&o.shape))
+            .collect();
         let contacts = scene
             .contacts
             .iter()
             .filter_map(|&[n, o]| {
                 free_of_node[n].map(|f| Contact {
                     node: f,
-                    shape: CompiledShape::from(&scene.obstacles[o].shape),
+                    shape: shapes[o],
                 })
             })
             .collect();
