@@ -93,7 +93,10 @@ pub fn backtrack(
         // energy along a Newton step of a string network is flat, then steep where a node
         // meets a bone or a string goes taut, so the parabola through the rejected point
         // lands far short of the kink, and a tenth every iteration made the residual fall by
-        // a tenth per iteration (over the identification's swarm: 11 % fewer iterations).
+        // a tenth per iteration (identification, with the slack strings in the step model:
+        // 218,279 to 198,550 iterations). Beware when changing it: with 0.15 or 0.25 the
+        // trivial model's pattern 0101 in flexion lands on a second equilibrium, its terminal
+        // force 5e-4 N from the first (crates/montecarlo/tests/feasible.rs catches it).
         next = next.clamp(0.2 * alpha, 0.5 * alpha);
         alpha = next;
     }
