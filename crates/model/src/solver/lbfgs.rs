@@ -104,7 +104,7 @@ impl Lbfgs {
             } else {
                 1.0
             };
-            let Some(step) = backtrack(
+            let Some(next) = backtrack(
                 system,
                 &x,
                 &g,
@@ -122,8 +122,8 @@ impl Lbfgs {
                 }
                 return finish(x, Termination::LineSearchFailed);
             };
-            system.gradient(&step.x, &mut g_new);
-            let s: Vec<Vector3<f64>> = step.x.iter().zip(&x).map(|(a, b)| a - b).collect();
+            system.gradient(&next, &mut g_new);
+            let s: Vec<Vector3<f64>> = next.iter().zip(&x).map(|(a, b)| a - b).collect();
             let y: Vec<Vector3<f64>> = g_new.iter().zip(&g).map(|(a, b)| a - b).collect();
             let sy = dot(&s, &y);
             if sy > 1e-16 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt() && sy > 0.0 {
@@ -132,7 +132,7 @@ impl Lbfgs {
                 }
                 pairs.push_back((s, y, 1.0 / sy));
             }
-            x = step.x;
+            x = next;
             std::mem::swap(&mut g, &mut g_new);
         }
         unreachable!("the loop returns at max_iterations")

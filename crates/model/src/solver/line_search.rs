@@ -8,12 +8,6 @@ use nalgebra::{Point3, Vector3};
 
 use crate::energy::{Contacts, System};
 
-/// Result of a line search.
-pub struct Step {
-    /// The new positions.
-    pub x: Vec<Point3<f64>>,
-}
-
 /// How the line search forms and evaluates its trial points.
 pub struct Trials<'a, F: Fn(f64, &mut [Point3<f64>])> {
     /// Applied to each trial point `x + alpha dir` (Newton's second-order contact
@@ -26,7 +20,8 @@ pub struct Trials<'a, F: Fn(f64, &mut [Point3<f64>])> {
 }
 
 /// Searches along `dir` from `x` (where the gradient is `g`), starting at `alpha0`, with the
-/// trial points `trials` describes. Returns `None` if no acceptable step was found.
+/// trial points `trials` describes. Returns the accepted point (free node positions, mm), or
+/// `None` if no acceptable step was found.
 pub fn backtrack(
     system: &System,
     x: &[Point3<f64>],
@@ -35,7 +30,7 @@ pub fn backtrack(
     alpha0: f64,
     grad_buf: &mut Vec<Vector3<f64>>,
     trials: Trials<impl Fn(f64, &mut [Point3<f64>])>,
-) -> Option<Step> {
+) -> Option<Vec<Point3<f64>>> {
     const ARMIJO: f64 = 1e-4;
     let slope: f64 = g.iter().zip(dir).map(|(a, b)| a.dot(b)).sum();
     if slope.is_nan() || slope >= 0.0 {
@@ -72,14 +67,14 @@ pub fn backtrack(
         }
         let de = e1 - e0;
         if de <= ARMIJO * alpha * slope {
-            return Some(Step { x: trial });
+            return Some(trial);
         }
         // The decrease predicted by the slope is below what rounding can resolve:
         // judge the step by the residual instead.
         if (alpha * slope).abs() < 1e-12 * scale && de.abs() < 1e-12 * scale {
             system.gradient_in(&trial, grad_buf, which);
             if System::max_residual(grad_buf) < res0 {
-                return Some(Step { x: trial });
+                return Some(trial);
             }
         }
         // Quadratic interpolation of the energy along the line, safeguarded.

@@ -301,13 +301,7 @@ impl Newton {
             if !self.hessian.factorize() {
                 // Opening a contact can leave the matrix indefinite (its normal stiffness
                 // was holding up kept curvature): back to the previous guess and its step.
-                for &i in &changed {
-                    self.contacts[i].closed = !self.contacts[i].closed;
-                }
-                for &i in &changed_elements {
-                    self.elements[i].closed = !self.elements[i].closed;
-                }
-                self.toggle(system, &changed, &changed_elements);
+                self.flip(system, &changed, &changed_elements);
                 let ok = self.hessian.factorize();
                 debug_assert!(ok, "the matrix factorised before");
                 break;
@@ -324,18 +318,25 @@ impl Newton {
         let changed: Vec<usize> = (0..self.contacts.len())
             .filter(|&i| self.contacts[i].closed != (self.contacts[i].depth > 0.0))
             .collect();
-        for &i in &changed {
-            self.contacts[i].closed = !self.contacts[i].closed;
-        }
+        // Every modelled element is slack at x.
         let changed_elements: Vec<usize> = (0..self.elements.len())
             .filter(|&i| self.elements[i].closed)
             .collect();
-        for &i in &changed_elements {
-            self.elements[i].closed = false;
-        }
-        self.toggle(system, &changed, &changed_elements);
+        self.flip(system, &changed, &changed_elements);
         let ok = self.hessian.factorize();
         debug_assert!(ok, "the matrix factorised before");
+    }
+
+    /// Switches the contacts `contacts` and the elements `elements` to their other state,
+    /// and the matrix with them (see `toggle`).
+    fn flip(&mut self, system: &System, contacts: &[usize], elements: &[usize]) {
+        for &i in contacts {
+            self.contacts[i].closed = !self.contacts[i].closed;
+        }
+        for &i in elements {
+            self.elements[i].closed = !self.elements[i].closed;
+        }
+        self.toggle(system, contacts, elements);
     }
 
     /// Adds (closed) or removes (opened) the normal stiffness kappa n n^T of the contacts
@@ -504,7 +505,7 @@ impl Newton {
             }
             tau_memory = tau;
             match step {
-                Some(s) => x = s.x,
+                Some(next) => x = next,
                 None => {
                     let why = if factorized_once {
                         Termination::LineSearchFailed

@@ -485,22 +485,14 @@ struct Assembler<'a> {
     system: &'a System,
 }
 
+// Assembly has marked every row dirty, so these walk no path up the tree.
 impl HessianSink for Assembler<'_> {
     fn element(&mut self, idx: usize, k: &Matrix3<f64>) {
-        let el = &self.system.elements[idx];
-        for end in [el.a, el.b] {
-            if let End::Free(i) = end {
-                // Assembly has marked every row dirty: no walk up the tree.
-                self.h.diag[self.h.inv[i]] += k;
-            }
-        }
-        if let Some(slot) = self.h.element_slot[idx] {
-            self.h.a_val[slot] -= k;
-        }
+        self.h.add_element(self.system, idx, k);
     }
 
     fn diagonal(&mut self, node: usize, h: &Matrix3<f64>) {
-        self.h.diag[self.h.inv[node]] += h;
+        self.h.add_diag(node, h);
     }
 }
 
