@@ -100,6 +100,9 @@ pub fn identify(
                 .iter()
                 .map(|x| problem.nearest_warm_starts(x, &warm))
                 .collect();
+            // The starts nobody chose are freed now, the others as their successors arrive
+            // (each holds the derivatives of its positions, ~150 kB for the full model).
+            warm.clear();
             let results: Vec<Result<Prediction, problem::Failure>> = positions
                 .par_iter()
                 .zip(next.par_iter_mut())

@@ -12,7 +12,7 @@ use extensor_model::network::{Loads, Model, Params, ScenePatch, assemble};
 use extensor_model::scene::Scene;
 use extensor_model::sensitivity::{SceneDirection, structure_strain};
 use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -164,6 +164,10 @@ pub struct Warm {
     /// The model at `at`, where the solve that made it had it (shared by the conditions of
     /// one evaluation; the prediction from this start needs it); `None`: built on demand.
     pub model: Option<Arc<Model>>,
+    /// The derivatives of `positions` along each free parameter (mm per unit), where the
+    /// solve that made it computed them from its own factorisation (shared by the copies of
+    /// this start); `None`: computed on demand, from `model`.
+    pub derivatives: Option<Arc<Vec<Vec<Vector3<f64>>>>>,
 }
 
 /// A particle's (or any point's) warm starts: its last solution of each condition.
@@ -304,6 +308,7 @@ impl Problem {
                     positions: c.nominal.clone(),
                     at: self.nominal_x.clone(),
                     model: None,
+                    derivatives: None,
                 })
             })
             .collect()
@@ -421,17 +426,21 @@ impl Problem {
         x: &[f64],
         solver: &mut SceneSolver,
     ) -> Option<Vec<Point3<f64>>> {
-        let model = match &warm.model {
-            Some(m) => Arc::clone(m),
-            None => Arc::new(self.model_at(&warm.at).ok()?),
+        let computed;
+        let dx = match &warm.derivatives {
+            Some(d) => d.as_slice(),
+            None => {
+                let model = match &warm.model {
+                    Some(m) => Arc::clone(m),
+                    None => Arc::new(self.model_at(&warm.at).ok()?),
+                };
+                let case = &self.cases[c];
+                let mut scene = case.scene.clone();
+                case.patch.apply(&model, &mut scene).ok()?;
+                computed = self.derivatives(&model, &scene, &warm.positions, solver)?;
+                computed.as_slice()
+            }
         };
-        let case = &self.cases[c];
-        let mut scene = case.scene.clone();
-        case.patch.apply(&model, &mut scene).ok()?;
-        let dirs = self.free_directions(&model, &scene).ok()?;
-        let dx = solver
-            .position_derivatives(&scene, &warm.positions, &dirs, &self.opts, false)
-            .ok()?;
         let mut out = warm.positions.clone();
         for (d, (xj, aj)) in dx.iter().zip(x.iter().zip(&warm.at)) {
             let step = xj - aj;
@@ -442,6 +451,23 @@ impl Problem {
         out.iter()
             .all(|p| p.coords.iter().all(|v| v.is_finite()))
             .then_some(out)
+    }
+
+    /// The derivatives of `positions`, an equilibrium of `scene` (assembled from `model`),
+    /// along each free parameter, for predicting warm starts (see [`Problem::predict`]);
+    /// `None` where they are not defined (a saddle). Cheapest right after `solver` solved
+    /// `scene`: its test of stability has assembled the Hessian they need.
+    fn derivatives(
+        &self,
+        model: &Model,
+        scene: &Scene,
+        positions: &[Point3<f64>],
+        solver: &mut SceneSolver,
+    ) -> Option<Vec<Vec<Vector3<f64>>>> {
+        let dirs = self.free_directions(model, scene).ok()?;
+        solver
+            .position_derivatives(scene, positions, &dirs, &self.opts, false)
+            .ok()
     }
 
     /// Solves condition `c` with `model` (the model at `x`) to `opts`, warm from a prediction
@@ -512,16 +538,17 @@ impl Problem {
                     let r = self
                         .solve_case(c, model, x, w.as_ref(), solver, opts, &mut stats)
                         .and_then(|(scene, eq)| {
-                            let out = read(
-                                c,
-                                &scene,
-                                &eq,
-                                solver.as_mut().expect("solve_case made one"),
-                            )?;
+                            let solver = solver.as_mut().expect("solve_case made one");
+                            // Before `read`, which may use the solver's matrix.
+                            let derivatives = self
+                                .derivatives(model, &scene, &eq.positions, solver)
+                                .map(Arc::new);
+                            let out = read(c, &scene, &eq, solver)?;
                             *w = Some(Warm {
                                 positions: eq.positions,
                                 at: x.to_vec(),
                                 model: Some(Arc::clone(model)),
+                                derivatives,
                             });
                             Ok(out)
                         });

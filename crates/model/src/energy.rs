@@ -137,6 +137,56 @@ impl System {
         }
     }
 
+    /// Whether [`System::new`] would compile `scene` to this system: the same free nodes,
+    /// fixed positions, elements, loads, contact stiffness and contact shapes.
+    /// It compiles only the obstacles (not the 8,472 contact pairs of the full model), so
+    /// it is cheaper than compiling the scene again.
+    pub fn is_compiled_from(&self, scene: &Scene) -> bool {
+        let free = |i: usize| self.free_of_node.get(i).copied().flatten();
+        let end = |i: usize| match free(i) {
+            Some(f) => End::Free(f),
+            None => End::Fixed(Point3::from(scene.nodes[i].position)),
+        };
+        let shapes: Vec<CompiledShape> = scene
+            .obstacles
+            .iter()
+            .map(|o| CompiledShape::from(&o.shape))
+            .collect();
+        let mut contacts = self.contacts.iter();
+        self.kappa.to_bits() == scene.kappa.to_bits()
+            && self.free_of_node.len() == scene.nodes.len()
+            && scene
+                .nodes
+                .iter()
+                .zip(&self.free_of_node)
+                .all(|(n, f)| n.fixed == f.is_none())
+            && self.elements.len() == scene.elements.len()
+            && self.elements.iter().zip(&scene.elements).all(|(el, e)| {
+                *el == Element {
+                    a: end(e.a),
+                    b: end(e.b),
+                    rest_length: e.rest_length,
+                    stiffness: e.stiffness,
+                }
+            })
+            && self.loads.len() == scene.loads.len()
+            && self.loads.iter().zip(&scene.loads).all(|(l, s)| {
+                free(s.node) == Some(l.node)
+                    && l.force.to_bits() == s.force.to_bits()
+                    && l.origin == Point3::from(s.origin)
+            })
+            && scene
+                .contacts
+                .iter()
+                .filter_map(|&[n, o]| free(n).map(|f| (f, o)))
+                .all(|(f, o)| {
+                    contacts
+                        .next()
+                        .is_some_and(|c| c.node == f && c.shape == shapes[o])
+                })
+            && contacts.next().is_none()
+    }
+
     /// Number of free nodes.
     pub fn n_free(&self) -> usize {
         self.node_of_free.len()

@@ -2,7 +2,7 @@
 
 use nalgebra::Point3;
 
-use crate::energy::System;
+use crate::energy::{ContactCurvature, Contacts, System};
 use crate::error::ModelError;
 use crate::geometry::CompiledShape;
 use crate::readout::Readout;
@@ -120,7 +120,9 @@ impl SceneSolver {
 impl SceneSolver {
     /// Exact derivatives of `eq`, an equilibrium of `scene` (same topology as this solver's),
     /// along each of `directions` (see [`crate::sensitivity`]): one factorisation of the exact
-    /// Hessian, reusing this solver's sparse analysis, and one back-substitution each.
+    /// Hessian, reusing this solver's sparse analysis, and one back-substitution each. When
+    /// `eq` is this solver's last solution of `scene`, the Hessian that the solve's test of
+    /// stability assembled is reused.
     pub fn sensitivities(
         &mut self,
         scene: &Scene,
@@ -128,18 +130,17 @@ impl SceneSolver {
         directions: &[crate::sensitivity::SceneDirection],
         opts: &SolverOptions,
     ) -> Result<crate::sensitivity::Sensitivities, ModelError> {
-        self.ensure_topology(scene);
-        crate::sensitivity::sensitivities(
-            scene,
-            eq,
-            directions,
-            self.newton.hessian_mut(),
-            opts.regularization,
-        )
+        let dx = self.position_derivatives(scene, &eq.positions, directions, opts, true)?;
+        Ok(crate::sensitivity::sensitivities_from_derivatives(
+            scene, eq, directions, &dx,
+        ))
     }
 
     /// The derivatives of every node's position at `positions` (an equilibrium of `scene`)
-    /// along each of `directions` (see [`crate::sensitivity::position_derivatives`]).
+    /// along each of `directions` (see [`crate::sensitivity::position_derivatives`]). When
+    /// `positions` is this solver's last solution of `scene`, the exact Hessian that the
+    /// solve's test of stability assembled is reused (only the shift and the factorisation
+    /// are redone), and the numbers are bit for bit those of a fresh assembly.
     pub fn position_derivatives(
         &mut self,
         scene: &Scene,
@@ -148,25 +149,61 @@ impl SceneSolver {
         opts: &SolverOptions,
         strict: bool,
     ) -> Result<Vec<Vec<nalgebra::Vector3<f64>>>, ModelError> {
-        self.ensure_topology(scene);
-        crate::sensitivity::position_derivatives(
-            scene,
-            positions,
-            directions,
-            self.newton.hessian_mut(),
-            opts.regularization,
-            strict,
-        )
-    }
-
-    fn ensure_topology(&mut self, scene: &Scene) {
+        use crate::sensitivity::derivatives_from_assembled;
+        if self.holds_hessian_of(scene, positions) {
+            let x = self.free_positions(positions);
+            if let Some(hessian) = self.newton.exact_hessian_at(&x) {
+                return derivatives_from_assembled(
+                    scene,
+                    &self.system,
+                    positions,
+                    directions,
+                    hessian,
+                    opts.regularization,
+                    strict,
+                );
+            }
+        }
         let system = System::new(scene);
         if system.free_of_node != self.system.free_of_node
             || system.elements.len() != self.system.elements.len()
         {
             self.newton = Newton::new(&system);
-            self.system = system;
         }
+        let x: Vec<Point3<f64>> = system.node_of_free.iter().map(|&i| positions[i]).collect();
+        let hessian = self.newton.hessian_mut();
+        hessian.assemble(&system, &x, ContactCurvature::Exact, 0.0, Contacts::All);
+        let out = derivatives_from_assembled(
+            scene,
+            &system,
+            positions,
+            directions,
+            hessian,
+            opts.regularization,
+            strict,
+        );
+        self.system = system;
+        out
+    }
+
+    /// Whether this solver holds the exact Hessian of `scene` at `positions` (every node's,
+    /// mm): `positions` is its last solution and `scene` the scene it solved, so
+    /// [`Self::position_derivatives`] and [`Self::sensitivities`] need not assemble it.
+    pub fn holds_hessian_of(&self, scene: &Scene, positions: &[Point3<f64>]) -> bool {
+        positions.len() == self.system.free_of_node.len()
+            && self
+                .newton
+                .holds_exact_hessian_at(&self.free_positions(positions))
+            && self.system.is_compiled_from(scene)
+    }
+
+    /// The free nodes' entries of `positions` (every node's, in scene order).
+    fn free_positions(&self, positions: &[Point3<f64>]) -> Vec<Point3<f64>> {
+        self.system
+            .node_of_free
+            .iter()
+            .map(|&i| positions[i])
+            .collect()
     }
 
     /// A cold solve in stages of growing contact stiffness: kappa x 0.03 and x 0.3 to a loose

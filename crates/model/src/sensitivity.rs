@@ -347,16 +347,27 @@ pub fn sensitivities(
         regularization,
         true,
     )?;
+    Ok(sensitivities_from_derivatives(scene, eq, directions, &dx))
+}
+
+/// The read-outs' derivatives and the kinks of [`sensitivities`], from the positions'
+/// derivatives `dx` (strict ones, one per direction).
+pub(crate) fn sensitivities_from_derivatives(
+    scene: &Scene,
+    eq: &Equilibrium,
+    directions: &[SceneDirection],
+    dx: &[Vec<Vector3<f64>>],
+) -> Sensitivities {
     let touching = touching_contacts(scene, &eq.positions);
     let derivatives = dx
         .iter()
         .zip(directions)
         .map(|(dx, dir)| readout_derivative(scene, &eq.positions, &touching, dx, dir))
         .collect();
-    Ok(Sensitivities {
+    Sensitivities {
         derivatives,
         kinks: kinks(scene, &eq.positions),
-    })
+    }
 }
 
 /// The derivatives of every node's position (mm per unit, zero for fixed nodes) at the
@@ -376,6 +387,29 @@ pub fn position_derivatives(
     let system = System::new(scene);
     let x: Vec<Point3<f64>> = system.node_of_free.iter().map(|&i| positions[i]).collect();
     hessian.assemble(&system, &x, ContactCurvature::Exact, 0.0, Contacts::All);
+    derivatives_from_assembled(
+        scene,
+        &system,
+        positions,
+        directions,
+        hessian,
+        regularization,
+        strict,
+    )
+}
+
+/// [`position_derivatives`] with `hessian` holding the exact Hessian at `positions`,
+/// assembled (every contact pair, slack elements contributing nothing) and not yet shifted
+/// or factorised; `system` is `scene` compiled.
+pub(crate) fn derivatives_from_assembled(
+    scene: &Scene,
+    system: &System,
+    positions: &[Point3<f64>],
+    directions: &[SceneDirection],
+    hessian: &mut SparseHessian,
+    regularization: f64,
+    strict: bool,
+) -> Result<Vec<Vec<Vector3<f64>>>, ModelError> {
     let scale = hessian.max_diagonal().max(1e-12);
     let shift = regularization.max(1e-12) * scale;
     hessian.add_to_diagonal(shift);
@@ -387,10 +421,10 @@ pub fn position_derivatives(
              the derivatives are not defined",
         ));
     }
-    let held = held_nodes(scene, &system, positions);
+    let held = held_nodes(scene, system, positions);
     let mut out = Vec::with_capacity(directions.len());
     for (k, dir) in directions.iter().enumerate() {
-        let mut rhs = explicit_gradient_change(scene, &system, positions, dir);
+        let mut rhs = explicit_gradient_change(scene, system, positions, dir);
         for (f, r) in rhs.iter_mut().enumerate() {
             if !held[f] && r.norm() > 0.0 {
                 if strict {

@@ -139,6 +139,10 @@ pub struct Newton {
     near: Vec<u32>,
     /// Where `near` was collected (free node positions, mm); empty before the first.
     anchor: Vec<Point3<f64>>,
+    /// Where the last [`Newton::is_stable`] assembled the exact Hessian, whose diagonal the
+    /// matrix has saved (free node positions, mm); empty when the matrix has been assembled
+    /// or handed out since.
+    exact_at: Vec<Point3<f64>>,
 }
 
 /// How far (in units of `max_step`) the iterates may move from where the near contact pairs
@@ -158,13 +162,33 @@ impl Newton {
             elements: Vec::new(),
             near: Vec::new(),
             anchor: Vec::new(),
+            exact_at: Vec::new(),
         }
     }
 
     /// The Hessian's pattern and factorisation, for other uses of the same network (the
     /// sensitivities).
     pub fn hessian_mut(&mut self) -> &mut SparseHessian {
+        self.exact_at.clear();
         &mut self.hessian
+    }
+
+    /// Whether [`Newton::exact_hessian_at`] has the exact Hessian at `x`.
+    pub fn holds_exact_hessian_at(&self, x: &[Point3<f64>]) -> bool {
+        !self.exact_at.is_empty() && self.exact_at == x
+    }
+
+    /// The exact Hessian (slack elements contributing nothing, every contact pair) at `x`,
+    /// unshifted and not yet factorised, if the last [`Newton::is_stable`] assembled it at
+    /// exactly `x` and nothing has been assembled since: the test of stability that ends
+    /// every converged solve has already done the work that the sensitivities at its
+    /// solution need.
+    pub fn exact_hessian_at(&mut self, x: &[Point3<f64>]) -> Option<&mut SparseHessian> {
+        if !self.holds_exact_hessian_at(x) {
+            return None;
+        }
+        self.hessian.restore_diagonal();
+        Some(&mut self.hessian)
     }
 
     /// Whether `x` is a stable equilibrium: the exact Hessian (slack elements contributing
@@ -174,6 +198,9 @@ impl Newton {
     pub fn is_stable(&mut self, system: &System, x: &[Point3<f64>], opts: &SolverOptions) -> bool {
         self.hessian
             .assemble(system, x, ContactCurvature::Exact, 0.0, Contacts::All);
+        self.hessian.save_diagonal();
+        self.exact_at.clear();
+        self.exact_at.extend_from_slice(x);
         let scale = self.hessian.max_diagonal().max(1e-12);
         self.hessian
             .add_to_diagonal(opts.regularization.max(1e-9) * scale);
@@ -422,6 +449,7 @@ impl Newton {
         let mut tau_memory: f64 = 0.0;
         // A new solve may start anywhere: collect the near pairs afresh.
         self.anchor.clear();
+        self.exact_at.clear();
         for it in 0..=opts.max_iterations {
             self.update_near(system, &x, opts.max_step);
             system.gradient_in(&x, &mut g, Contacts::Near(&self.near));

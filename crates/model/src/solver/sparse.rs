@@ -65,6 +65,8 @@ pub struct SparseHessian {
     /// tree), and the lowest of them (`n` when none).
     dirty: Vec<bool>,
     lowest_dirty: usize,
+    /// The diagonal blocks as [`Self::save_diagonal`] last kept them (N/mm).
+    saved_diag: Vec<Matrix3<f64>>,
     /// Scratch: one block per node for the row being factorised.
     work: Vec<Matrix3<f64>>,
     flat: Vec<Vector3<f64>>,
@@ -180,6 +182,7 @@ impl SparseHessian {
             perm,
             inv,
             diag: vec![Matrix3::zeros(); n],
+            saved_diag: Vec::new(),
             a_val: vec![Matrix3::zeros(); a_col.len()],
             a_ptr,
             a_col,
@@ -264,6 +267,21 @@ impl SparseHessian {
         self.mark_all_dirty();
         let mut sink = Assembler { h: self, system };
         system.hessian_blocks_in(x, contact, slack_coupling, contacts, &mut sink);
+    }
+
+    /// Keeps a copy of the diagonal blocks, so that [`Self::restore_diagonal`] can take back
+    /// the shifts and toggles added after it (the off-diagonal blocks only assembly
+    /// changes).
+    pub fn save_diagonal(&mut self) {
+        self.saved_diag.clone_from(&self.diag);
+    }
+
+    /// Puts back the diagonal blocks [`Self::save_diagonal`] kept: the matrix is then the
+    /// one it was when they were saved, bit for bit, if nothing was assembled since.
+    pub fn restore_diagonal(&mut self) {
+        assert_eq!(self.saved_diag.len(), self.n, "restore after a save");
+        self.diag.copy_from_slice(&self.saved_diag);
+        self.mark_all_dirty();
     }
 
     /// Adds `shift` to every diagonal entry of the assembled matrix.

@@ -502,6 +502,56 @@ fn model_level_kinds_match_finite_differences_on_both_models() {
     }
 }
 
+/// Right after a solve, the solver reuses the exact Hessian that its test of stability
+/// assembled at the solution: the derivatives are bit for bit those of a solver that
+/// assembles it afresh. A different scene at the same positions (another load) is not
+/// mistaken for the solved one: its derivatives are its own, also bit for bit.
+#[test]
+fn derivatives_after_a_solve_reuse_its_hessian_bit_for_bit() {
+    let base = model("full");
+    let posture = extensor_model::skeleton::Posture::new(90.0, 90.0, 80.0);
+    let scene = assemble(&base, posture, &study_loads(2.9)).unwrap();
+    let (mut solver, eq) = solve(&scene);
+    let other = assemble(&base, posture, &study_loads(3.1)).unwrap();
+    let dirs: Vec<SceneDirection> = [
+        Parameter::StructureModulus("terminal_tendon".into()),
+        Parameter::PulleyRadius("b".into()),
+        Parameter::MuscleForce("EDC".into()),
+    ]
+    .iter()
+    .map(|p| p.direction(&base, &scene).unwrap())
+    .collect();
+    let fresh = |s: &Scene| {
+        SceneSolver::new(s)
+            .position_derivatives(s, &eq.positions, &dirs, &tight(), true)
+            .unwrap()
+    };
+    assert!(solver.holds_hessian_of(&scene, &eq.positions));
+    assert!(!solver.holds_hessian_of(&other, &eq.positions));
+    let reused = solver
+        .position_derivatives(&scene, &eq.positions, &dirs, &tight(), true)
+        .unwrap();
+    assert_eq!(reused, fresh(&scene));
+    // And again: the saved Hessian outlives a factorisation with the derivatives' shift.
+    let again = solver
+        .position_derivatives(&scene, &eq.positions, &dirs, &tight(), false)
+        .unwrap();
+    let loose = SceneSolver::new(&scene)
+        .position_derivatives(&scene, &eq.positions, &dirs, &tight(), false)
+        .unwrap();
+    assert_eq!(again, loose);
+    assert!(solver.holds_hessian_of(&scene, &eq.positions));
+    let theirs = solver
+        .position_derivatives(&other, &eq.positions, &dirs, &tight(), true)
+        .unwrap();
+    assert_eq!(theirs, fresh(&other));
+    assert!(
+        !solver.holds_hessian_of(&scene, &eq.positions),
+        "assembled since"
+    );
+    assert_ne!(theirs, reused, "a 7 % larger load moves the derivatives");
+}
+
 /// A muscle that pulls a slack string has no derivative (its node moves a finite distance
 /// for any force): an error naming the node, not a number.
 #[test]
