@@ -45,11 +45,15 @@ pub struct SwarmSettings {
     /// Largest velocity per iteration, as a fraction of each dimension's range.
     pub max_velocity: f64,
     /// Residual force tolerance of the equilibria by which the particles are ranked (N).
-    /// Looser than the solver's default 1e-6 N: a residual of 1e-4 N moves a band's strain
-    /// by ~1e-7 (over a band's axial stiffness of ~100 N/mm and ~30 mm length), far below
-    /// the differences in cost the swarm acts on (the default run's best cost is 6.6e-4),
-    /// and it spares the slow last iterations of each solve (a quarter of them). The
-    /// refinement and the reported predictions use the solver's own tolerance.
+    /// Looser than the solver's default 1e-6 N: a residual of 1e-3 N moves a band's strain
+    /// by ~1e-6 (over a band's axial stiffness of ~100 N/mm and ~30 mm length), far below
+    /// the differences in cost the swarm acts on, and it spares the slow last iterations of
+    /// each solve. Measured on the default identification (`cargo xtask identify
+    /// --experiment` with this setting changed): at 1e-4 / 1e-3 / 1e-2 N its best cost is
+    /// 6.6024e-4 / 6.6099e-4 / 6.7258e-4 (0.1 % and 1.8 % off the 1e-4 figure), its
+    /// iterations 198,550 / 180,804 / 156,866; the swarm's path and the identified
+    /// parameters are the same at all three. 1e-3 keeps the ranking error at a tenth of a
+    /// percent. The refinement and every reported number use the solver's own tolerance.
     pub solver_tolerance_n: f64,
 }
 
@@ -62,7 +66,7 @@ impl Default for SwarmSettings {
             cognitive: 1.49618,
             social: 1.49618,
             max_velocity: 0.5,
-            solver_tolerance_n: 1e-4,
+            solver_tolerance_n: 1e-3,
         }
     }
 }

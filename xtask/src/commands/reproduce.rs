@@ -625,7 +625,7 @@ fn report(
     }
     let _ = writeln!(
         r,
-        "- The networks are this project's models (data/models/README.md), built from the study's description and the authors' 2017 simulator, not the study's own files; the solver is a Newton method to a residual of 1e-6 N (the swarm ranks its particles by equilibria solved to 1e-4 N, ~1e-7 in strain), not the study's L-BFGS.\n- The swarm is followed by a Levenberg-Marquardt refinement with the exact Jacobian (the study's swarm alone: `cargo xtask identify --no-refine`).\n"
+        "- The networks are this project's models (data/models/README.md), built from the study's description and the authors' 2017 simulator, not the study's own files; the solver is a Newton method to a residual of 1e-6 N (the swarm ranks its particles by equilibria solved to 1e-3 N, ~1e-6 in strain), not the study's L-BFGS.\n- The swarm is followed by a Levenberg-Marquardt refinement with the exact Jacobian (the study's swarm alone: `cargo xtask identify --no-refine`).\n"
     );
     let _ = writeln!(r, "## Identification\n");
     let _ = writeln!(
