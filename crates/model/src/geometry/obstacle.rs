@@ -173,6 +173,29 @@ impl CompiledShape {
         Some((radius - d, outward(w, d, axis)))
     }
 
+    /// A lower bound on how far (mm) `x` must move to be inside the solid (where
+    /// [`CompiledShape::penetration`] is `Some`); 0 inside. Of a cylinder, the larger of the
+    /// gaps along the axis to its ends and across it to its mantle: each is a distance no
+    /// move into the solid can be shorter than.
+    #[inline]
+    pub fn clearance(&self, x: &Point3<f64>) -> f64 {
+        match *self {
+            CompiledShape::Sphere { center, radius } => ((x - center).norm() - radius).max(0.0),
+            CompiledShape::Cylinder {
+                start,
+                axis,
+                length,
+                radius,
+            } => {
+                let v = x - start;
+                let t = v.dot(&axis);
+                let along = (-t).max(t - length).max(0.0);
+                let across = ((v - axis * t).norm() - radius).max(0.0);
+                along.max(across)
+            }
+        }
+    }
+
     /// Whether `x` lies within `reach` (mm) of the solid, conservatively: inside the ball of
     /// radius r + reach, or the cylinder of radius r + reach lengthened by `reach` at both
     /// ends. A point outside cannot penetrate after moving less than `reach`.
@@ -292,5 +315,55 @@ mod tests {
         assert!(c.signed_depth(&Point3::new(10.1, 0.5, 0.0), 5.0).is_none());
         let (depth, _) = s.signed_depth(&Point3::new(1.0, 6.0, 1.0), 3.0).unwrap();
         assert!((depth + 2.0).abs() < 1e-15);
+    }
+
+    /// The clearance is 0 inside and never more than the distance to any point inside (on a
+    /// grid of points around each solid, against a grid of points inside); outside a ball
+    /// and straight beyond a cylinder's end face it is that distance exactly.
+    #[test]
+    fn clearance_is_a_lower_bound_on_the_move_into_the_solid() {
+        let c = CompiledShape::from(&Shape::Cylinder {
+            start: [0.0, 0.0, 0.0],
+            end: [10.0, 0.0, 0.0],
+            radius: 2.0,
+        });
+        let s = CompiledShape::from(&Shape::Sphere {
+            center: [1.0, 1.0, 1.0],
+            radius: 3.0,
+        });
+        let grid = |step: f64| {
+            let r: Vec<f64> = (-8..=8).map(|i| i as f64 * step).collect();
+            let mut out = Vec::new();
+            for &a in &r {
+                for &b in &r {
+                    for &d in &r {
+                        out.push(Point3::new(5.0 + 1.6 * a, b, d));
+                    }
+                }
+            }
+            out
+        };
+        for shape in [c, s] {
+            let points = grid(0.45);
+            let inside: Vec<Point3<f64>> = grid(0.3)
+                .into_iter()
+                .filter(|y| shape.penetration(y).is_some())
+                .collect();
+            assert!(inside.len() > 100);
+            for x in &points {
+                let gap = shape.clearance(x);
+                if shape.penetration(x).is_some() {
+                    assert_eq!(gap, 0.0, "{x}");
+                }
+                let nearest = inside
+                    .iter()
+                    .map(|y| (y - x).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(gap <= nearest + 1e-12, "{x}: {gap} > {nearest}");
+            }
+        }
+        assert!((s.clearance(&Point3::new(1.0, 6.0, 1.0)) - 2.0).abs() < 1e-15);
+        assert!((c.clearance(&Point3::new(10.5, 0.5, 0.0)) - 0.5).abs() < 1e-15);
+        assert!((c.clearance(&Point3::new(-0.25, 0.0, 0.5)) - 0.25).abs() < 1e-15);
     }
 }

@@ -41,6 +41,12 @@
 //! could make it indefinite). Over the identification's swarm this, with the line search's
 //! cut to at least a fifth, took 21 % fewer iterations (251,318 to 198,550).
 //!
+//! Each evaluation visits only the contact pairs that can touch where it evaluates: of the
+//! ~1,300 pairs near the iterate (identification, full model), the assembly visits the ~70
+//! that touch and the line search (and the next gradient) the ~160 whose clearance a trial
+//! point can cross (see `reachable_pairs`). A pair left out contributes exactly nothing, so
+//! every number is what visiting all of them gives, bit for bit.
+//!
 //! ## References
 //! J. Nocedal and S. J. Wright, *Numerical Optimization*, 2nd ed., Springer 2006,
 //! ch. 3.4 (Newton's method with Hessian modification) and 3.5 (step-length selection).
@@ -139,11 +145,28 @@ pub struct Newton {
     near: Vec<u32>,
     /// Where `near` was collected (free node positions, mm); empty before the first.
     anchor: Vec<Point3<f64>>,
+    /// Each pair of `near` with its node's clearance at the iterate (mm, see
+    /// [`crate::geometry::CompiledShape::clearance`]).
+    clearances: Vec<(u32, f64)>,
+    /// The pairs of `near` that touch at the iterate, or nearly (the assembly's).
+    touching: Vec<u32>,
+    /// The pairs of `near` that can touch at some trial point of the line search.
+    reachable: Vec<u32>,
+    /// Whether the line search must visit all of `near` instead of `reachable`.
+    reachable_is_near: bool,
+    /// Scratch: closed model contacts per free node.
+    closed_at: Vec<u32>,
     /// Where the last [`Newton::is_stable`] assembled the exact Hessian, whose diagonal the
     /// matrix has saved (free node positions, mm); empty when the matrix has been assembled
     /// or handed out since.
     exact_at: Vec<Point3<f64>>,
 }
+
+/// Rounding allowance of a clearance (mm): pairs are left out of an evaluation only when
+/// their node is further than this beyond the move that could bring it inside, so that a
+/// rounding difference between the clearance and the penetration test cannot drop a pair
+/// that touches.
+const CLEARANCE_MARGIN: f64 = 1e-9;
 
 /// How far (in units of `max_step`) the iterates may move from where the near contact pairs
 /// were collected before they are collected again. The collection visits every pair (all
@@ -163,6 +186,11 @@ impl Newton {
             near: Vec::new(),
             anchor: Vec::new(),
             exact_at: Vec::new(),
+            clearances: Vec::new(),
+            touching: Vec::new(),
+            reachable: Vec::new(),
+            reachable_is_near: true,
+            closed_at: Vec::new(),
         }
     }
 
@@ -228,6 +256,18 @@ impl Newton {
     /// `x`, with signed depth and normal, for the step model (the assembled Hessian already
     /// holds the closed ones, depth > 0). `near` must be up to date for `x`.
     fn collect_contacts(&mut self, system: &System, x: &[Point3<f64>], reach: f64) {
+        self.clearances.clear();
+        self.clearances.extend(self.near.iter().map(|&index| {
+            let c = &system.contacts[index as usize];
+            (index, c.shape.clearance(&x[c.node]))
+        }));
+        self.touching.clear();
+        self.touching.extend(
+            self.clearances
+                .iter()
+                .filter(|&&(_, gap)| gap <= CLEARANCE_MARGIN)
+                .map(|&(index, _)| index),
+        );
         self.contacts.clear();
         self.contacts.extend(self.near.iter().filter_map(|&index| {
             let c = &system.contacts[index as usize];
@@ -272,6 +312,40 @@ impl Newton {
                     })
                 }),
         );
+    }
+
+    /// Makes `reachable` hold the pairs of `near` that can touch at a trial point of the
+    /// line search along `dir` from `alpha0` down; or sets `reachable_is_near` when a node
+    /// could move further than `reach` (the line search then visits all of `near`). A trial point moves node i by at most
+    /// alpha0 |dir_i|, and each of its k closed contacts' second-order corrections at most
+    /// doubles that and adds as much again (the correction is the depth lost, which is at
+    /// most the predicted change plus the move so far, the depth being 1-Lipschitz): at most
+    /// (2^(k+1) - 1) alpha0 |dir_i| in all. A pair whose clearance exceeds that cannot
+    /// touch, and contributes exactly nothing, so the energies are those over `near`, bit
+    /// for bit.
+    fn reachable_pairs(&mut self, system: &System, dir: &[Vector3<f64>], alpha0: f64, reach: f64) {
+        self.reachable_is_near = false;
+        self.closed_at.clear();
+        self.closed_at.resize(self.n_free, 0);
+        for c in self.contacts.iter().filter(|c| c.closed) {
+            self.closed_at[c.node] += 1;
+        }
+        let bound = |node: usize, closed: &[u32]| {
+            let k = closed[node].min(16) as i32;
+            (2f64.powi(k + 1) - 1.0) * alpha0 * dir[node].norm()
+        };
+        self.reachable.clear();
+        for &(index, gap) in &self.clearances {
+            let node = system.contacts[index as usize].node;
+            let b = bound(node, &self.closed_at);
+            if b >= reach {
+                self.reachable_is_near = true;
+                return;
+            }
+            if gap <= b + CLEARANCE_MARGIN {
+                self.reachable.push(index);
+            }
+        }
     }
 
     /// The minimiser of the step model (see the module doc) with the factorised matrix, and
@@ -450,9 +524,12 @@ impl Newton {
         // A new solve may start anywhere: collect the near pairs afresh.
         self.anchor.clear();
         self.exact_at.clear();
+        // After an accepted step: the pairs that could touch at it (the last line search's).
+        let mut reached: Option<Vec<u32>> = None;
         for it in 0..=opts.max_iterations {
             self.update_near(system, &x, opts.max_step);
-            system.gradient_in(&x, &mut g, Contacts::Near(&self.near));
+            let pairs = reached.as_deref().unwrap_or(&self.near);
+            system.gradient_in(&x, &mut g, Contacts::Near(pairs));
             let res = System::max_residual(&g);
             history.push(res);
             if !res.is_finite() {
@@ -484,7 +561,7 @@ impl Newton {
                 &x,
                 ContactCurvature::Convexified,
                 coupling,
-                Contacts::Near(&self.near),
+                Contacts::Near(&self.touching),
             );
             let scale = self.hessian.max_diagonal().max(1e-12);
             let floor = opts.regularization * scale;
@@ -503,13 +580,19 @@ impl Newton {
                         } else {
                             1.0
                         };
+                        self.reachable_pairs(system, &dir, alpha0, opts.max_step);
+                        let pairs = if self.reachable_is_near {
+                            self.near.as_slice()
+                        } else {
+                            self.reachable.as_slice()
+                        };
                         let contacts = &self.contacts;
                         let correct = |alpha: f64, trial: &mut [Point3<f64>]| {
                             second_order_correction(system, contacts, &dir, alpha, trial)
                         };
                         let trials = Trials {
                             correct,
-                            near: Some((self.near.as_slice(), opts.max_step)),
+                            near: Some((pairs, opts.max_step)),
                         };
                         step = backtrack(system, &x, &g, &dir, alpha0, &mut g_trial, trials);
                         if step.is_some() {
@@ -533,7 +616,16 @@ impl Newton {
             }
             tau_memory = tau;
             match step {
-                Some(next) => x = next,
+                Some(next) => {
+                    x = next;
+                    let mut list = reached.take().unwrap_or_default();
+                    if self.reachable_is_near {
+                        reached = None;
+                    } else {
+                        list.clone_from(&self.reachable);
+                        reached = Some(list);
+                    }
+                }
                 None => {
                     let why = if factorized_once {
                         Termination::LineSearchFailed
