@@ -196,6 +196,39 @@ impl CompiledShape {
         }
     }
 
+    /// [`CompiledShape::clearance`] and [`CompiledShape::signed_depth`] of `x` at once (one
+    /// projection onto the solid instead of two; the same numbers).
+    #[inline]
+    pub fn clearance_and_depth(
+        &self,
+        x: &Point3<f64>,
+        reach: f64,
+    ) -> (f64, Option<(f64, Vector3<f64>)>) {
+        let (w, radius, axis, along) = match *self {
+            CompiledShape::Sphere { center, radius } => (x - center, radius, None, 0.0),
+            CompiledShape::Cylinder {
+                start,
+                axis,
+                length,
+                radius,
+            } => {
+                let v = x - start;
+                let t = v.dot(&axis);
+                // radial(x, 0.0) is Some exactly where t > -0.0 && t < length.
+                let between = t > -0.0 && t < length;
+                let along = (-t).max(t - length).max(0.0);
+                (v - axis * t, radius, between.then_some(axis), along)
+            }
+        };
+        let d2 = w.norm_squared();
+        let d = d2.sqrt();
+        let gap = along.max((w.norm() - radius).max(0.0));
+        let mantle = !matches!(self, CompiledShape::Cylinder { .. }) || axis.is_some();
+        let depth = (mantle && d2 <= (radius + reach) * (radius + reach))
+            .then(|| (radius - d, outward(w, d, axis)));
+        (gap, depth)
+    }
+
     /// Whether `x` lies within `reach` (mm) of the solid, conservatively: inside the ball of
     /// radius r + reach, or the cylinder of radius r + reach lengthened by `reach` at both
     /// ends. A point outside cannot penetrate after moving less than `reach`.
@@ -319,7 +352,8 @@ mod tests {
 
     /// The clearance is 0 inside and never more than the distance to any point inside (on a
     /// grid of points around each solid, against a grid of points inside); outside a ball
-    /// and straight beyond a cylinder's end face it is that distance exactly.
+    /// and straight beyond a cylinder's end face it is that distance exactly. Computed
+    /// together with the signed depth, both are bit for bit what each gives alone.
     #[test]
     fn clearance_is_a_lower_bound_on_the_move_into_the_solid() {
         let c = CompiledShape::from(&Shape::Cylinder {
@@ -352,6 +386,16 @@ mod tests {
             assert!(inside.len() > 100);
             for x in &points {
                 let gap = shape.clearance(x);
+                for reach in [0.0, 1.0, 3.0] {
+                    let (both_gap, depth) = shape.clearance_and_depth(x, reach);
+                    assert_eq!(both_gap.to_bits(), gap.to_bits(), "{x}");
+                    let alone = shape.signed_depth(x, reach);
+                    assert_eq!(
+                        depth.map(|(d, n)| (d.to_bits(), n.map(f64::to_bits))),
+                        alone.map(|(d, n)| (d.to_bits(), n.map(f64::to_bits))),
+                        "{x} within {reach}"
+                    );
+                }
                 if shape.penetration(x).is_some() {
                     assert_eq!(gap, 0.0, "{x}");
                 }

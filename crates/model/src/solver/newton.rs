@@ -257,29 +257,25 @@ impl Newton {
     /// holds the closed ones, depth > 0). `near` must be up to date for `x`.
     fn collect_contacts(&mut self, system: &System, x: &[Point3<f64>], reach: f64) {
         self.clearances.clear();
-        self.clearances.extend(self.near.iter().map(|&index| {
-            let c = &system.contacts[index as usize];
-            (index, c.shape.clearance(&x[c.node]))
-        }));
         self.touching.clear();
-        self.touching.extend(
-            self.clearances
-                .iter()
-                .filter(|&&(_, gap)| gap <= CLEARANCE_MARGIN)
-                .map(|&(index, _)| index),
-        );
         self.contacts.clear();
-        self.contacts.extend(self.near.iter().filter_map(|&index| {
+        for &index in &self.near {
             let c = &system.contacts[index as usize];
-            let (depth, normal) = c.shape.signed_depth(&x[c.node], reach)?;
-            Some(ModelContact {
-                index: index as usize,
-                node: c.node,
-                depth,
-                normal,
-                closed: depth > 0.0,
-            })
-        }));
+            let (gap, depth) = c.shape.clearance_and_depth(&x[c.node], reach);
+            self.clearances.push((index, gap));
+            if gap <= CLEARANCE_MARGIN {
+                self.touching.push(index);
+            }
+            if let Some((depth, normal)) = depth {
+                self.contacts.push(ModelContact {
+                    index: index as usize,
+                    node: c.node,
+                    depth,
+                    normal,
+                    closed: depth > 0.0,
+                });
+            }
+        }
     }
 
     /// Records the elements slack at `x` that have a free end, for the step model (H holds
