@@ -312,13 +312,13 @@ impl Newton {
 
     /// Makes `reachable` hold the pairs of `near` that can touch at a trial point of the
     /// line search along `dir` from `alpha0` down; or sets `reachable_is_near` when a node
-    /// could move further than `reach` (the line search then visits all of `near`). A trial point moves node i by at most
-    /// alpha0 |dir_i|, and each of its k closed contacts' second-order corrections at most
-    /// doubles that and adds as much again (the correction is the depth lost, which is at
-    /// most the predicted change plus the move so far, the depth being 1-Lipschitz): at most
-    /// (2^(k+1) - 1) alpha0 |dir_i| in all. A pair whose clearance exceeds that cannot
-    /// touch, and contributes exactly nothing, so the energies are those over `near`, bit
-    /// for bit.
+    /// could move further than `reach` (the line search then visits all of `near`). A trial
+    /// point moves node i by at most alpha0 |dir_i|, and each of its k closed contacts'
+    /// second-order corrections at most doubles that and adds as much again (the correction
+    /// is the depth lost, which is at most the predicted change plus the move so far, the
+    /// depth being 1-Lipschitz): at most (2^(k+1) - 1) alpha0 |dir_i| in all. A pair whose
+    /// clearance exceeds that cannot touch, and contributes exactly nothing, so the energies
+    /// are those over `near`, bit for bit.
     fn reachable_pairs(&mut self, system: &System, dir: &[Vector3<f64>], alpha0: f64, reach: f64) {
         self.reachable_is_near = false;
         self.closed_at.clear();
