@@ -2,7 +2,7 @@
 
 use nalgebra::Point3;
 
-use crate::energy::{ContactCurvature, Contacts, System};
+use crate::energy::System;
 use crate::error::ModelError;
 use crate::geometry::CompiledShape;
 use crate::readout::Readout;
@@ -149,20 +149,19 @@ impl SceneSolver {
         opts: &SolverOptions,
         strict: bool,
     ) -> Result<Vec<Vec<nalgebra::Vector3<f64>>>, ModelError> {
-        use crate::sensitivity::derivatives_from_assembled;
-        if self.holds_hessian_of(scene, positions) {
-            let x = self.free_positions(positions);
-            if let Some(hessian) = self.newton.exact_hessian_at(&x) {
-                return derivatives_from_assembled(
-                    scene,
-                    &self.system,
-                    positions,
-                    directions,
-                    hessian,
-                    opts.regularization,
-                    strict,
-                );
-            }
+        use crate::sensitivity::{derivatives_from_assembled, derivatives_of_compiled};
+        if self.holds_hessian_of(scene, positions)
+            && let Some(hessian) = self.newton.exact_hessian()
+        {
+            return derivatives_from_assembled(
+                scene,
+                &self.system,
+                positions,
+                directions,
+                hessian,
+                opts.regularization,
+                strict,
+            );
         }
         let system = System::new(scene);
         if system.free_of_node != self.system.free_of_node
@@ -170,15 +169,12 @@ impl SceneSolver {
         {
             self.newton = Newton::new(&system);
         }
-        let x: Vec<Point3<f64>> = system.node_of_free.iter().map(|&i| positions[i]).collect();
-        let hessian = self.newton.hessian_mut();
-        hessian.assemble(&system, &x, ContactCurvature::Exact, 0.0, Contacts::All);
-        let out = derivatives_from_assembled(
+        let out = derivatives_of_compiled(
             scene,
             &system,
             positions,
             directions,
-            hessian,
+            self.newton.hessian_mut(),
             opts.regularization,
             strict,
         );

@@ -385,11 +385,33 @@ pub fn position_derivatives(
     strict: bool,
 ) -> Result<Vec<Vec<Vector3<f64>>>, ModelError> {
     let system = System::new(scene);
-    let x: Vec<Point3<f64>> = system.node_of_free.iter().map(|&i| positions[i]).collect();
-    hessian.assemble(&system, &x, ContactCurvature::Exact, 0.0, Contacts::All);
-    derivatives_from_assembled(
+    derivatives_of_compiled(
         scene,
         &system,
+        positions,
+        directions,
+        hessian,
+        regularization,
+        strict,
+    )
+}
+
+/// [`position_derivatives`] with `system`, `scene` compiled: assembles the exact Hessian at
+/// `positions` into `hessian`, then [`derivatives_from_assembled`].
+pub(crate) fn derivatives_of_compiled(
+    scene: &Scene,
+    system: &System,
+    positions: &[Point3<f64>],
+    directions: &[SceneDirection],
+    hessian: &mut SparseHessian,
+    regularization: f64,
+    strict: bool,
+) -> Result<Vec<Vec<Vector3<f64>>>, ModelError> {
+    let x: Vec<Point3<f64>> = system.node_of_free.iter().map(|&i| positions[i]).collect();
+    hessian.assemble(system, &x, ContactCurvature::Exact, 0.0, Contacts::All);
+    derivatives_from_assembled(
+        scene,
+        system,
         positions,
         directions,
         hessian,

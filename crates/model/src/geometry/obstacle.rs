@@ -179,21 +179,7 @@ impl CompiledShape {
     /// move into the solid can be shorter than.
     #[inline]
     pub fn clearance(&self, x: &Point3<f64>) -> f64 {
-        match *self {
-            CompiledShape::Sphere { center, radius } => ((x - center).norm() - radius).max(0.0),
-            CompiledShape::Cylinder {
-                start,
-                axis,
-                length,
-                radius,
-            } => {
-                let v = x - start;
-                let t = v.dot(&axis);
-                let along = (-t).max(t - length).max(0.0);
-                let across = ((v - axis * t).norm() - radius).max(0.0);
-                along.max(across)
-            }
-        }
+        self.clearance_and_depth(x, 0.0).0
     }
 
     /// [`CompiledShape::clearance`] and [`CompiledShape::signed_depth`] of `x` at once (one
@@ -222,7 +208,7 @@ impl CompiledShape {
         };
         let d2 = w.norm_squared();
         let d = d2.sqrt();
-        let gap = along.max((w.norm() - radius).max(0.0));
+        let gap = along.max((d - radius).max(0.0));
         let mantle = !matches!(self, CompiledShape::Cylinder { .. }) || axis.is_some();
         let depth = (mantle && d2 <= (radius + reach) * (radius + reach))
             .then(|| (radius - d, outward(w, d, axis)));
@@ -321,8 +307,8 @@ mod tests {
         assert!((p.normal - Vector3::z()).norm() < 1e-15);
     }
 
-    #[test]
-    fn signed_depth_is_the_penetration_inside_and_the_clearance_outside() {
+    /// A cylinder along x from 0 to 10 mm of radius 2, and a ball of radius 3 about (1, 1, 1).
+    fn cylinder_and_ball() -> (CompiledShape, CompiledShape) {
         let c = CompiledShape::from(&Shape::Cylinder {
             start: [0.0, 0.0, 0.0],
             end: [10.0, 0.0, 0.0],
@@ -332,6 +318,12 @@ mod tests {
             center: [1.0, 1.0, 1.0],
             radius: 3.0,
         });
+        (c, s)
+    }
+
+    #[test]
+    fn signed_depth_is_the_penetration_inside_and_the_clearance_outside() {
+        let (c, s) = cylinder_and_ball();
         for (shape, inside) in [
             (c, Point3::new(5.0, 0.5, 0.3)),
             (s, Point3::new(1.5, 2.0, 0.2)),
@@ -356,15 +348,7 @@ mod tests {
     /// together with the signed depth, both are bit for bit what each gives alone.
     #[test]
     fn clearance_is_a_lower_bound_on_the_move_into_the_solid() {
-        let c = CompiledShape::from(&Shape::Cylinder {
-            start: [0.0, 0.0, 0.0],
-            end: [10.0, 0.0, 0.0],
-            radius: 2.0,
-        });
-        let s = CompiledShape::from(&Shape::Sphere {
-            center: [1.0, 1.0, 1.0],
-            radius: 3.0,
-        });
+        let (c, s) = cylinder_and_ball();
         let grid = |step: f64| {
             let r: Vec<f64> = (-8..=8).map(|i| i as f64 * step).collect();
             let mut out = Vec::new();

@@ -201,18 +201,18 @@ impl Newton {
         &mut self.hessian
     }
 
-    /// Whether [`Newton::exact_hessian_at`] has the exact Hessian at `x`.
+    /// Whether [`Newton::exact_hessian`] holds the exact Hessian at `x`.
     pub fn holds_exact_hessian_at(&self, x: &[Point3<f64>]) -> bool {
         !self.exact_at.is_empty() && self.exact_at == x
     }
 
-    /// The exact Hessian (slack elements contributing nothing, every contact pair) at `x`,
-    /// unshifted and not yet factorised, if the last [`Newton::is_stable`] assembled it at
-    /// exactly `x` and nothing has been assembled since: the test of stability that ends
-    /// every converged solve has already done the work that the sensitivities at its
-    /// solution need.
-    pub fn exact_hessian_at(&mut self, x: &[Point3<f64>]) -> Option<&mut SparseHessian> {
-        if !self.holds_exact_hessian_at(x) {
+    /// The exact Hessian (slack elements contributing nothing, every contact pair) that the
+    /// last [`Newton::is_stable`] assembled (at the point [`Newton::holds_exact_hessian_at`]
+    /// tells), unshifted and not yet factorised, if nothing has been assembled since: the
+    /// test of stability that ends every converged solve has already done the work that the
+    /// sensitivities at its solution need.
+    pub fn exact_hessian(&mut self) -> Option<&mut SparseHessian> {
+        if self.exact_at.is_empty() {
             return None;
         }
         self.hessian.restore_diagonal();
@@ -520,11 +520,13 @@ impl Newton {
         // A new solve may start anywhere: collect the near pairs afresh.
         self.anchor.clear();
         self.exact_at.clear();
-        // After an accepted step: the pairs that could touch at it (the last line search's).
-        let mut reached: Option<Vec<u32>> = None;
+        // After an accepted step, when `reached_valid`: the pairs that could touch at it (the
+        // last line search's).
+        let mut reached: Vec<u32> = Vec::new();
+        let mut reached_valid = false;
         for it in 0..=opts.max_iterations {
             self.update_near(system, &x, opts.max_step);
-            let pairs = reached.as_deref().unwrap_or(&self.near);
+            let pairs = if reached_valid { &reached } else { &self.near };
             system.gradient_in(&x, &mut g, Contacts::Near(pairs));
             let res = System::max_residual(&g);
             history.push(res);
@@ -614,12 +616,9 @@ impl Newton {
             match step {
                 Some(next) => {
                     x = next;
-                    let mut list = reached.take().unwrap_or_default();
-                    if self.reachable_is_near {
-                        reached = None;
-                    } else {
-                        list.clone_from(&self.reachable);
-                        reached = Some(list);
+                    reached_valid = !self.reachable_is_near;
+                    if reached_valid {
+                        std::mem::swap(&mut reached, &mut self.reachable);
                     }
                 }
                 None => {
