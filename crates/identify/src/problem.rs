@@ -184,6 +184,23 @@ pub struct Prediction {
     pub stats: SolveStats,
 }
 
+/// What an evaluation bounded by a cost found (see [`Problem::evaluate_within`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Bounded {
+    /// Every condition was solved.
+    Complete(Prediction),
+    /// The conditions solved put the cost above the bound; the others were left.
+    Cut {
+        /// The cost over the rows solved, counted over all rows: a lower bound of the cost,
+        /// above the bound.
+        cost_at_least: f64,
+        /// Conditions solved.
+        solved: usize,
+        /// Solver figures of the conditions solved.
+        stats: SolveStats,
+    },
+}
+
 /// An evaluation that could not be done: which condition failed and why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Failure {
@@ -516,6 +533,37 @@ impl Problem {
         Err(last)
     }
 
+    /// Solves condition `c` at `x` (with `model`, the model at `x`) to `opts`, warm from `w`
+    /// (see [`Problem::solve_case`]), maps the equilibrium with `read`, and makes it `w`, with
+    /// the derivatives that predict the next start from it.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_condition<T>(
+        &self,
+        c: usize,
+        x: &[f64],
+        model: &Arc<Model>,
+        w: &mut Option<Warm>,
+        solver: &mut Option<SceneSolver>,
+        opts: &SolverOptions,
+        stats: &mut SolveStats,
+        read: impl Fn(usize, &Scene, &Equilibrium, &mut SceneSolver) -> Result<T, String>,
+    ) -> Result<T, String> {
+        let (scene, eq) = self.solve_case(c, model, x, w.as_ref(), solver, opts, stats)?;
+        let solver = solver.as_mut().expect("solve_case made one");
+        // Before `read`, which may use the solver's matrix.
+        let derivatives = self
+            .derivatives(model, &scene, &eq.positions, solver)
+            .map(Arc::new);
+        let out = read(c, &scene, &eq, solver)?;
+        *w = Some(Warm {
+            positions: eq.positions,
+            at: x.to_vec(),
+            model: Some(Arc::clone(model)),
+            derivatives,
+        });
+        Ok(out)
+    }
+
     /// Solves every condition at `x` (with `model`, the model at `x`) to `opts` in parallel,
     /// each warm from its entry of `warm` (updated), and maps each equilibrium with `read`. The
     /// conditions are independent, so the results do not depend on the threads; the first
@@ -535,23 +583,7 @@ impl Problem {
                 || None::<SceneSolver>,
                 |solver, (c, w)| {
                     let mut stats = SolveStats::default();
-                    let r = self
-                        .solve_case(c, model, x, w.as_ref(), solver, opts, &mut stats)
-                        .and_then(|(scene, eq)| {
-                            let solver = solver.as_mut().expect("solve_case made one");
-                            // Before `read`, which may use the solver's matrix.
-                            let derivatives = self
-                                .derivatives(model, &scene, &eq.positions, solver)
-                                .map(Arc::new);
-                            let out = read(c, &scene, &eq, solver)?;
-                            *w = Some(Warm {
-                                positions: eq.positions,
-                                at: x.to_vec(),
-                                model: Some(Arc::clone(model)),
-                                derivatives,
-                            });
-                            Ok(out)
-                        });
+                    let r = self.solve_condition(c, x, model, w, solver, opts, &mut stats, &read);
                     (r, stats)
                 },
             )
@@ -608,14 +640,7 @@ impl Problem {
             ..self.opts
         };
         let (per, stats) = self.each_condition(x, &model, warm, &opts, |c, scene, eq, _| {
-            Ok(self.cases[c]
-                .rows
-                .iter()
-                .map(|&r| {
-                    structure_strain(scene, &eq.readout.strains, &self.data.rows[r].structure)
-                        .expect("rows name structures of the model")
-                })
-                .collect::<Vec<f64>>())
+            Ok(self.strains_of(c, scene, eq))
         })?;
         let mut strains = vec![f64::NAN; self.data.rows.len()];
         for (c, values) in per.iter().enumerate() {
@@ -629,6 +654,98 @@ impl Problem {
             cost,
             stats,
         })
+    }
+
+    /// The predicted strains of condition `c`'s rows, in its order, from its equilibrium.
+    fn strains_of(&self, c: usize, scene: &Scene, eq: &Equilibrium) -> Vec<f64> {
+        self.cases[c]
+            .rows
+            .iter()
+            .map(|&r| {
+                structure_strain(scene, &eq.readout.strains, &self.data.rows[r].structure)
+                    .expect("rows name structures of the model")
+            })
+            .collect()
+    }
+
+    /// [`Problem::evaluate_to`], cut short once `x` cannot beat a cost of `bound`: the
+    /// conditions are solved one after another, in `order` (every condition once), and the
+    /// evaluation stops when the rows solved so far already put the cost above `bound`. The
+    /// cost is a sum of squares over all rows divided by their number, so the rows solved
+    /// bound it from below. A swarm's particle whose cost exceeds its own best changes
+    /// nothing, which is why the swarm needs no more than that (see [`crate::identify`]).
+    /// A finite cut needs the bound exceeded by more than rounding (a relative 1e-12), so
+    /// that a cost equal to `bound` is never cut. With `bound` infinite it is
+    /// [`Problem::evaluate_to`] (conditions in parallel).
+    pub fn evaluate_within(
+        &self,
+        x: &[f64],
+        warm: &mut WarmStarts,
+        tolerance: f64,
+        order: &[usize],
+        bound: f64,
+    ) -> Result<Bounded, Failure> {
+        if !bound.is_finite() {
+            return self.evaluate_to(x, warm, tolerance).map(Bounded::Complete);
+        }
+        assert_eq!(order.len(), self.cases.len(), "every condition once");
+        let model = self.shared_model_at(x)?;
+        let opts = SolverOptions {
+            tolerance,
+            ..self.opts
+        };
+        let n = self.data.rows.len() as f64;
+        let mut strains = vec![f64::NAN; self.data.rows.len()];
+        let mut stats = SolveStats::default();
+        let mut solver = None;
+        let mut sum = 0.0;
+        for (solved, &c) in order.iter().enumerate() {
+            let values = self
+                .solve_condition(
+                    c,
+                    x,
+                    &model,
+                    &mut warm[c],
+                    &mut solver,
+                    &opts,
+                    &mut stats,
+                    |c, scene, eq, _| Ok(self.strains_of(c, scene, eq)),
+                )
+                .map_err(|reason| Failure {
+                    condition: self.data.conditions[c].id.clone(),
+                    reason,
+                    stats,
+                })?;
+            for (&r, v) in self.cases[c].rows.iter().zip(values) {
+                strains[r] = v;
+                let e = self.weights[r] * (v - self.data.rows[r].strain);
+                sum += e * e;
+            }
+            let at_least = (sum / n).sqrt();
+            if at_least > bound * (1.0 + 1e-12) && solved + 1 < order.len() {
+                return Ok(Bounded::Cut {
+                    cost_at_least: at_least,
+                    solved: solved + 1,
+                    stats,
+                });
+            }
+        }
+        let cost = self.cost(&strains);
+        Ok(Bounded::Complete(Prediction {
+            strains,
+            cost,
+            stats,
+        }))
+    }
+
+    /// The sum of the squared weighted residuals of each condition's rows (by condition), of
+    /// predictions `strains` (one per row): where the cost of `strains` comes from.
+    pub fn condition_sums(&self, strains: &[f64]) -> Vec<f64> {
+        let residuals = self.residuals(strains);
+        self.cases
+            .iter()
+            .map(|case| case.rows.iter().map(|&r| residuals[r] * residuals[r]).sum())
+            .collect()
     }
 
     /// Predicts every row at `x` and the Jacobian of the predictions with respect to the free

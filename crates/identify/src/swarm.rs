@@ -18,7 +18,9 @@
 //! loses that component of its velocity.
 //!
 //! The swarm is synchronous: all particles move, then all are evaluated (in one batch, which
-//! the caller may evaluate in parallel), then the bests are updated in particle order. Each
+//! the caller may evaluate in parallel), then the bests are updated in particle order. A
+//! particle's cost is only ever compared with its own best, so the caller gets those bests
+//! and may stop an evaluation as soon as it is sure to exceed them (see [`minimize`]). Each
 //! particle draws its random numbers from its own stream, ChaCha8 seeded with the swarm's
 //! seed on stream number = particle index, so the result does not depend on how the batch
 //! is evaluated. Initial positions are uniform in the box, initial velocities uniform in
@@ -55,6 +57,11 @@ pub struct SwarmSettings {
     /// parameters are the same at all three. 1e-3 keeps the ranking error at a tenth of a
     /// percent. The refinement and every reported number use the solver's own tolerance.
     pub solver_tolerance_n: f64,
+    /// Whether a particle's evaluation stops as soon as the conditions solved so far put its
+    /// cost above its own best (see [`crate::Problem::evaluate_within`]): such a particle
+    /// changes nothing in the swarm, so the swarm's path is that of full evaluations, with
+    /// fewer solves. Off, every particle solves every condition.
+    pub cut_evaluations: bool,
 }
 
 impl Default for SwarmSettings {
@@ -67,6 +74,7 @@ impl Default for SwarmSettings {
             social: 1.49618,
             max_velocity: 0.5,
             solver_tolerance_n: 1e-3,
+            cut_evaluations: true,
         }
     }
 }
@@ -139,13 +147,17 @@ pub struct SwarmResult {
 }
 
 /// Minimises over the box `bounds` (one `[lower, upper]` per dimension). `evaluate` gets
-/// the iteration number and every particle's position and returns their costs, in order
-/// (`f64::INFINITY` for a failure). `progress` is called after each iteration.
+/// the iteration number, every particle's position and every particle's best cost so far
+/// (infinite in the initial evaluation), and returns their costs, in order
+/// (`f64::INFINITY` for a failure). The swarm only compares each cost with the particle's
+/// best (and a best with the swarm's), so a cost known to exceed the particle's best may be
+/// returned as any value above it, e.g. a lower bound, with the same result. `progress` is
+/// called after each iteration.
 pub fn minimize(
     bounds: &[[f64; 2]],
     settings: &SwarmSettings,
     seed: u64,
-    mut evaluate: impl FnMut(usize, &[Vec<f64>]) -> Vec<f64>,
+    mut evaluate: impl FnMut(usize, &[Vec<f64>], &[f64]) -> Vec<f64>,
     mut progress: impl FnMut(&IterationRecord),
 ) -> SwarmResult {
     let dims = bounds.len();
@@ -172,7 +184,7 @@ pub fn minimize(
                 .collect(),
         );
     }
-    let mut cost = evaluate(0, &x);
+    let mut cost = evaluate(0, &x, &vec![f64::INFINITY; x.len()]);
     assert_eq!(cost.len(), x.len(), "one cost per particle");
     let mut best_x = x.clone();
     let mut best_cost: Vec<f64> = cost.iter().map(|c| sanitize(*c)).collect();
@@ -212,7 +224,7 @@ pub fn minimize(
                 v[i][d] = vel;
             }
         }
-        cost = evaluate(it, &x);
+        cost = evaluate(it, &x, &best_cost);
         assert_eq!(cost.len(), x.len(), "one cost per particle");
         for i in 0..settings.particles {
             let c = sanitize(cost[i]);
@@ -260,7 +272,7 @@ mod tests {
             bounds,
             &settings,
             seed,
-            |_, xs| xs.iter().map(|x| f(x)).collect(),
+            |_, xs, _| xs.iter().map(|x| f(x)).collect(),
             |_| {},
         )
     }
@@ -322,7 +334,7 @@ mod tests {
             &bounds,
             &settings,
             11,
-            |_, xs| {
+            |_, xs, _| {
                 xs.iter()
                     .map(|x| {
                         if x[0] < 0.0 || x[0] > 1.0 || x[1] < 2.0 || x[1] > 3.0 {
@@ -346,6 +358,57 @@ mod tests {
                 .all(|w| w[1].best_cost <= w[0].best_cost)
         );
         assert!(r.best_cost.is_finite());
+    }
+
+    /// A cost that exceeds the particle's best, replaced by any value above that best (here
+    /// halfway between the two), leaves the
+    /// swarm as it was, bit for bit: each cost is only compared with the particle's best.
+    /// On Rastrigin, where bests change often, over 25 iterations; the test also checks that
+    /// costs were replaced at all.
+    #[test]
+    fn costs_above_a_particles_best_may_be_replaced_by_a_lower_bound() {
+        let f = |x: &[f64]| {
+            10.0 * x.len() as f64
+                + x.iter()
+                    .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos())
+                    .sum::<f64>()
+        };
+        let settings = SwarmSettings {
+            particles: 12,
+            iterations: 25,
+            ..SwarmSettings::default()
+        };
+        let bounds = [[-5.12, 5.12]; 3];
+        let exact = minimize(
+            &bounds,
+            &settings,
+            5,
+            |_, xs, _| xs.iter().map(|x| f(x)).collect(),
+            |_| {},
+        );
+        let mut replaced = 0;
+        let bounded = minimize(
+            &bounds,
+            &settings,
+            5,
+            |_, xs, best| {
+                xs.iter()
+                    .zip(best)
+                    .map(|(x, &b)| {
+                        let c = f(x);
+                        if c > b {
+                            replaced += 1;
+                            0.5 * (b + c)
+                        } else {
+                            c
+                        }
+                    })
+                    .collect()
+            },
+            |_| {},
+        );
+        assert!(replaced > 100, "{replaced}");
+        assert_eq!(exact, bounded);
     }
 
     /// The same seed gives the same swarm; another seed another one.

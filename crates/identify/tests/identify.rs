@@ -7,7 +7,7 @@ use std::path::Path;
 use extensor_identify::data::StrainData;
 use extensor_identify::experiment::{FreeKind, FreeParameter, IdentifyExperiment, RefineSettings};
 use extensor_identify::synth::{Protocol, synthesize};
-use extensor_identify::{Problem, SwarmSettings, identify};
+use extensor_identify::{Bounded, Problem, SwarmSettings, identify};
 use extensor_model::SolverOptions;
 use extensor_model::network::{Model, Params};
 use extensor_model::skeleton::Posture;
@@ -175,9 +175,91 @@ fn one_and_two_threads_give_the_same_identification() {
     };
     let (a, b) = (run(1), run(2));
     assert_eq!(a.swarm, b.swarm);
+    assert_eq!(a.cut_evaluations, b.cut_evaluations);
     assert_eq!(a.refinement, b.refinement);
     assert_eq!(a.best, b.best);
     assert_eq!(a.prediction, b.prediction);
+}
+
+/// An evaluation bounded by a cost above the point's own is complete, and gives what the
+/// parallel one gives, bit for bit; bounded exactly by its cost it is never cut; bounded
+/// below it, it stops at the first condition after which the rows solved put the cost
+/// (their sum of squares over all rows' number) above the bound, and reports that lower
+/// bound.
+#[test]
+fn a_bounded_evaluation_stops_at_the_first_condition_past_its_bound() {
+    let p = problem(experiment(1, 0, false), 0.0);
+    let x = [70.0, 150.0, 1.4];
+    let tol = 1e-3;
+    let full = p.evaluate_to(&x, &mut p.fresh_warm_starts(), tol).unwrap();
+    assert!(
+        full.cost > 1e-3,
+        "a point far from the truth: {}",
+        full.cost
+    );
+    let n = p.n_conditions();
+    let order: Vec<usize> = (0..n).rev().collect();
+    let within = |bound: f64| {
+        p.evaluate_within(&x, &mut p.fresh_warm_starts(), tol, &order, bound)
+            .unwrap()
+    };
+    for bound in [full.cost * 1.01, full.cost] {
+        match within(bound) {
+            Bounded::Complete(q) => {
+                assert_eq!(q.strains, full.strains);
+                assert_eq!(q.cost, full.cost);
+            }
+            cut => panic!("bound {bound} >= cost {}: {cut:?}", full.cost),
+        }
+    }
+    let sums = p.condition_sums(&full.strains);
+    let rows = full.strains.len() as f64;
+    let prefix = |k: usize| (order[..k].iter().map(|&c| sums[c]).sum::<f64>() / rows).sqrt();
+    let mut cut = 0;
+    for fraction in [0.2, 0.5, 0.9] {
+        let bound = full.cost * fraction;
+        match within(bound) {
+            Bounded::Cut {
+                cost_at_least,
+                solved,
+                ..
+            } => {
+                cut += 1;
+                assert!(solved < n, "{solved}");
+                assert!(prefix(solved - 1) <= bound, "it could have stopped earlier");
+                assert!((cost_at_least - prefix(solved)).abs() <= 1e-12 * cost_at_least);
+                assert!(cost_at_least > bound && cost_at_least <= full.cost);
+            }
+            Bounded::Complete(_) => {
+                // Only when the last condition alone takes the cost past the bound.
+                assert!(prefix(n - 1) <= bound, "fraction {fraction}: not cut");
+            }
+        }
+    }
+    assert!(cut > 0, "no bound cut the evaluation");
+}
+
+/// Cutting the evaluations of particles that cannot beat their own best leaves the
+/// swarm's path as it was (the same positions, so the same best, and the same best cost
+/// per iteration up to the solver tolerance's effect on the warm starts), with fewer solves.
+#[test]
+fn cutting_evaluations_leaves_the_swarm_path() {
+    let run = |cut: bool| {
+        let mut exp = experiment(8, 4, false);
+        exp.swarm.cut_evaluations = cut;
+        identify(&problem(exp, 0.0), &|| {}, |_| {}).unwrap()
+    };
+    let (full, cut) = (run(false), run(true));
+    assert!(full.cut_evaluations.iter().all(|&c| c == 0));
+    assert!(cut.cut_evaluations.iter().sum::<usize>() > 0);
+    assert!(cut.swarm_stats.solves < full.swarm_stats.solves);
+    assert_eq!(cut.swarm.best, full.swarm.best);
+    for (a, b) in cut.swarm.history.iter().zip(&full.swarm.history) {
+        assert!(
+            (a.best_cost - b.best_cost).abs() <= 1e-3 * b.best_cost,
+            "{a:?} vs {b:?}"
+        );
+    }
 }
 
 /// The vector <-> parameter file map, both ways.

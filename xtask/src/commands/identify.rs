@@ -334,6 +334,8 @@ fn summary(
             "evaluations": id.swarm.evaluations,
             "best_cost_per_iteration": id.swarm.history.iter().map(|h| h.best_cost).collect::<Vec<_>>(),
             "failures_per_iteration": id.swarm.history.iter().map(|h| h.failures).collect::<Vec<_>>(),
+            "cut_evaluations_per_iteration": id.cut_evaluations,
+            "condition_order": id.condition_order.iter().map(|&c| d.conditions[c].id.as_str()).collect::<Vec<_>>(),
             "rmse": problem.rmse(&swarm_prediction.strains),
             "cost": id.swarm.best_cost,
             "solver": id.swarm_stats,
