@@ -639,6 +639,18 @@ fn report(
         id["data"]["rows"],
         id["data"]["conditions"]
     );
+    let cuts: u64 = id["swarm"]["cut_evaluations_per_iteration"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|c| c.as_u64())
+        .sum();
+    if cuts > 0 {
+        let _ = writeln!(
+            r,
+            "{cuts} of the swarm's evaluations stopped early, once the conditions solved put the particle's cost above its own best (such a particle changes nothing in the swarm, so its path is that of full evaluations; `cut_evaluations` in the experiment's swarm settings).\n"
+        );
+    }
     let _ = writeln!(
         r,
         "| parameter | unit | model | swarm | refined | bounds |\n| --- | --- | --- | --- | --- | --- |"
