@@ -395,13 +395,16 @@ impl Problem {
 
     /// Weighted residuals w_i (predicted_i - measured_i).
     pub fn residuals(&self, predicted: &[f64]) -> Vec<f64> {
-        self.data
-            .rows
+        predicted
             .iter()
-            .zip(predicted)
-            .zip(&self.weights)
-            .map(|((r, p), w)| w * (p - r.strain))
+            .enumerate()
+            .map(|(r, &p)| self.residual(r, p))
             .collect()
+    }
+
+    /// The weighted residual w_r (predicted - measured) of row `r`.
+    fn residual(&self, r: usize, predicted: f64) -> f64 {
+        self.weights[r] * (predicted - self.data.rows[r].strain)
     }
 
     /// The residual weights (1/SD or 1).
@@ -688,7 +691,14 @@ impl Problem {
         if !bound.is_finite() {
             return self.evaluate_to(x, warm, tolerance).map(Bounded::Complete);
         }
-        assert_eq!(order.len(), self.cases.len(), "every condition once");
+        let mut seen = vec![false; self.cases.len()];
+        for &c in order {
+            assert!(
+                !std::mem::replace(&mut seen[c], true),
+                "condition {c} twice"
+            );
+        }
+        assert!(seen.iter().all(|&s| s), "every condition once");
         let model = self.shared_model_at(x)?;
         let opts = SolverOptions {
             tolerance,
@@ -718,8 +728,7 @@ impl Problem {
                 })?;
             for (&r, v) in self.cases[c].rows.iter().zip(values) {
                 strains[r] = v;
-                let e = self.weights[r] * (v - self.data.rows[r].strain);
-                sum += e * e;
+                sum += self.residual(r, v).powi(2);
             }
             let at_least = (sum / n).sqrt();
             if at_least > bound * (1.0 + 1e-12) && solved + 1 < order.len() {
