@@ -50,11 +50,11 @@ pub struct SwarmSettings {
     /// Looser than the solver's default 1e-6 N: a residual of 1e-3 N moves a band's strain
     /// by ~1e-6 (over a band's axial stiffness of ~100 N/mm and ~30 mm length), far below
     /// the differences in cost the swarm acts on, and it spares the slow last iterations of
-    /// each solve. Measured on the default identification (`cargo xtask identify
-    /// --experiment` with this setting changed): at 1e-4 / 1e-3 / 1e-2 N its best cost is
-    /// 6.6024e-4 / 6.6099e-4 / 6.7258e-4 (0.1 % and 1.8 % off the 1e-4 figure), its
-    /// iterations 198,550 / 180,804 / 156,866; the swarm's path and the identified
-    /// parameters are the same at all three. 1e-3 keeps the ranking error at a tenth of a
+    /// each solve. Measured on the default identification before the cut evaluations
+    /// (`cargo xtask identify --experiment` with this setting changed): at 1e-4 / 1e-3 /
+    /// 1e-2 N its best cost is 6.6024e-4 / 6.6099e-4 / 6.7258e-4 (0.1 % and 1.9 % off the
+    /// 1e-4 figure), its iterations 198,550 / 180,804 / 156,866; the swarm's path and the
+    /// identified parameters are the same at all three. 1e-3 keeps the ranking error at a tenth of a
     /// percent. The refinement and every reported number use the solver's own tolerance.
     pub solver_tolerance_n: f64,
     /// Whether a particle's evaluation stops as soon as the conditions solved so far put its
