@@ -6,7 +6,7 @@
 //! 15 iterations). This crate does that ([`swarm`]), then refines the swarm's best point by
 //! Levenberg-Marquardt with the exact Jacobian of the equilibria ([`refine`]). A particle's
 //! evaluation stops once it cannot beat its own best, which leaves the swarm's path as it is
-//! with about half the solves ([`identify`]).
+//! with less than half the solves ([`identify`]).
 //!
 //! - [`data`]: the strain CSV format and its reader;
 //! - [`experiment`]: which parameters are free and within which bounds, the vector <->
@@ -93,8 +93,10 @@ pub struct Identification {
 /// The conditions are solved largest share of the initial swarm's cost first, so that most
 /// such evaluations stop after a few: on the default identification the swarm solves 6,911
 /// equilibria instead of 16,800 (389 of the 525 evaluations after the initial one are cut),
-/// with 10.9 Newton iterations each instead of 10.7. `on_evaluation` is called after each particle's evaluation (from
-/// any thread), `on_iteration` after each swarm iteration. Errors if every particle of the
+/// with 10.9 Newton iterations each instead of 10.7.
+///
+/// `on_evaluation` is called after each particle's evaluation (from any thread),
+/// `on_iteration` after each swarm iteration. Errors if every particle of the
 /// initial swarm fails ([`IdentifyError::AllFailed`]), or if the identified point does not
 /// solve when re-evaluated ([`IdentifyError::IdentifiedPointFails`]). The refined point is
 /// used only when its cost is no higher than the swarm's; a refinement that could not start

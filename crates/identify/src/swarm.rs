@@ -54,8 +54,9 @@ pub struct SwarmSettings {
     /// (`cargo xtask identify --experiment` with this setting changed): at 1e-4 / 1e-3 /
     /// 1e-2 N its best cost is 6.6024e-4 / 6.6099e-4 / 6.7258e-4 (0.1 % and 1.9 % off the
     /// 1e-4 figure), its iterations 198,550 / 180,804 / 156,866; the swarm's path and the
-    /// identified parameters are the same at all three. 1e-3 keeps the ranking error at a tenth of a
-    /// percent. The refinement and every reported number use the solver's own tolerance.
+    /// identified parameters are the same at all three. 1e-3 keeps the ranking error at a
+    /// tenth of a percent. The refinement and every reported number use the solver's own
+    /// tolerance.
     pub solver_tolerance_n: f64,
     /// Whether a particle's evaluation stops as soon as the conditions solved so far put its
     /// cost above its own best (see [`crate::Problem::evaluate_within`]): such a particle
