@@ -304,18 +304,20 @@ mod tests {
         assert!((r.best[0] - 1.0).abs() < 1e-2 && (r.best[1] - 1.0).abs() < 2e-2);
     }
 
-    /// Rastrigin 10 n + sum (x^2 - 10 cos 2 pi x) in two dimensions over [-5.12, 5.12]: many
-    /// local minima at the integer lattice, global 0 at the origin; the nearest local ones
-    /// are at ~1, so a cost below 0.5 means the global basin was found.
+    /// Rastrigin's function 10 n + sum (x^2 - 10 cos 2 pi x): many local minima at the
+    /// integer lattice, global 0 at the origin.
+    fn rastrigin(x: &[f64]) -> f64 {
+        10.0 * x.len() as f64
+            + x.iter()
+                .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos())
+                .sum::<f64>()
+    }
+
+    /// Rastrigin in two dimensions over [-5.12, 5.12]: the nearest local minima to the
+    /// global one are at ~1, so a cost below 0.5 means the global basin was found.
     #[test]
     fn finds_the_global_basin_of_rastrigin() {
-        let f = |x: &[f64]| {
-            10.0 * x.len() as f64
-                + x.iter()
-                    .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos())
-                    .sum::<f64>()
-        };
-        let r = run(f, &[[-5.12, 5.12]; 2], 40, 200, 3);
+        let r = run(rastrigin, &[[-5.12, 5.12]; 2], 40, 200, 3);
         assert!(r.best_cost < 0.5, "{r:?}");
         assert!(r.best.iter().all(|v| v.abs() < 0.1), "{r:?}");
     }
@@ -368,12 +370,6 @@ mod tests {
     /// costs were replaced at all.
     #[test]
     fn costs_above_a_particles_best_may_be_replaced_by_a_lower_bound() {
-        let f = |x: &[f64]| {
-            10.0 * x.len() as f64
-                + x.iter()
-                    .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos())
-                    .sum::<f64>()
-        };
         let settings = SwarmSettings {
             particles: 12,
             iterations: 25,
@@ -384,7 +380,7 @@ mod tests {
             &bounds,
             &settings,
             5,
-            |_, xs, _| xs.iter().map(|x| f(x)).collect(),
+            |_, xs, _| xs.iter().map(|x| rastrigin(x)).collect(),
             |_| {},
         );
         let mut replaced = 0;
@@ -396,7 +392,7 @@ mod tests {
                 xs.iter()
                     .zip(best)
                     .map(|(x, &b)| {
-                        let c = f(x);
+                        let c = rastrigin(x);
                         if c > b {
                             replaced += 1;
                             0.5 * (b + c)

@@ -62,15 +62,7 @@ impl SceneSolver {
         warm: Option<&[Point3<f64>]>,
         opts: &SolverOptions,
     ) -> Result<Equilibrium, ModelError> {
-        let system = System::new(scene);
-        if system.n_free() != self.system.n_free()
-            || system.elements.len() != self.system.elements.len()
-            || system.free_of_node != self.system.free_of_node
-        {
-            // Another topology: rebuild the pattern.
-            self.newton = Newton::new(&system);
-        }
-        self.system = system;
+        self.adopt(System::new(scene));
         let x0: Vec<Point3<f64>> = match warm {
             Some(all) if all.len() == scene.nodes.len() => {
                 self.system.node_of_free.iter().map(|&i| all[i]).collect()
@@ -149,37 +141,34 @@ impl SceneSolver {
         opts: &SolverOptions,
         strict: bool,
     ) -> Result<Vec<Vec<nalgebra::Vector3<f64>>>, ModelError> {
-        use crate::sensitivity::{derivatives_from_assembled, derivatives_of_compiled};
+        use crate::sensitivity::{DerivativeRequest, assemble_exact, derivatives_from_assembled};
+        let request = DerivativeRequest {
+            scene,
+            positions,
+            directions,
+            regularization: opts.regularization,
+            strict,
+        };
         if self.holds_hessian_of(scene, positions)
             && let Some(hessian) = self.newton.exact_hessian()
         {
-            return derivatives_from_assembled(
-                scene,
-                &self.system,
-                positions,
-                directions,
-                hessian,
-                opts.regularization,
-                strict,
-            );
+            return derivatives_from_assembled(&request, &self.system, hessian);
         }
-        let system = System::new(scene);
+        self.adopt(System::new(scene));
+        let hessian = self.newton.hessian_mut();
+        assemble_exact(&self.system, positions, hessian);
+        derivatives_from_assembled(&request, &self.system, hessian)
+    }
+
+    /// Makes `system` this solver's, rebuilding the Newton solver's sparse analysis if its
+    /// topology (free nodes, elements) is another.
+    fn adopt(&mut self, system: System) {
         if system.free_of_node != self.system.free_of_node
             || system.elements.len() != self.system.elements.len()
         {
             self.newton = Newton::new(&system);
         }
-        let out = derivatives_of_compiled(
-            scene,
-            &system,
-            positions,
-            directions,
-            self.newton.hessian_mut(),
-            opts.regularization,
-            strict,
-        );
         self.system = system;
-        out
     }
 
     /// Whether this solver holds the exact Hessian of `scene` at `positions` (every node's,
@@ -187,19 +176,14 @@ impl SceneSolver {
     /// [`Self::position_derivatives`] and [`Self::sensitivities`] need not assemble it.
     pub fn holds_hessian_of(&self, scene: &Scene, positions: &[Point3<f64>]) -> bool {
         positions.len() == self.system.free_of_node.len()
-            && self
-                .newton
-                .holds_exact_hessian_at(&self.free_positions(positions))
+            && self.newton.exact_hessian_at().is_some_and(|at| {
+                self.system
+                    .node_of_free
+                    .iter()
+                    .map(|&i| positions[i])
+                    .eq(at.iter().copied())
+            })
             && self.system.is_compiled_from(scene)
-    }
-
-    /// The free nodes' entries of `positions` (every node's, in scene order).
-    fn free_positions(&self, positions: &[Point3<f64>]) -> Vec<Point3<f64>> {
-        self.system
-            .node_of_free
-            .iter()
-            .map(|&i| positions[i])
-            .collect()
     }
 
     /// A cold solve in stages of growing contact stiffness: kappa x 0.03 and x 0.3 to a loose

@@ -385,53 +385,58 @@ pub fn position_derivatives(
     strict: bool,
 ) -> Result<Vec<Vec<Vector3<f64>>>, ModelError> {
     let system = System::new(scene);
-    derivatives_of_compiled(
+    assemble_exact(&system, positions, hessian);
+    let request = DerivativeRequest {
         scene,
-        &system,
         positions,
         directions,
-        hessian,
         regularization,
         strict,
-    )
+    };
+    derivatives_from_assembled(&request, &system, hessian)
 }
 
-/// [`position_derivatives`] with `system`, `scene` compiled: assembles the exact Hessian at
-/// `positions` into `hessian`, then [`derivatives_from_assembled`].
-pub(crate) fn derivatives_of_compiled(
-    scene: &Scene,
+/// What [`position_derivatives`] is asked: the equilibrium `positions` (every node's, mm) of
+/// `scene`, the `directions`, the relative `regularization` and whether to be `strict`.
+pub(crate) struct DerivativeRequest<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Its equilibrium: every node's position (mm).
+    pub positions: &'a [Point3<f64>],
+    /// The parameter directions.
+    pub directions: &'a [SceneDirection],
+    /// Relative diagonal shift (see [`crate::SolverOptions::regularization`]).
+    pub regularization: f64,
+    /// Whether a direction acting on a node nothing holds is an error.
+    pub strict: bool,
+}
+
+/// Assembles into `hessian` the exact Hessian of `system` (every contact pair, slack
+/// elements contributing nothing) at `positions` (every node's, mm).
+pub(crate) fn assemble_exact(
     system: &System,
     positions: &[Point3<f64>],
-    directions: &[SceneDirection],
     hessian: &mut SparseHessian,
-    regularization: f64,
-    strict: bool,
-) -> Result<Vec<Vec<Vector3<f64>>>, ModelError> {
+) {
     let x: Vec<Point3<f64>> = system.node_of_free.iter().map(|&i| positions[i]).collect();
     hessian.assemble(system, &x, ContactCurvature::Exact, 0.0, Contacts::All);
-    derivatives_from_assembled(
-        scene,
-        system,
-        positions,
-        directions,
-        hessian,
-        regularization,
-        strict,
-    )
 }
 
-/// [`position_derivatives`] with `hessian` holding the exact Hessian at `positions`,
-/// assembled (every contact pair, slack elements contributing nothing) and not yet shifted
-/// or factorised; `system` is `scene` compiled.
+/// [`position_derivatives`] of `request` with `hessian` holding the exact Hessian at its
+/// positions ([`assemble_exact`]), not yet shifted or factorised; `system` is its scene
+/// compiled.
 pub(crate) fn derivatives_from_assembled(
-    scene: &Scene,
+    request: &DerivativeRequest,
     system: &System,
-    positions: &[Point3<f64>],
-    directions: &[SceneDirection],
     hessian: &mut SparseHessian,
-    regularization: f64,
-    strict: bool,
 ) -> Result<Vec<Vec<Vector3<f64>>>, ModelError> {
+    let &DerivativeRequest {
+        scene,
+        positions,
+        directions,
+        regularization,
+        strict,
+    } = request;
     let scale = hessian.max_diagonal().max(1e-12);
     let shift = regularization.max(1e-12) * scale;
     hessian.add_to_diagonal(shift);

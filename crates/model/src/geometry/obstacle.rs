@@ -116,18 +116,28 @@ pub enum CompiledShape {
     },
 }
 
+/// A point seen from a compiled shape (see [`CompiledShape::project`]).
+struct Projection {
+    /// From the centre (sphere) or from the nearest point of the axis (cylinder) to the
+    /// point (mm).
+    w: Vector3<f64>,
+    /// The shape's radius (mm).
+    radius: f64,
+    /// A cylinder's unit axis, the point's coordinate along it from the start face (mm) and
+    /// the cylinder's length (mm).
+    cylinder: Option<(Vector3<f64>, f64, f64)>,
+}
+
 impl CompiledShape {
-    /// The vector from the centre (sphere) or from the axis (cylinder, where `x` projects
-    /// between its ends, moved `extend` mm outward; `None` elsewhere) to `x`, the radius,
-    /// and the cylinder's axis.
+    /// Where `x` lies relative to the shape's centre (sphere) or axis (cylinder).
     #[inline]
-    fn radial(
-        &self,
-        x: &Point3<f64>,
-        extend: f64,
-    ) -> Option<(Vector3<f64>, f64, Option<Vector3<f64>>)> {
+    fn project(&self, x: &Point3<f64>) -> Projection {
         match *self {
-            CompiledShape::Sphere { center, radius } => Some((x - center, radius, None)),
+            CompiledShape::Sphere { center, radius } => Projection {
+                w: x - center,
+                radius,
+                cylinder: None,
+            },
             CompiledShape::Cylinder {
                 start,
                 axis,
@@ -136,7 +146,29 @@ impl CompiledShape {
             } => {
                 let v = x - start;
                 let t = v.dot(&axis);
-                (t > -extend && t < length + extend).then(|| (v - axis * t, radius, Some(axis)))
+                Projection {
+                    w: v - axis * t,
+                    radius,
+                    cylinder: Some((axis, t, length)),
+                }
+            }
+        }
+    }
+
+    /// [`CompiledShape::project`] where it counts: of a cylinder only where `x` projects
+    /// between its ends, moved `extend` mm outward (`None` elsewhere); the vector from the
+    /// centre or axis to `x`, the radius, and the cylinder's axis.
+    #[inline]
+    fn radial(
+        &self,
+        x: &Point3<f64>,
+        extend: f64,
+    ) -> Option<(Vector3<f64>, f64, Option<Vector3<f64>>)> {
+        let p = self.project(x);
+        match p.cylinder {
+            None => Some((p.w, p.radius, None)),
+            Some((axis, t, length)) => {
+                (t > -extend && t < length + extend).then_some((p.w, p.radius, Some(axis)))
             }
         }
     }
@@ -190,26 +222,23 @@ impl CompiledShape {
         x: &Point3<f64>,
         reach: f64,
     ) -> (f64, Option<(f64, Vector3<f64>)>) {
-        let (w, radius, axis, along) = match *self {
-            CompiledShape::Sphere { center, radius } => (x - center, radius, None, 0.0),
-            CompiledShape::Cylinder {
-                start,
-                axis,
-                length,
-                radius,
-            } => {
-                let v = x - start;
-                let t = v.dot(&axis);
-                // radial(x, 0.0) is Some exactly where t > -0.0 && t < length.
-                let between = t > -0.0 && t < length;
-                let along = (-t).max(t - length).max(0.0);
-                (v - axis * t, radius, between.then_some(axis), along)
-            }
+        let Projection {
+            w,
+            radius,
+            cylinder,
+        } = self.project(x);
+        let (axis, along) = match cylinder {
+            None => (None, 0.0),
+            // As in radial(x, 0.0): the mantle counts where t > -0.0 && t < length.
+            Some((axis, t, length)) => (
+                (t > -0.0 && t < length).then_some(axis),
+                (-t).max(t - length).max(0.0),
+            ),
         };
         let d2 = w.norm_squared();
         let d = d2.sqrt();
         let gap = along.max((d - radius).max(0.0));
-        let mantle = !matches!(self, CompiledShape::Cylinder { .. }) || axis.is_some();
+        let mantle = cylinder.is_none() || axis.is_some();
         let depth = (mantle && d2 <= (radius + reach) * (radius + reach))
             .then(|| (radius - d, outward(w, d, axis)));
         (gap, depth)

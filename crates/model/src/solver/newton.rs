@@ -201,13 +201,14 @@ impl Newton {
         &mut self.hessian
     }
 
-    /// Whether [`Newton::exact_hessian`] holds the exact Hessian at `x`.
-    pub fn holds_exact_hessian_at(&self, x: &[Point3<f64>]) -> bool {
-        !self.exact_at.is_empty() && self.exact_at == x
+    /// Where [`Newton::exact_hessian`] holds the exact Hessian (free node positions, mm), if
+    /// it holds one.
+    pub fn exact_hessian_at(&self) -> Option<&[Point3<f64>]> {
+        (!self.exact_at.is_empty()).then_some(self.exact_at.as_slice())
     }
 
     /// The exact Hessian (slack elements contributing nothing, every contact pair) that the
-    /// last [`Newton::is_stable`] assembled (at the point [`Newton::holds_exact_hessian_at`]
+    /// last [`Newton::is_stable`] assembled (at the point [`Newton::exact_hessian_at`]
     /// tells), unshifted and not yet factorised, if nothing has been assembled since: the
     /// test of stability that ends every converged solve has already done the work that the
     /// sensitivities at its solution need.
