@@ -4,75 +4,188 @@
 //! `[x, y, z]` takes five lines and a solved scene of the trivial model 1.1 MB; with arrays of
 //! numbers on one line it is less than half that, and faster to write and to read.
 
-/// `pretty` (JSON as serde_json's pretty printer writes it) with every array whose elements
-/// are all numbers on one line, `[1.0, 2.5, -3.0]`. Strings are copied unchanged, whatever
-/// they hold; the result parses to the same document.
-pub fn inline_number_arrays(pretty: &str) -> String {
-    let bytes = pretty.as_bytes();
-    let mut out = String::with_capacity(pretty.len());
-    // Start of the text not yet copied to `out`.
-    let mut copied = 0;
-    let mut i = 0;
-    let mut in_string = false;
-    while i < bytes.len() {
-        let b = bytes[i];
-        if in_string {
-            match b {
-                b'\\' => i += 1,
-                b'"' => in_string = false,
-                _ => {}
-            }
-            i += 1;
-            continue;
-        }
-        match b {
-            b'"' => in_string = true,
-            b'[' => {
-                if let Some((end, numbers)) = number_array(pretty, i) {
-                    out.push_str(&pretty[copied..i]);
-                    out.push('[');
-                    out.push_str(&numbers.join(", "));
-                    out.push(']');
-                    i = end + 1;
-                    copied = i;
-                    continue;
-                }
-            }
-            _ => {}
-        }
-        i += 1;
-    }
-    out.push_str(&pretty[copied..]);
-    out
+use std::io;
+
+use serde::Serialize;
+use serde_json::ser::{CompactFormatter, Formatter};
+
+/// `value` as pretty JSON, indented by two spaces as serde_json's pretty printer does, but
+/// with each run of numbers in an array on one line: `[1.0, 2.5, -3.0]`. An array of
+/// anything else keeps one element per line. Written in one pass (a second pass over the
+/// pretty text took a solved scene's write a third of its time).
+pub fn to_string<T: Serialize + ?Sized>(value: &T) -> serde_json::Result<String> {
+    let mut out = Vec::with_capacity(4096);
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, InlineNumbers::default());
+    value.serialize(&mut ser)?;
+    Ok(String::from_utf8(out).expect("serde_json writes UTF-8"))
 }
 
-/// If the array opening at byte `open` of `text` holds only numbers (at least one), the index of
-/// its closing bracket and its numbers' text.
-fn number_array(text: &str, open: usize) -> Option<(usize, Vec<&str>)> {
-    let bytes = text.as_bytes();
-    let mut numbers = Vec::new();
-    let mut i = open + 1;
-    loop {
-        while i < bytes.len() && bytes[i].is_ascii_whitespace() {
-            i += 1;
+/// How the elements of an open array have been written so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Run {
+    /// Only numbers, on the array's line.
+    Numbers,
+    /// One element per line (at least one element was not a number).
+    Lines,
+}
+
+/// A pretty formatter that decides each array element's separator when it sees the element:
+/// `, ` before a number that follows numbers, a new line before anything else.
+#[derive(Debug, Default)]
+struct InlineNumbers {
+    /// Depth of the open arrays and objects.
+    depth: usize,
+    /// One entry per open array: how its elements run (`None` while it has none).
+    arrays: Vec<Option<Run>>,
+    /// Set between `begin_array_value` and the element's first write: whether it is the
+    /// first element.
+    pending: Option<bool>,
+    /// Whether the innermost open object has a value.
+    object_has_value: Vec<bool>,
+}
+
+impl InlineNumbers {
+    fn newline<W: ?Sized + io::Write>(&self, w: &mut W) -> io::Result<()> {
+        w.write_all(b"\n")?;
+        for _ in 0..self.depth {
+            w.write_all(b"  ")?;
         }
-        let start = i;
-        while i < bytes.len() && matches!(bytes[i], b'0'..=b'9' | b'-' | b'+' | b'.' | b'e' | b'E')
-        {
-            i += 1;
+        Ok(())
+    }
+
+    /// Writes the separator of a pending array element that is (`number`) or is not a
+    /// number.
+    fn element<W: ?Sized + io::Write>(&mut self, w: &mut W, number: bool) -> io::Result<()> {
+        let Some(first) = self.pending.take() else {
+            return Ok(());
+        };
+        let run = self
+            .arrays
+            .last_mut()
+            .expect("an element is inside an array");
+        let inline = number && (first || *run == Some(Run::Numbers));
+        if inline {
+            *run = Some(Run::Numbers);
+            if !first {
+                w.write_all(b", ")?;
+            }
+            Ok(())
+        } else {
+            *run = Some(Run::Lines);
+            if !first {
+                w.write_all(b",")?;
+            }
+            self.newline(w)
         }
-        if i == start {
-            return None;
+    }
+}
+
+macro_rules! number_writers {
+    ($($name:ident: $t:ty),* $(,)?) => {
+        $(
+            fn $name<W: ?Sized + io::Write>(&mut self, w: &mut W, value: $t) -> io::Result<()> {
+                self.element(w, true)?;
+                CompactFormatter.$name(w, value)
+            }
+        )*
+    };
+}
+
+impl Formatter for InlineNumbers {
+    number_writers!(
+        write_i8: i8, write_i16: i16, write_i32: i32, write_i64: i64, write_i128: i128,
+        write_u8: u8, write_u16: u16, write_u32: u32, write_u64: u64, write_u128: u128,
+        write_f32: f32, write_f64: f64, write_number_str: &str,
+    );
+
+    fn write_null<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
+        self.element(w, false)?;
+        CompactFormatter.write_null(w)
+    }
+
+    fn write_bool<W: ?Sized + io::Write>(&mut self, w: &mut W, value: bool) -> io::Result<()> {
+        self.element(w, false)?;
+        CompactFormatter.write_bool(w, value)
+    }
+
+    fn begin_string<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
+        self.element(w, false)?;
+        CompactFormatter.begin_string(w)
+    }
+
+    fn write_byte_array<W: ?Sized + io::Write>(&mut self, w: &mut W, v: &[u8]) -> io::Result<()> {
+        self.element(w, false)?;
+        CompactFormatter.write_byte_array(w, v)
+    }
+
+    fn write_raw_fragment<W: ?Sized + io::Write>(&mut self, w: &mut W, f: &str) -> io::Result<()> {
+        self.element(w, false)?;
+        w.write_all(f.as_bytes())
+    }
+
+    fn begin_array<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
+        self.element(w, false)?;
+        self.depth += 1;
+        self.arrays.push(None);
+        w.write_all(b"[")
+    }
+
+    fn begin_array_value<W: ?Sized + io::Write>(
+        &mut self,
+        _w: &mut W,
+        first: bool,
+    ) -> io::Result<()> {
+        self.pending = Some(first);
+        Ok(())
+    }
+
+    fn end_array_value<W: ?Sized + io::Write>(&mut self, _w: &mut W) -> io::Result<()> {
+        Ok(())
+    }
+
+    fn end_array<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
+        self.depth -= 1;
+        if self.arrays.pop().flatten() == Some(Run::Lines) {
+            self.newline(w)?;
         }
-        numbers.push(&text[start..i]);
-        while i < bytes.len() && bytes[i].is_ascii_whitespace() {
-            i += 1;
+        w.write_all(b"]")
+    }
+
+    fn begin_object<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
+        self.element(w, false)?;
+        self.depth += 1;
+        self.object_has_value.push(false);
+        w.write_all(b"{")
+    }
+
+    fn begin_object_key<W: ?Sized + io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> io::Result<()> {
+        if !first {
+            w.write_all(b",")?;
         }
-        match bytes.get(i)? {
-            b',' => i += 1,
-            b']' => return Some((i, numbers)),
-            _ => return None,
+        self.newline(w)
+    }
+
+    fn begin_object_value<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
+        w.write_all(b": ")
+    }
+
+    fn end_object_value<W: ?Sized + io::Write>(&mut self, _w: &mut W) -> io::Result<()> {
+        if let Some(has) = self.object_has_value.last_mut() {
+            *has = true;
         }
+        Ok(())
+    }
+
+    fn end_object<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
+        self.depth -= 1;
+        if self.object_has_value.pop() == Some(true) {
+            self.newline(w)?;
+        }
+        w.write_all(b"}")
     }
 }
 
@@ -85,27 +198,38 @@ mod tests {
         let value = serde_json::json!({
             "position": [1.5, -2.0, 3e-7],
             "empty": [],
+            "empty_object": {},
             "nested": [[1, 2], [3, 4]],
-            "mixed": [1, "two", 3],
+            "mixed": ["one", 2, 3],
             "objects": [{"a": [0.25]}, {"b": "x [1, 2] \" ["}],
             "text": "[1,\n 2]",
+            "flags": [true, null],
         });
-        let pretty = serde_json::to_string_pretty(&value).unwrap();
-        let inline = inline_number_arrays(&pretty);
-        assert!(
-            inline.contains("\"position\": [1.5, -2.0, 3e-7]"),
-            "{inline}"
-        );
-        assert!(
-            inline.contains("[1, 2]") && inline.contains("[3, 4]"),
-            "{inline}"
-        );
-        assert!(inline.contains("\"a\": [0.25]"), "{inline}");
-        // A string's brackets are not touched; a mixed array keeps its lines.
-        assert!(inline.contains(r#""x [1, 2] \" [""#), "{inline}");
-        assert!(inline.contains("\"two\",\n"), "{inline}");
-        let back: serde_json::Value = serde_json::from_str(&inline).unwrap();
+        let text = to_string(&value).unwrap();
+        assert!(text.contains("\"position\": [1.5, -2.0, 3e-7]"), "{text}");
+        assert!(text.contains("\"empty\": []"), "{text}");
+        assert!(text.contains("\"empty_object\": {}"), "{text}");
+        assert!(text.contains("[1, 2]") && text.contains("[3, 4]"), "{text}");
+        assert!(text.contains("\"a\": [0.25]"), "{text}");
+        // A string's brackets are written as they are; an array that is not all numbers
+        // has one element per line.
+        assert!(text.contains(r#""x [1, 2] \" [""#), "{text}");
+        assert!(text.contains("\"one\",\n"), "{text}");
+        assert!(text.contains("true,\n"), "{text}");
+        let back: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert_eq!(back, value);
-        assert!(inline.len() < pretty.len());
+    }
+
+    #[test]
+    fn without_number_arrays_it_is_serde_jsons_pretty_printer() {
+        let value = serde_json::json!({
+            "a": {"b": {"c": "d"}, "e": []},
+            "f": [{"g": null}, "h", [], {}],
+            "i": "j",
+        });
+        assert_eq!(
+            to_string(&value).unwrap(),
+            serde_json::to_string_pretty(&value).unwrap()
+        );
     }
 }

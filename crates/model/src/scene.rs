@@ -232,8 +232,8 @@ impl Scene {
                 .collect(),
             _ => Vec::new(),
         };
-        let pretty = if extra.is_empty() {
-            serde_json::to_string_pretty(self).expect("a scene serialises")
+        let mut text = if extra.is_empty() {
+            crate::json_layout::to_string(self).expect("a scene serialises")
         } else {
             let mut value = serde_json::to_value(self).expect("a scene serialises");
             if let serde_json::Value::Object(new) = &mut value {
@@ -241,9 +241,8 @@ impl Scene {
                     new.insert(k.clone(), v.clone());
                 }
             }
-            serde_json::to_string_pretty(&value).expect("JSON")
+            crate::json_layout::to_string(&value).expect("JSON")
         };
-        let mut text = crate::json_layout::inline_number_arrays(&pretty);
         text.push('\n');
         text
     }
