@@ -71,7 +71,27 @@ pub(crate) fn read_json<T: serde::de::DeserializeOwned>(
 
 /// Parses JSON text straight into `T` (no intermediate document: twice as fast for a
 /// scene), naming `file` in errors, and the key path where the text is JSON but not a `T`.
+///
+/// The text is parsed without tracking the key path, which costs a scene's read a third
+/// of its time; only when that fails is it parsed again, tracked, to say where.
 pub(crate) fn parse_json_typed<'a, T: serde::Deserialize<'a>>(
+    text: &'a str,
+    file: &str,
+) -> Result<T, ModelError> {
+    match serde_json::from_str(text) {
+        Ok(typed) => Ok(typed),
+        Err(untracked) => Err(parse_json_tracked::<T>(text, file)
+            .err()
+            .unwrap_or_else(|| ModelError::Parse {
+                file: file.to_string(),
+                message: untracked.to_string(),
+            })),
+    }
+}
+
+/// [`parse_json_typed`] with the key path tracked from the start: the parse that names the
+/// key at fault.
+fn parse_json_tracked<'a, T: serde::Deserialize<'a>>(
     text: &'a str,
     file: &str,
 ) -> Result<T, ModelError> {

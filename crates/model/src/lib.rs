@@ -45,6 +45,7 @@ pub mod equilibrium;
 pub mod error;
 pub mod geometry;
 mod json_layout;
+mod json_scan;
 pub mod moment_arm;
 pub mod network;
 pub mod readout;

@@ -200,16 +200,15 @@ impl Scene {
         Ok((scene, Self::extra_keys(&text, &file)?))
     }
 
-    /// The top-level keys of the JSON object `text` that are not [`Scene::KEYS`], with their
-    /// values: a scan of the document that parses only those values.
+    /// The top-level keys of the JSON object `text` (already parsed as a scene) that are
+    /// not [`Scene::KEYS`], with their values: a scan of the document that parses only
+    /// those values.
     fn extra_keys(text: &str, file: &str) -> Result<serde_json::Value, ModelError> {
-        let top: std::collections::BTreeMap<String, &serde_json::value::RawValue> =
-            parse_json_typed(text, file)?;
         let mut extra = serde_json::Map::new();
-        for (k, v) in top {
-            if !Self::KEYS.contains(&k.as_str()) {
-                let value = parse_json_typed(v.get(), file)?;
-                extra.insert(k, value);
+        for (key, value) in crate::json_scan::top_level_entries(text).unwrap_or_default() {
+            let key: String = parse_json_typed(key, file)?;
+            if !Self::KEYS.contains(&key.as_str()) {
+                extra.insert(key, parse_json_typed(value, file)?);
             }
         }
         Ok(serde_json::Value::Object(extra))
