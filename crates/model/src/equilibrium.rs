@@ -63,6 +63,16 @@ impl SceneSolver {
         opts: &SolverOptions,
     ) -> Result<Equilibrium, ModelError> {
         self.adopt(System::new(scene));
+        self.solve_compiled(scene, warm, opts)
+    }
+
+    /// [`Self::solve`] for the `scene` this solver's system was compiled from.
+    fn solve_compiled(
+        &mut self,
+        scene: &Scene,
+        warm: Option<&[Point3<f64>]>,
+        opts: &SolverOptions,
+    ) -> Result<Equilibrium, ModelError> {
         let x0: Vec<Point3<f64>> = match warm {
             Some(all) if all.len() == scene.nodes.len() => {
                 self.system.node_of_free.iter().map(|&i| all[i]).collect()
@@ -269,5 +279,5 @@ fn diagnose(
 
 /// Solves one scene from its own starting positions.
 pub fn solve(scene: &Scene, opts: &SolverOptions) -> Result<Equilibrium, ModelError> {
-    SceneSolver::new(scene).solve(scene, None, opts)
+    SceneSolver::new(scene).solve_compiled(scene, None, opts)
 }
