@@ -165,6 +165,31 @@ impl Model {
         Ok(model)
     }
 
+    /// The model with every string divided into elements `factor` times as long as its
+    /// model file asks (the default `element_length` and each string's own): coarser and
+    /// faster above 1, finer below, e.g. to check that a result does not depend on the
+    /// division. Rest lengths, named nodes and everything else stay; the layout is made
+    /// again, so the new model's scenes are not warm starts for the old one's.
+    pub fn with_element_lengths_scaled(&self, factor: f64) -> Result<Model, ModelError> {
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(ModelError::invalid(
+                &self.source,
+                "element_length",
+                format!("a scale of {factor} is not a finite factor > 0"),
+            ));
+        }
+        let mut out = self.clone();
+        out.file.element_length *= factor;
+        for s in &mut out.file.strings {
+            if let Some(l) = &mut s.element_length {
+                *l *= factor;
+            }
+        }
+        out.validate()?;
+        out.layout = Layout::of(&out)?;
+        Ok(out)
+    }
+
     /// The model without the strings that none of `muscles` can pull: those of every
     /// connected part of the network (strings joined through free nodes) that holds no node
     /// of one of these muscles, with their named nodes and their muscles. For a batch in

@@ -315,3 +315,60 @@ fn leaving_out_what_no_muscle_pulls_changes_no_force() {
         }
     }
 }
+
+/// Dividing the strings more coarsely or finely changes the element counts and moves the
+/// torques only by the discretisation error, which shrinks with the elements. A polygon of
+/// chords h long on a bone of radius R stands off the arc by at most h^2 / (8 R): with the
+/// coarse division's ~1.8 mm on the ~5 mm dorsal radii that is 0.08 mm, about 1 % of a
+/// ~8 mm moment arm. So every torque of the coarse division is within 3 % (of the largest)
+/// of those of a division 0.7 times the model's, and the model's own within 1 %.
+#[test]
+fn the_torques_converge_as_the_elements_shrink() {
+    use extensor_model::{SolverOptions, solve};
+    let base = model("full");
+    let scaled = |k: f64| base.with_element_lengths_scaled(k).unwrap();
+    let (fine, coarse) = (scaled(0.7), scaled(1.78));
+    let count = |m: &Model| {
+        m.layout
+            .strings
+            .iter()
+            .flat_map(|s| &s.spans)
+            .map(|s| s.elements)
+            .sum::<usize>()
+    };
+    assert!(count(&fine) > count(&base) && count(&base) > count(&coarse));
+    assert_eq!(scaled(1.0).layout, base.layout);
+    // The study's extension and flexion (data/postures.json).
+    for posture in [
+        Posture::new(10.0, 10.0, 10.0),
+        Posture::new(90.0, 90.0, 80.0),
+    ] {
+        let torques = |m: &Model| {
+            let scene = assemble(m, posture, &loads()).unwrap();
+            solve(&scene, &SolverOptions::default())
+                .unwrap()
+                .readout
+                .joint_torques
+        };
+        let reference = torques(&fine);
+        let largest = reference.values().fold(0.0f64, |a, t| a.max(t.abs()));
+        let error = |m: &Model| {
+            let t = torques(m);
+            reference
+                .iter()
+                .map(|(j, r)| (t[j] - r).abs() / largest)
+                .fold(0.0f64, f64::max)
+        };
+        let (e_base, e_coarse) = (error(&base), error(&coarse));
+        assert!(
+            e_base < 0.01,
+            "{posture:?}: model's division off by {e_base:.4}"
+        );
+        assert!(
+            e_coarse < 0.03,
+            "{posture:?}: coarse division off by {e_coarse:.4}"
+        );
+    }
+    assert!(base.with_element_lengths_scaled(0.0).is_err());
+    assert!(base.with_element_lengths_scaled(f64::NAN).is_err());
+}
