@@ -73,6 +73,38 @@ fn scene_then_solve_writes_a_converged_solution() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `--element-scale` divides the strings more coarsely; a scale that is not a factor > 0 is
+/// named and nothing is written.
+#[test]
+fn element_scale_makes_a_coarser_scene() {
+    let dir = temp_dir("scale");
+    let free = |v: &serde_json::Value| {
+        let nodes = v["nodes"].as_array().unwrap();
+        nodes.iter().filter(|n| n["fixed"] == false).count()
+    };
+    let (model, coarse) = (dir.join("model.json"), dir.join("coarse.json"));
+    assert!(
+        write_scene("full", "extension", &[], &model)
+            .status
+            .success()
+    );
+    let scale = ["--element-scale", "1.78"];
+    assert!(
+        write_scene("full", "extension", &scale, &coarse)
+            .status
+            .success()
+    );
+    let (n_model, n_coarse) = (free(&read_json(&model)), free(&read_json(&coarse)));
+    // The benchmark scene of the README: the full model with 456 free nodes instead of 819.
+    assert_eq!((n_model, n_coarse), (819, 456));
+    let bad = dir.join("bad.json");
+    let res = write_scene("full", "extension", &["--element-scale", "-1"], &bad);
+    assert!(!res.status.success());
+    assert!(String::from_utf8_lossy(&res.stderr).contains("--element-scale -1"));
+    assert!(!bad.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn bad_scene_exits_non_zero_names_the_key_and_writes_nothing() {
     let dir = temp_dir("bad");

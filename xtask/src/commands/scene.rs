@@ -40,6 +40,10 @@ pub struct SceneArgs {
     /// Where to write the scene.
     #[arg(long)]
     pub out: PathBuf,
+    /// Divides the strings into elements this many times as long as the model file says
+    /// (coarser above 1, finer below; before any parameter file is applied).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub element_scale: f64,
 }
 
 /// The muscles `--load N` sets.
@@ -98,7 +102,22 @@ pub fn load_model(
     name: &str,
     params: Option<&PathBuf>,
 ) -> Result<Model, Box<dyn std::error::Error>> {
-    let model = Model::load(&paths::model(name))?;
+    load_model_scaled(name, params, 1.0)
+}
+
+/// Loads a model, divides its strings into elements `element_scale` times as long
+/// ([`Model::with_element_lengths_scaled`]), and applies a parameter file.
+pub fn load_model_scaled(
+    name: &str,
+    params: Option<&PathBuf>,
+    element_scale: f64,
+) -> Result<Model, Box<dyn std::error::Error>> {
+    let mut model = Model::load(&paths::model(name))?;
+    if element_scale != 1.0 {
+        model = model
+            .with_element_lengths_scaled(element_scale)
+            .map_err(|e| format!("--element-scale {element_scale}: {e}"))?;
+    }
     Ok(match params {
         Some(p) => Params::read(p)?.apply(&model, &p.display().to_string())?,
         None => model,
@@ -108,7 +127,7 @@ pub fn load_model(
 /// Runs the command.
 pub fn run(a: SceneArgs) -> CmdResult {
     let n = &a.network;
-    let model = load_model(&n.model, n.params.as_ref())?;
+    let model = load_model_scaled(&n.model, n.params.as_ref(), a.element_scale)?;
     let posture = resolve_posture(&n.posture)?;
     let loads = parse_loads(&model, n.load, n.muscles.as_deref())?;
     let scene = assemble(&model, posture, &loads)?;
