@@ -28,17 +28,27 @@ bin="$CARGO_TARGET_DIR/debug/xtask"
 size=$(stat -c %s "$bin")
 "$bin" scene --model trivial --posture extension --load 2.9 --out "$work/scene.json" 2> /dev/null
 "$bin" scene --model demo --posture extension --load 2.9 --out "$work/demo.json" 2> /dev/null
-median() { # median wall time (ms) of ten runs of "$@"
+# The full model divided into elements 1.78 times as long: 456 free nodes.
+"$bin" scene --model full --posture extension --load 2.9 --element-scale 1.78 \
+  --out "$work/s456.json" 2> /dev/null
+median() { # median wall time (ms) of ten runs of "$@", timed by bash's own clock (no fork)
   local times=()
   for _ in 1 2 3 4 5 6 7 8 9 10; do
     local a b
-    a=$(date +%s%N); "$@" > /dev/null 2>&1; b=$(date +%s%N)
-    times+=($(( (b - a) / 1000 )))
+    a=${EPOCHREALTIME/[.,]/}; "$@" > /dev/null 2>&1; b=${EPOCHREALTIME/[.,]/}
+    times+=($(( b - a )))
   done
   printf '%s\n' "${times[@]}" | sort -n | awk '{v[NR]=$1} END {printf "%.1f", (v[5]+v[6])/2000}'
 }
 solve_trivial=$(median "$bin" solve "$work/scene.json" --out "$work/solved.json")
 solve_demo=$(median "$bin" solve "$work/demo.json" --out "$work/demo_solved.json")
+solve_456=$(median "$bin" solve "$work/s456.json" --out "$work/s456_solved.json")
+# Solve, read and write of the 456-node scene as the command reports them (the run with
+# the median solve of ten).
+parts_456=$(for _ in 1 2 3 4 5 6 7 8 9 10; do
+  "$bin" solve "$work/s456.json" --out "$work/s456_solved.json" 2>&1 |
+    sed -E 's/.*\(([0-9.]+) ms; reading the scene ([0-9.]+) ms, writing it ([0-9.]+) ms.*/\1 \2 \3/'
+done | sort -n | sed -n 5p)
 start_only=$(median "$bin" --version)
 build_s=$(grep -Eo 'Finished .* in [0-9.]+m? ?[0-9.]*s' "$work/reproduce.log" | head -1 || true)
 echo
@@ -53,4 +63,5 @@ echo "| xtask binary | $(calc %.1f "$size / 1000000") MB |"
 echo "| whole process: \`xtask --version\` (start-up alone), median of 10 | ${start_only} ms |"
 echo "| whole process: \`xtask solve\` of the demo scene (56 free nodes), median of 10 | ${solve_demo} ms |"
 echo "| whole process: \`xtask solve\` of the trivial model in extension (697 free nodes, cold), median of 10 | ${solve_trivial} ms |"
+echo "| whole process: \`xtask solve\` of the full model at --element-scale 1.78 in extension (456 free nodes, cold), median of 10 | ${solve_456} ms (solve, read, write: ${parts_456} ms) |"
 grep -E "^ +[a-z-]+: |every stage" "$work/reproduce.log" || true
