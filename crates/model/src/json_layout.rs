@@ -113,11 +113,6 @@ impl Formatter for InlineNumbers {
         CompactFormatter.begin_string(w)
     }
 
-    fn write_byte_array<W: ?Sized + io::Write>(&mut self, w: &mut W, v: &[u8]) -> io::Result<()> {
-        self.element(w, false)?;
-        CompactFormatter.write_byte_array(w, v)
-    }
-
     fn write_raw_fragment<W: ?Sized + io::Write>(&mut self, w: &mut W, f: &str) -> io::Result<()> {
         self.element(w, false)?;
         w.write_all(f.as_bytes())
