@@ -1,5 +1,7 @@
 //! One equilibrium of a finger-sized network: cold from the drape, and warm after a 5 %
-//! change of the loads. Run with `cargo bench -p extensor-model --bench solve`.
+//! change of the loads; and the one-off cold solve of `xtask solve` on the full model divided
+//! into elements 1.78 times as long (456 free nodes). Run with `cargo bench -p
+//! extensor-model --bench solve`.
 #![allow(missing_docs)] // criterion_group! generates undocumented public items
 
 use std::hint::black_box;
@@ -52,6 +54,22 @@ fn bench(c: &mut Criterion) {
         });
         group.finish();
     }
+    // What `xtask solve` does with the README's 456-free-node scene (`xtask scene --model
+    // full --posture extension --load 2.9 --element-scale 1.78`): one solve from nothing.
+    let coarse = model.with_element_lengths_scaled(1.78).unwrap();
+    let scene = assemble(&coarse, Posture::new(10.0, 10.0, 10.0), &loads(2.9)).unwrap();
+    let free = scene.nodes.iter().filter(|n| !n.fixed).count();
+    let eq = extensor_model::solve(&scene, &opts).unwrap();
+    eprintln!(
+        "coarse/extension: {free} free nodes, cold {} iterations",
+        eq.minimum.iterations
+    );
+    let mut group = c.benchmark_group(format!("coarse {free}/extension"));
+    group.sample_size(30);
+    group.bench_function("one-off cold solve", |b| {
+        b.iter(|| black_box(extensor_model::solve(&scene, &opts).unwrap()))
+    });
+    group.finish();
 }
 
 criterion_group!(benches, bench);
