@@ -163,19 +163,9 @@ impl IdentifyExperiment {
     /// it names, with its base parameters applied).
     pub fn parse(text: &str, file: &str) -> Result<IdentifyExperiment, IdentifyError> {
         // Straight from the text (not through a Value) so that errors keep both the key
-        // path (serde_path_to_error) and serde_json's line and column.
-        let json_error = |path: String, e: serde_json::Error| {
-            use serde_json::error::Category;
-            let message = match e.classify() {
-                Category::Syntax | Category::Eof | Category::Io => format!("not valid JSON: {e}"),
-                Category::Data => e.to_string(),
-            };
-            IdentifyError::experiment(file, path, message)
-        };
-        let mut de = serde_json::Deserializer::from_str(text);
-        let exp: IdentifyExperiment = serde_path_to_error::deserialize(&mut de)
-            .map_err(|e| json_error(e.path().to_string(), e.into_inner()))?;
-        de.end().map_err(|e| json_error(".".into(), e))?;
+        // path and serde_json's line and column.
+        let exp: IdentifyExperiment = extensor_model::error::parse_json(text)
+            .map_err(|e| IdentifyError::experiment(file, e.path, e.message))?;
         if exp.schema != EXPERIMENT_SCHEMA {
             return Err(IdentifyError::experiment(
                 file,

@@ -71,50 +71,71 @@ pub(crate) fn read_json<T: serde::de::DeserializeOwned>(
 
 /// Parses JSON text straight into `T` (no intermediate document: twice as fast for a
 /// scene), naming `file` in errors, and the key path where the text is JSON but not a `T`.
-///
-/// The text is parsed without tracking the key path, which costs a scene's read a third
-/// of its time; only when that fails is it parsed again, tracked, to say where.
 pub(crate) fn parse_json_typed<'a, T: serde::Deserialize<'a>>(
     text: &'a str,
     file: &str,
 ) -> Result<T, ModelError> {
-    match serde_json::from_str(text) {
-        Ok(typed) => Ok(typed),
-        Err(untracked) => Err(parse_json_tracked::<T>(text, file)
-            .err()
-            .unwrap_or_else(|| ModelError::Parse {
-                file: file.to_string(),
-                message: untracked.to_string(),
-            })),
-    }
+    parse_json(text).map_err(|e| ModelError::Parse {
+        file: file.to_string(),
+        message: if e.syntax || e.path == "." {
+            e.message
+        } else {
+            format!("key `{}`: {}", e.path, e.message)
+        },
+    })
 }
 
-/// [`parse_json_typed`] with the key path tracked from the start: the parse that names the
-/// key at fault.
-fn parse_json_tracked<'a, T: serde::Deserialize<'a>>(
-    text: &'a str,
-    file: &str,
-) -> Result<T, ModelError> {
-    let parse_error = |message: String| ModelError::Parse {
-        file: file.to_string(),
-        message,
+/// Why a JSON text is not a `T` (see [`parse_json`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JsonError {
+    /// The key path where the parse stopped, e.g. `free[2].bounds`; `.` for the document.
+    pub path: String,
+    /// What is wrong, with serde_json's line and column; `not valid JSON: ...` when the
+    /// text is not JSON at all.
+    pub message: String,
+    /// Whether the text is not JSON (rather than JSON that is not a `T`).
+    pub syntax: bool,
+}
+
+/// Parses JSON text straight into `T`, and says where and why it is not one.
+///
+/// The text is parsed without tracking the key path, which costs a scene's read a third
+/// of its time; only when that fails is it parsed again, tracked, to say where.
+pub fn parse_json<'a, T: serde::Deserialize<'a>>(text: &'a str) -> Result<T, JsonError> {
+    serde_json::from_str(text).map_err(|untracked: serde_json::Error| {
+        parse_json_tracked::<T>(text)
+            .err()
+            .unwrap_or_else(|| JsonError {
+                path: ".".into(),
+                message: untracked.to_string(),
+                syntax: untracked.is_syntax() || untracked.is_eof(),
+            })
+    })
+}
+
+/// [`parse_json`] with the key path tracked from the start: the parse that names the key
+/// at fault.
+fn parse_json_tracked<'a, T: serde::Deserialize<'a>>(text: &'a str) -> Result<T, JsonError> {
+    let error = |path: String, e: serde_json::Error| {
+        let syntax = !e.is_data();
+        JsonError {
+            path,
+            message: if syntax {
+                format!("not valid JSON: {e}")
+            } else {
+                e.to_string()
+            },
+            syntax,
+        }
     };
     let mut de = serde_json::Deserializer::from_str(text);
     let typed: T = serde_path_to_error::deserialize(&mut de).map_err(
         |e: serde_path_to_error::Error<serde_json::Error>| {
             let path = e.path().to_string();
-            let inner = e.into_inner();
-            parse_error(match inner.classify() {
-                serde_json::error::Category::Syntax
-                | serde_json::error::Category::Eof
-                | serde_json::error::Category::Io => format!("not valid JSON: {inner}"),
-                serde_json::error::Category::Data if path == "." => inner.to_string(),
-                serde_json::error::Category::Data => format!("key `{path}`: {inner}"),
-            })
+            error(path, e.into_inner())
         },
     )?;
-    de.end()
-        .map_err(|e| parse_error(format!("not valid JSON: {e}")))?;
+    de.end().map_err(|e| error(".".into(), e))?;
     Ok(typed)
 }
 
