@@ -10,9 +10,12 @@ use serde::Serialize;
 use serde_json::ser::{CompactFormatter, Formatter};
 
 /// `value` as pretty JSON, indented by two spaces as serde_json's pretty printer does, but
-/// with each run of numbers in an array on one line: `[1.0, 2.5, -3.0]`. An array of
-/// anything else keeps one element per line. Written in one pass (a second pass over the
-/// pretty text took a solved scene's write a third of its time).
+/// with an array's leading numbers on its opening line: `[1.0, 2.5, -3.0]`. From its first
+/// element that is not a number on, an array has one element per line, as serde_json
+/// writes it. (An array in which numbers come before anything else is the only kind laid
+/// out otherwise than by a rewrite of the pretty text; no scene has one.) Written in one
+/// pass: a second pass over the pretty text took a solved scene's write a third of its
+/// time.
 pub fn to_string<T: Serialize + ?Sized>(value: &T) -> serde_json::Result<String> {
     let mut out = Vec::with_capacity(4096);
     let mut ser = serde_json::Serializer::with_formatter(&mut out, InlineNumbers::default());
