@@ -891,3 +891,67 @@ fn a_small_monte_carlo_writes_the_documented_tables() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A Monte Carlo run whose solve of one set in one posture failed (the rows written by
+/// `--allow-failures` lack it) still gets its ANOVA: that load's keeps the sets observed in
+/// every posture, and anova.json names the set left out. Simulated by deleting the rows of
+/// set 1 in the first posture at the first load from a 3-set run.
+#[test]
+fn stats_leave_out_a_set_that_misses_a_posture() {
+    use polars::prelude::*;
+    let dir = temp_dir("missing");
+    let d = dir.to_str().unwrap();
+    let o = run(&["montecarlo", "--sets", "3", "--out", d], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let path = dir.join("montecarlo/bundle_means.parquet");
+    let df = ParquetReader::new(std::fs::File::open(&path).unwrap())
+        .finish()
+        .unwrap();
+    let first = |c: &str| df.column(c).unwrap().get(0).unwrap().into_static();
+    let (posture, load) = (first("posture"), first("load_n"));
+    let load_n = match load {
+        AnyValue::Float64(v) => v,
+        ref v => panic!("load_n {v:?}"),
+    };
+    let missing = df
+        .column("set_id")
+        .unwrap()
+        .as_materialized_series()
+        .equal(1)
+        .unwrap()
+        & df.column("posture")
+            .unwrap()
+            .as_materialized_series()
+            .equal(posture.get_str().unwrap())
+            .unwrap()
+        & df.column("load_n")
+            .unwrap()
+            .as_materialized_series()
+            .equal(load_n)
+            .unwrap();
+    let mut kept = df.filter(&!missing).unwrap();
+    assert_eq!(kept.height(), df.height() - 4, "one posture's 4 bundles");
+    ParquetWriter::new(std::fs::File::create(&path).unwrap())
+        .finish(&mut kept)
+        .unwrap();
+    let o = run(&["stats", "--out", d], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let anova: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("stats/anova.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        anova["dropped_sets"],
+        serde_json::json!([{"load_n": load_n, "sets": [1]}])
+    );
+    // 4 bundles x 3 postures = 12 cells: error df 12 (n - 1) with n = 2 sets at the first
+    // load and n = 3 at the other.
+    let residual_df: Vec<f64> = anova["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["term"] == "residual")
+        .map(|r| r["df"].as_f64().unwrap())
+        .collect();
+    assert_eq!(residual_df, [12.0, 24.0]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -3,7 +3,8 @@
 //!
 //! `stats` reads DIR/montecarlo and writes DIR/stats/ (complete or not at all): anova.json
 //! (per load, the two-way ANOVA of the bundles' mean forces, bundle x posture with
-//! interaction: rows `{load_n, term, df, sum_sq, mean_sq, f, p}`), anova.txt (the same laid
+//! interaction: rows `{load_n, term, df, sum_sq, mean_sq, f, p}`, on the sets observed in
+//! every posture of that load, `dropped_sets` naming the others), anova.txt (the same laid
 //! out like R's `summary(aov(...))`), fiber_percentiles.parquet (5th, 50th and 95th
 //! percentile of every fibre's force over the sets, per posture and load, type 7 as numpy's
 //! and R's defaults) and bundle_percentiles.parquet (the same for the bundles' means); and
@@ -15,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use extensor_stats::{TwoWayAnova, format_anova_table, percentiles, two_way_anova};
+use extensor_stats::{TwoWayAnova, complete_cases, format_anova_table, percentiles, two_way_anova};
 use serde_json::json;
 
 use super::CmdResult;
@@ -95,6 +96,11 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     let b_bundle = bundles.strings("bundle")?;
     let b_posture = bundles.strings("posture")?;
     let b_force = bundles.f64s("mean_force_n")?;
+    let b_set: Vec<u64> = bundles
+        .f64s("set_id")?
+        .into_iter()
+        .map(|v| v as u64)
+        .collect();
     let mut loads: Vec<f64> = Vec::new();
     for l in &b_load {
         if !loads.contains(l) {
@@ -104,8 +110,31 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     let mut anovas = Vec::new();
     let mut rows = Vec::new();
     let mut text = String::new();
+    let mut dropped_sets = Vec::new();
     for &load in &loads {
-        let idx: Vec<usize> = (0..b_load.len()).filter(|&i| b_load[i] == load).collect();
+        let at_load: Vec<usize> = (0..b_load.len()).filter(|&i| b_load[i] == load).collect();
+        // A Monte Carlo run with --allow-failures lacks the rows of the solves that failed:
+        // the ANOVA keeps the sets observed in every bundle x posture cell of this load.
+        let complete = complete_cases(
+            &at_load.iter().map(|&i| b_set[i]).collect::<Vec<_>>(),
+            &at_load
+                .iter()
+                .map(|&i| b_bundle[i].as_str())
+                .collect::<Vec<_>>(),
+            &at_load
+                .iter()
+                .map(|&i| b_posture[i].as_str())
+                .collect::<Vec<_>>(),
+        )?;
+        let idx: Vec<usize> = complete.kept.iter().map(|&k| at_load[k]).collect();
+        if !complete.dropped.is_empty() {
+            eprintln!(
+                "note: load {load} N: the ANOVA leaves out sets {:?}, which miss a posture \
+                 (a failed solve) or repeat one",
+                complete.dropped
+            );
+            dropped_sets.push(json!({"load_n": load, "sets": complete.dropped}));
+        }
         let y: Vec<f64> = idx.iter().map(|&i| b_force[i]).collect();
         let a: Vec<&str> = idx.iter().map(|&i| b_bundle[i].as_str()).collect();
         let b: Vec<&str> = idx.iter().map(|&i| b_posture[i].as_str()).collect();
@@ -121,9 +150,17 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
                 "mean_sq": r.mean_sq, "f": r.f, "p": r.p,
             }));
         }
+        let left_out = if complete.dropped.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " (sets {:?} left out: each misses a posture)",
+                complete.dropped
+            )
+        };
         let _ = writeln!(
             text,
-            "Two-way ANOVA of the bundles' mean forces (mean_force_n ~ bundle * posture), load {load} N, {} observations:\n{}",
+            "Two-way ANOVA of the bundles' mean forces (mean_force_n ~ bundle * posture), load {load} N, {} observations{left_out}:\n{}",
             y.len(),
             format_anova_table(&anova)
         );
@@ -207,6 +244,7 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
             "factors": ["bundle", "posture"],
             "percentile_definition": "Hyndman-Fan type 7 (numpy's and R's default): linear interpolation between order statistics at (n - 1) q",
             "rows": rows,
+            "dropped_sets": dropped_sets,
             "source": mc.join("bundle_means.parquet").display().to_string(),
             "provenance": Provenance::now(),
         }),
