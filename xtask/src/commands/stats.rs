@@ -113,31 +113,23 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     let mut dropped_sets = Vec::new();
     for &load in &loads {
         let at_load: Vec<usize> = (0..b_load.len()).filter(|&i| b_load[i] == load).collect();
+        let sets: Vec<u64> = at_load.iter().map(|&i| b_set[i]).collect();
+        let bundle: Vec<&str> = at_load.iter().map(|&i| b_bundle[i].as_str()).collect();
+        let posture: Vec<&str> = at_load.iter().map(|&i| b_posture[i].as_str()).collect();
         // A Monte Carlo run with --allow-failures lacks the rows of the solves that failed:
         // the ANOVA keeps the sets observed in every bundle x posture cell of this load.
-        let complete = complete_cases(
-            &at_load.iter().map(|&i| b_set[i]).collect::<Vec<_>>(),
-            &at_load
-                .iter()
-                .map(|&i| b_bundle[i].as_str())
-                .collect::<Vec<_>>(),
-            &at_load
-                .iter()
-                .map(|&i| b_posture[i].as_str())
-                .collect::<Vec<_>>(),
-        )?;
-        let idx: Vec<usize> = complete.kept.iter().map(|&k| at_load[k]).collect();
+        let complete = complete_cases(&sets, &bundle, &posture)?;
         if !complete.dropped.is_empty() {
             eprintln!(
-                "note: load {load} N: the ANOVA leaves out sets {:?}, which miss a posture \
-                 (a failed solve) or repeat one",
+                "note: load {load} N: the ANOVA leaves out sets {:?}, each missing a posture \
+                 (a failed solve)",
                 complete.dropped
             );
             dropped_sets.push(json!({"load_n": load, "sets": complete.dropped}));
         }
-        let y: Vec<f64> = idx.iter().map(|&i| b_force[i]).collect();
-        let a: Vec<&str> = idx.iter().map(|&i| b_bundle[i].as_str()).collect();
-        let b: Vec<&str> = idx.iter().map(|&i| b_posture[i].as_str()).collect();
+        let y: Vec<f64> = complete.kept.iter().map(|&k| b_force[at_load[k]]).collect();
+        let a: Vec<&str> = complete.kept.iter().map(|&k| bundle[k]).collect();
+        let b: Vec<&str> = complete.kept.iter().map(|&k| posture[k]).collect();
         let anova = two_way_anova(&y, &a, &b, "bundle", "posture").map_err(|e| {
             format!(
                 "{}: load {load} N: {e}",
@@ -154,7 +146,7 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
             String::new()
         } else {
             format!(
-                " (sets {:?} left out: each misses a posture)",
+                " (sets {:?} left out, each missing a posture)",
                 complete.dropped
             )
         };
