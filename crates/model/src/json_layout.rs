@@ -26,31 +26,41 @@ pub fn to_string<T: Serialize + ?Sized>(value: &T) -> serde_json::Result<String>
 /// How the elements of an open array have been written so far.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Run {
+    /// None yet.
+    Empty,
     /// Only numbers, on the array's line.
     Numbers,
     /// One element per line (at least one element was not a number).
     Lines,
 }
 
+/// An array or object that is open, innermost last: their count is the indentation depth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Open {
+    /// An array, and how its elements run.
+    Array(Run),
+    /// An object, and whether it has a value yet.
+    Object {
+        /// Whether a key and value have been written.
+        has_value: bool,
+    },
+}
+
 /// A pretty formatter that decides each array element's separator when it sees the element:
 /// `, ` before a number that follows numbers, a new line before anything else.
 #[derive(Debug, Default)]
 struct InlineNumbers {
-    /// Depth of the open arrays and objects.
-    depth: usize,
-    /// One entry per open array: how its elements run (`None` while it has none).
-    arrays: Vec<Option<Run>>,
+    /// The open arrays and objects, outermost first.
+    open: Vec<Open>,
     /// Set between `begin_array_value` and the element's first write: whether it is the
     /// first element.
     pending: Option<bool>,
-    /// Whether the innermost open object has a value.
-    object_has_value: Vec<bool>,
 }
 
 impl InlineNumbers {
     fn newline<W: ?Sized + io::Write>(&self, w: &mut W) -> io::Result<()> {
         w.write_all(b"\n")?;
-        for _ in 0..self.depth {
+        for _ in 0..self.open.len() {
             w.write_all(b"  ")?;
         }
         Ok(())
@@ -62,24 +72,49 @@ impl InlineNumbers {
         let Some(first) = self.pending.take() else {
             return Ok(());
         };
-        let run = self
-            .arrays
-            .last_mut()
-            .expect("an element is inside an array");
-        let inline = number && (first || *run == Some(Run::Numbers));
-        if inline {
-            *run = Some(Run::Numbers);
+        let Some(Open::Array(run)) = self.open.last_mut() else {
+            unreachable!("an element is inside an array");
+        };
+        if number && *run != Run::Lines {
+            *run = Run::Numbers;
             if !first {
                 w.write_all(b", ")?;
             }
             Ok(())
         } else {
-            *run = Some(Run::Lines);
+            *run = Run::Lines;
             if !first {
                 w.write_all(b",")?;
             }
             self.newline(w)
         }
+    }
+
+    /// Writes `bracket`, opening `open` (after the separator of the element it may be).
+    fn begin<W: ?Sized + io::Write>(
+        &mut self,
+        w: &mut W,
+        open: Open,
+        bracket: &[u8],
+    ) -> io::Result<()> {
+        self.element(w, false)?;
+        self.open.push(open);
+        w.write_all(bracket)
+    }
+
+    /// Closes the innermost array or object with `bracket`, on a line of its own when
+    /// `on_own_line` says so of what was open.
+    fn end<W: ?Sized + io::Write>(
+        &mut self,
+        w: &mut W,
+        bracket: &[u8],
+        on_own_line: impl Fn(Open) -> bool,
+    ) -> io::Result<()> {
+        let open = self.open.pop().expect("an open array or object");
+        if on_own_line(open) {
+            self.newline(w)?;
+        }
+        w.write_all(bracket)
     }
 }
 
@@ -122,10 +157,7 @@ impl Formatter for InlineNumbers {
     }
 
     fn begin_array<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
-        self.element(w, false)?;
-        self.depth += 1;
-        self.arrays.push(None);
-        w.write_all(b"[")
+        self.begin(w, Open::Array(Run::Empty), b"[")
     }
 
     fn begin_array_value<W: ?Sized + io::Write>(
@@ -142,18 +174,11 @@ impl Formatter for InlineNumbers {
     }
 
     fn end_array<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
-        self.depth -= 1;
-        if self.arrays.pop().flatten() == Some(Run::Lines) {
-            self.newline(w)?;
-        }
-        w.write_all(b"]")
+        self.end(w, b"]", |open| open == Open::Array(Run::Lines))
     }
 
     fn begin_object<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
-        self.element(w, false)?;
-        self.depth += 1;
-        self.object_has_value.push(false);
-        w.write_all(b"{")
+        self.begin(w, Open::Object { has_value: false }, b"{")
     }
 
     fn begin_object_key<W: ?Sized + io::Write>(
@@ -172,18 +197,14 @@ impl Formatter for InlineNumbers {
     }
 
     fn end_object_value<W: ?Sized + io::Write>(&mut self, _w: &mut W) -> io::Result<()> {
-        if let Some(has) = self.object_has_value.last_mut() {
-            *has = true;
+        if let Some(Open::Object { has_value }) = self.open.last_mut() {
+            *has_value = true;
         }
         Ok(())
     }
 
     fn end_object<W: ?Sized + io::Write>(&mut self, w: &mut W) -> io::Result<()> {
-        self.depth -= 1;
-        if self.object_has_value.pop() == Some(true) {
-            self.newline(w)?;
-        }
-        w.write_all(b"}")
+        self.end(w, b"}", |open| open == Open::Object { has_value: true })
     }
 }
 
