@@ -153,6 +153,26 @@ fn unknown_posture_and_muscle_are_named() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A command that draws nothing loads no font library: FreeType is compiled in and
+/// fontconfig opened by the first figure (linked, they and libpng, zlib and brotli cost every
+/// command ~0.7 ms of start-up). The dynamic loader's own log (glibc's `LD_DEBUG=libs`) says
+/// what it loaded.
+#[test]
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn commands_that_draw_nothing_load_no_font_library() {
+    let out = xtask()
+        .arg("--version")
+        .env("LD_DEBUG", "libs")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(log.contains("libc.so"), "the loader's log: {log}");
+    for lib in ["libfontconfig", "libfreetype", "libpng"] {
+        assert!(!log.contains(lib), "{lib} is loaded at start-up:\n{log}");
+    }
+}
+
 #[test]
 fn draw_writes_an_svg_and_a_png() {
     let dir = temp_dir("draw");

@@ -2,8 +2,9 @@
 //! one figure to both `STEM.svg` and `STEM.png`.
 //!
 //! Sizes are in pixels of the output image (the SVG uses the same pixel size as the PNG).
-//! Text uses the system's "sans-serif" font through plotters' `ttf` feature (fontconfig and
-//! freetype; DejaVu Sans on Debian).
+//! Text uses the system's "sans-serif" font through plotters' `ttf` feature (DejaVu Sans on
+//! Debian): fontconfig finds it, opened when the first figure needs it ([`fonts`]), and the
+//! FreeType compiled into the binary reads it.
 
 use std::error::Error;
 use std::path::{Path, PathBuf};
@@ -154,6 +155,22 @@ pub fn same_load(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
 }
 
+/// Whether the figures' text can be drawn: fontconfig, which finds the font, is not linked
+/// but opened here (the first call), so that commands that draw nothing do not load it.
+/// The error names the library and the package that provides it.
+pub fn fonts() -> Result<(), String> {
+    fontconfig_sys::statics::LIB_RESULT
+        .as_ref()
+        .map(|_| ())
+        .map_err(|e| {
+            format!(
+                "the figures' text needs fontconfig (libfontconfig.so.1; Debian package \
+                 libfontconfig1) and a sans-serif font (fonts-dejavu-core), and the library \
+                 could not be opened: {e}"
+            )
+        })
+}
+
 /// A text style of the figures' font at `size` px, black.
 pub fn text(size: u32) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).color(&BLACK)
@@ -175,10 +192,14 @@ pub fn bold(size: u32) -> TextStyle<'static> {
 /// The size (px) that `s` takes in `style`, measured with the font (or estimated at 0.6 em
 /// per character if the font cannot be loaded).
 pub fn text_size(s: &str, style: &TextStyle) -> (u32, u32) {
-    style.font.box_size(s).unwrap_or_else(|_| {
+    let estimate = || {
         let em = style.font.get_size();
         ((s.chars().count() as f64 * 0.6 * em) as u32, em as u32)
-    })
+    };
+    if fonts().is_err() {
+        return estimate();
+    }
+    style.font.box_size(s).unwrap_or_else(|_| estimate())
 }
 
 /// A figure: something that draws itself on any plotters backend. [`render`] calls
@@ -217,6 +238,7 @@ pub fn render<F: Figure + ?Sized>(
     let tmp_svg = dir.join(format!(".{name}.{pid}.tmp.svg"));
     let tmp_png = dir.join(format!(".{name}.{pid}.tmp.png"));
     let size = (size.0.max(1), size.1.max(1));
+    fonts().map_err(|e| format!("{}: {e}", svg.display()))?;
     let result = (|| -> Result<(), Box<dyn Error>> {
         draw_to(SVGBackend::new(&tmp_svg, size).into_drawing_area(), figure)
             .map_err(|e| format!("{}: {e}", svg.display()))?;
