@@ -57,7 +57,6 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    stage::install_interrupt_handler();
     let result = match cli.command {
         Command::Scene(a) => commands::scene::run(a),
         Command::Solve(a) => commands::solve::run(a),

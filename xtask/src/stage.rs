@@ -11,18 +11,24 @@ use std::sync::Mutex;
 /// Temporary folders of stages in progress, removed on Ctrl-C.
 static IN_PROGRESS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
-/// Installs the Ctrl-C handler (once per process).
-pub fn install_interrupt_handler() {
-    let _ = ctrlc::set_handler(|| {
-        let dirs = IN_PROGRESS.lock().map(|v| v.clone()).unwrap_or_default();
-        for d in &dirs {
-            let _ = std::fs::remove_dir_all(d);
-        }
-        eprintln!(
-            "\ninterrupted: {} unfinished result folder(s) removed; earlier results are as they were",
-            dirs.len()
-        );
-        std::process::exit(130);
+/// Installs the Ctrl-C handler, once per process, when the first stage begins: a command
+/// that stages no folder has nothing to remove and keeps the default (the handler's thread
+/// cost every command's start ~0.1 ms).
+fn install_interrupt_handler() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            let dirs = IN_PROGRESS.lock().map(|v| v.clone()).unwrap_or_default();
+            for d in &dirs {
+                let _ = std::fs::remove_dir_all(d);
+            }
+            eprintln!(
+                "\ninterrupted: {} unfinished result folder(s) removed; earlier results are as \
+                 they were",
+                dirs.len()
+            );
+            std::process::exit(130);
+        });
     });
 }
 
@@ -46,6 +52,7 @@ impl StageDir {
             .ok_or_else(|| format!("{}: not a folder name", target.display()))?
             .to_string_lossy()
             .into_owned();
+        install_interrupt_handler();
         std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
         remove_stale(parent, &name);
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
