@@ -55,7 +55,24 @@ enum Command {
     ReproducePaper(commands::reproduce::ReproduceArgs),
 }
 
+/// Keeps glibc's allocator on its heap for blocks of up to 32 MiB instead of mapping each
+/// block over 128 KiB from the kernel and unmapping it when freed: every such block cost a
+/// system call and a page fault per 4 KiB page at each use (a 456-node scene's file, its
+/// solved text and the solver's vectors: 641 page faults in a solve, 506 with this), where
+/// a freed heap block is reused. Freed memory is returned to the kernel once 64 MiB of it
+/// lies at the heap's top.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn tune_allocator() {
+    // SAFETY: mallopt only sets the allocator's parameters, called before any thread starts.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 64 << 20);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    tune_allocator();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scene(a) => commands::scene::run(a),
