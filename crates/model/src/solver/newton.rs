@@ -156,6 +156,8 @@ pub struct Newton {
     reachable_is_near: bool,
     /// Scratch: closed model contacts per free node.
     closed_at: Vec<u32>,
+    /// Scratch: how far a trial point can move each free node (mm; NaN until needed).
+    move_bound: Vec<f64>,
     /// Where the last [`Newton::is_stable`] assembled the exact Hessian, whose diagonal the
     /// matrix has saved (free node positions, mm); empty when the matrix has been assembled
     /// or handed out since.
@@ -191,6 +193,7 @@ impl Newton {
             reachable: Vec::new(),
             reachable_is_near: true,
             closed_at: Vec::new(),
+            move_bound: Vec::new(),
         }
     }
 
@@ -327,14 +330,18 @@ impl Newton {
         for c in self.contacts.iter().filter(|c| c.closed) {
             self.closed_at[c.node] += 1;
         }
-        let bound = |node: usize, closed: &[u32]| {
-            let k = closed[node].min(16) as i32;
-            (2f64.powi(k + 1) - 1.0) * alpha0 * dir[node].norm()
-        };
+        // Once per node, not per pair: 2^(k+1) - 1 as an integer (exact, as powi's was).
+        self.move_bound.clear();
+        self.move_bound.resize(self.n_free, f64::NAN);
         self.reachable.clear();
         for &(index, gap) in &self.clearances {
             let node = system.contacts[index as usize].node;
-            let b = bound(node, &self.closed_at);
+            let mut b = self.move_bound[node];
+            if b.is_nan() {
+                let k = self.closed_at[node].min(16);
+                b = ((2u32 << k) - 1) as f64 * alpha0 * dir[node].norm();
+                self.move_bound[node] = b;
+            }
             if b >= reach {
                 self.reachable_is_near = true;
                 return;
