@@ -82,7 +82,7 @@ pub fn write_summary(
     summary: &serde_json::Value,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let text = serde_json::to_string_pretty(summary)? + "\n";
-    Ok(extensor_model::error::write_atomically(
+    Ok(extensor_model::files::write_atomically(
         path,
         text.as_bytes(),
     )?)

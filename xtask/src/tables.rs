@@ -136,7 +136,7 @@ impl ReadTable {
 
 /// Writes a frame to `path` as Parquet, through a temporary file and a rename.
 pub fn write_frame(df: &mut DataFrame, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    let tmp = extensor_model::error::temporary_for(path, "")
+    let tmp = extensor_model::files::temporary_for(path, "")
         .map_err(|e| format!("{}: {e}", path.display()))?;
     let result = (|| -> Result<(), Box<dyn std::error::Error>> {
         let file = std::fs::File::create(&tmp)?;

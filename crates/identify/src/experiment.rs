@@ -164,7 +164,7 @@ impl IdentifyExperiment {
     pub fn parse(text: &str, file: &str) -> Result<IdentifyExperiment, IdentifyError> {
         // Straight from the text (not through a Value) so that errors keep both the key
         // path and serde_json's line and column.
-        let exp: IdentifyExperiment = extensor_model::error::parse_json(text)
+        let exp: IdentifyExperiment = extensor_model::json::parse_json(text)
             .map_err(|e| IdentifyError::experiment(file, e.path, e.message))?;
         if exp.schema != EXPERIMENT_SCHEMA {
             return Err(IdentifyError::experiment(

@@ -43,9 +43,9 @@
 pub mod energy;
 pub mod equilibrium;
 pub mod error;
+pub mod files;
 pub mod geometry;
-mod json_layout;
-mod json_scan;
+pub mod json;
 pub mod moment_arm;
 pub mod network;
 pub mod readout;

@@ -10,8 +10,10 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ModelError, parse_json_typed, read_text, write_atomically};
+use crate::error::ModelError;
+use crate::files::{read_text, write_atomically};
 use crate::geometry::Shape;
+use crate::json::parse_json_typed;
 use crate::network::MAX_LENGTH_MM;
 
 /// Most nodes (and elements, loads) a scene may have.
@@ -205,7 +207,7 @@ impl Scene {
     /// those values.
     fn extra_keys(text: &str, file: &str) -> Result<serde_json::Value, ModelError> {
         let mut extra = serde_json::Map::new();
-        for (key, value) in crate::json_scan::top_level_entries(text).unwrap_or_default() {
+        for (key, value) in crate::json::scan::top_level_entries(text).unwrap_or_default() {
             let key: String = parse_json_typed(key, file)?;
             if !Self::KEYS.contains(&key.as_str()) {
                 extra.insert(key, parse_json_typed(value, file)?);
@@ -232,7 +234,7 @@ impl Scene {
             _ => Vec::new(),
         };
         let mut text = if extra.is_empty() {
-            crate::json_layout::to_string(self).expect("a scene serialises")
+            crate::json::layout::to_string(self).expect("a scene serialises")
         } else {
             let mut value = serde_json::to_value(self).expect("a scene serialises");
             if let serde_json::Value::Object(new) = &mut value {
@@ -240,7 +242,7 @@ impl Scene {
                     new.insert(k.clone(), v.clone());
                 }
             }
-            crate::json_layout::to_string(&value).expect("JSON")
+            crate::json::layout::to_string(&value).expect("JSON")
         };
         text.push('\n');
         text

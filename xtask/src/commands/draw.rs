@@ -354,7 +354,7 @@ fn file_tag(text: &str) -> String {
 /// Draws the PNG into a temporary file in the folder of `path` and returns its name.
 fn draw_png(path: &Path, pic: &Picture, layout: &render::Layout) -> Result<PathBuf, String> {
     // The extension must stay .png: the encoder picks the format from it.
-    let tmp = extensor_model::error::temporary_for(path, ".png")
+    let tmp = extensor_model::files::temporary_for(path, ".png")
         .map_err(|e| format!("{}: {e}", path.display()))?;
     let result = (|| {
         let root = BitMapBackend::new(&tmp, layout.size).into_drawing_area();
@@ -451,7 +451,7 @@ pub fn run(a: DrawArgs) -> CmdResult {
             .map_err(|e| format!("{}: {e}", svg_path.display()))?;
     }
     let png_tmp = draw_png(&png_path, &pic, &layout)?;
-    let written = extensor_model::error::write_atomically(&svg_path, svg.as_bytes())
+    let written = extensor_model::files::write_atomically(&svg_path, svg.as_bytes())
         .map_err(|e| e.to_string())
         .and_then(|()| {
             std::fs::rename(&png_tmp, &png_path).map_err(|e| format!("{}: {e}", png_path.display()))

@@ -215,7 +215,7 @@ pub fn execute(a: &IdentifyArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         &figures_dir.join("strain_fit"),
         &fit_figure(&problem, &id, synthetic),
     )?;
-    extensor_model::error::write_atomically(&params_path, params_text.as_bytes())?;
+    extensor_model::files::write_atomically(&params_path, params_text.as_bytes())?;
     write_summary(&a.out.join("identification.json"), &summary)?;
     let solves = id.swarm_stats.solves + id.refinement.as_ref().map_or(0, |r| r.stats.solves);
     Ok(Outcome {

@@ -348,7 +348,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         start.elapsed().as_secs_f64(),
         &rev,
     )?;
-    extensor_model::error::write_atomically(&out.join("report.md"), report.as_bytes())?;
+    extensor_model::files::write_atomically(&out.join("report.md"), report.as_bytes())?;
     eprintln!(
         "reproduce-paper: every stage ran in {:.1} s; report {}",
         start.elapsed().as_secs_f64(),

@@ -227,7 +227,7 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
         .f64("median_n", |r| r.1[1])
         .f64("p95_n", |r| r.1[2])
         .write_parquet(&stage.path().join("bundle_percentiles.parquet"))?;
-    extensor_model::error::write_atomically(&stage.path().join("anova.txt"), text.as_bytes())?;
+    extensor_model::files::write_atomically(&stage.path().join("anova.txt"), text.as_bytes())?;
     write_summary(
         &stage.path().join("anova.json"),
         &json!({

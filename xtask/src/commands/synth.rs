@@ -120,7 +120,7 @@ pub fn run(a: SynthArgs) -> CmdResult {
         comments,
     )?;
     let muscles: Vec<&str> = model.file.muscles.iter().map(|m| m.name.as_str()).collect();
-    extensor_model::error::write_atomically(&out, data.to_csv(&muscles).as_bytes())?;
+    extensor_model::files::write_atomically(&out, data.to_csv(&muscles).as_bytes())?;
     eprintln!(
         "wrote {}: {} rows, {} conditions (synthetic, seed {seed}, noise SD {noise})",
         out.display(),

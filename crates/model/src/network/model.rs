@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::layout::{Layout, MAX_LENGTH_MM, check_length};
-use crate::error::{ModelError, read_json};
+use crate::error::ModelError;
+use crate::json::read_json;
 use crate::skeleton::{Body, Posture, SkeletonPose, SkeletonSpec};
 
 /// Most named nodes, strings or muscles a model file may have.

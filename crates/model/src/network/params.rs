@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use super::Model;
 use super::layout::StringLayout;
-use crate::error::{ModelError, read_json};
+use crate::error::ModelError;
+use crate::json::read_json;
 use crate::skeleton::{Body, BoneDims};
 
 /// Overrides of one string's (or one structure's) material and length.

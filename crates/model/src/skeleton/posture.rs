@@ -89,7 +89,7 @@ pub struct PostureFile {
 impl PostureFile {
     /// Reads a posture file.
     pub fn read(path: &std::path::Path) -> Result<PostureFile, crate::ModelError> {
-        let f: PostureFile = crate::error::read_json(path)?;
+        let f: PostureFile = crate::json::read_json(path)?;
         Ok(f)
     }
 
