@@ -12,7 +12,8 @@
 //! - [`experiment`]: which parameters are free and within which bounds, the vector <->
 //!   parameter file map;
 //! - [`problem`]: a parameter vector's predictions, cost and Jacobian;
-//! - [`synth`]: synthetic strain data from known parameters.
+//! - [`synth`]: synthetic strain data from known parameters;
+//! - [`uncertainty`]: the standard errors and correlations of the fitted parameters.
 //!
 //! No file I/O: callers read files and pass their text.
 
@@ -23,6 +24,7 @@ pub mod problem;
 pub mod refine;
 pub mod swarm;
 pub mod synth;
+pub mod uncertainty;
 
 use extensor_model::network::Params;
 use rayon::prelude::*;
@@ -33,6 +35,7 @@ pub use experiment::IdentifyExperiment;
 pub use problem::{Bounded, Prediction, Problem, SolveStats, Warm, WarmStarts};
 pub use refine::Refinement;
 pub use swarm::{IterationRecord, SwarmResult, SwarmSettings};
+pub use uncertainty::Uncertainty;
 
 /// A particle's evaluation that failed.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

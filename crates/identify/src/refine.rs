@@ -23,6 +23,7 @@ use serde::Serialize;
 
 use crate::experiment::RefineSettings;
 use crate::problem::{Prediction, Problem, SolveStats, WarmStarts};
+use crate::uncertainty::{self, Uncertainty};
 
 /// Why the refinement stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -59,6 +60,11 @@ pub struct Refinement {
     pub stats: SolveStats,
     /// Why it stopped.
     pub stop: RefineStop,
+    /// Standard errors and correlations of the refined parameters, from the weighted
+    /// Jacobian and residuals at the refined point (see [`uncertainty`]); `None` when the
+    /// refinement could not start, the data have no more rows than free parameters, or
+    /// J^T J is singular there.
+    pub uncertainty: Option<Uncertainty>,
 }
 
 /// Refines `start` (inside the problem's bounds).
@@ -84,6 +90,7 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
                 history: Vec::new(),
                 stats,
                 stop: RefineStop::StartFailed,
+                uncertainty: None,
             };
         }
     };
@@ -160,6 +167,14 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
             }
         }
     }
+    let w = problem.weights();
+    let weighted_jacobian: Vec<Vec<f64>> = jac
+        .iter()
+        .zip(w)
+        .map(|(row, wi)| row.iter().map(|v| wi * v).collect())
+        .collect();
+    let uncertainty =
+        uncertainty::from_jacobian(&problem.residuals(&current.strains), &weighted_jacobian);
     Refinement {
         x,
         cost: current.cost,
@@ -169,5 +184,6 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
         history,
         stats,
         stop,
+        uncertainty,
     }
 }

@@ -148,7 +148,11 @@ fn fits_back_the_parameters_it_was_generated_from() {
 
 /// With Gaussian noise of SD s on every strain, the best fit's RMSE is the noise level:
 /// about s sqrt((N - p) / N) for N = 18 rows and p = 3 parameters (0.91 s), within the
-/// sampling spread of 18 draws (a relative SD of about 1/sqrt(2 N) = 17 %).
+/// sampling spread of 18 draws (a relative SD of about 1/sqrt(2 N) = 17 %). The standard
+/// errors describe that noise: the residual variance estimates s^2 (with 15 degrees of
+/// freedom, 15 s2 / s^2 is chi-squared, inside [0.25, 2.5] s^2 but for odds of 2.6e-3),
+/// and each parameter's error against the truth is t-distributed in its standard errors
+/// (|t| < 4.5 but for odds of 4.2e-4 each, with 15 degrees of freedom).
 #[test]
 fn with_noise_the_rmse_approaches_the_noise_level() {
     let s = 2e-4;
@@ -159,6 +163,19 @@ fn with_noise_the_rmse_approaches_the_noise_level() {
         rmse > 0.5 * s && rmse < 1.4 * s,
         "RMSE {rmse} for noise {s}"
     );
+    let r = id.refinement.as_ref().unwrap();
+    assert_eq!(id.best, r.x, "the refined point is the result");
+    let u = r.uncertainty.as_ref().expect("18 rows, 3 parameters");
+    assert_eq!(u.degrees_of_freedom, 15);
+    let ratio = u.residual_variance / (s * s);
+    assert!((0.25..2.5).contains(&ratio), "s2 / s^2 = {ratio}");
+    for (k, (got, want)) in id.best.iter().zip(TRUTH).enumerate() {
+        let t = (got - want) / u.standard_errors[k];
+        assert!(
+            t.abs() < 4.5,
+            "parameter {k}: {got} vs {want}, t = {t}, {u:?}"
+        );
+    }
 }
 
 /// The same seed on one thread and on two gives bit-identical swarms, refinements and
