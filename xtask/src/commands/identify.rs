@@ -1,6 +1,6 @@
 //! `cargo xtask identify`: fit the model's free parameters to measured strains.
 //!
-//! Writes DIR/identification.json (parameters, RMSE of the swarm and of the refinement,
+//! Writes DIR/identification.json (parameters with their standard errors, RMSE of the swarm and of the refinement,
 //! seed, swarm settings and history, the data file with its hash and whether it is
 //! synthetic, measured and predicted strain per row, solver figures), DIR/identified_params.json
 //! (an `extensor-params/1` file every other command takes with `--params`) and the figure
@@ -71,6 +71,17 @@ pub fn run(a: IdentifyArgs) -> CmdResult {
         a.out.join("identification.json").display(),
         outcome.params_path.display()
     );
+    for p in s["parameters"].as_array().into_iter().flatten() {
+        let value = p["value"].as_f64().unwrap_or(f64::NAN);
+        let se = p["standard_error"]
+            .as_f64()
+            .map_or(String::new(), |e| format!(" ± {e:.2e}"));
+        eprintln!(
+            "  {} = {value:.6}{se} {}",
+            p["name"].as_str().unwrap_or("?"),
+            p["unit"].as_str().unwrap_or("")
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -272,6 +283,12 @@ fn summary(
 ) -> serde_json::Value {
     let exp = &problem.experiment;
     let nominal = exp.nominal(&problem.base_model);
+    // The standard errors belong to the refined point, so only when it is the result.
+    let uncertainty = id
+        .refinement
+        .as_ref()
+        .filter(|r| r.x == id.best)
+        .and_then(|r| r.uncertainty.as_ref());
     let parameters: Vec<serde_json::Value> = exp
         .free
         .iter()
@@ -285,6 +302,7 @@ fn summary(
                 "pulley": fp.pulley,
                 "unit": fp.unit(),
                 "value": id.best[k],
+                "standard_error": uncertainty.map(|u| u.standard_errors[k]),
                 "swarm_value": id.swarm.best[k],
                 "nominal": nominal[k],
                 "bounds": fp.bounds,
@@ -350,6 +368,13 @@ fn summary(
             "accepted_steps": r.accepted,
             "solves": r.stats.solves,
             "stop": r.stop,
+            "uncertainty": uncertainty.map(|u| json!({
+                "definition": "linearised covariance s^2 (J^T J)^-1 of the weighted residuals at the refined point, s^2 = sum r^2 / (rows - parameters); standard errors in each parameter's unit, correlations in the order of `parameters`; on synthetic data the residuals are the solver's floor, so these say how finely it resolves each parameter",
+                "standard_errors": u.standard_errors,
+                "correlation": u.correlation,
+                "residual_variance": u.residual_variance,
+                "degrees_of_freedom": u.degrees_of_freedom,
+            })),
             "cost_per_iteration": r.history,
             "settings": exp.refine,
         })),

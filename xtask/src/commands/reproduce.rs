@@ -472,7 +472,7 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
         .as_array()
         .into_iter()
         .flatten()
-        .map(|p| json!({"name": p["name"], "value": p["value"]}))
+        .map(|p| json!({"name": p["name"], "value": p["value"], "standard_error": p["standard_error"]}))
         .collect();
     let f_values: Vec<Value> = anova["rows"]
         .as_array()
@@ -495,9 +495,10 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
         "experiment": exp.name,
         "tolerances": {
             "parameter_relative": 1e-4,
+            "parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
             "f_relative": 1e-4,
             "area_relative": 1e-5,
-            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5) and are far below what a change of the model does (percent)"
+            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it"
         },
         "parameters": parameters,
         "anova": f_values,
@@ -505,6 +506,16 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
         "rmse": id["rmse"],
     }))
 }
+
+/// How many of its standard errors (at the fit, as the golden file records them) an
+/// identified parameter may move before the golden check fails, when that is more than its
+/// relative bound. On the synthetic target the standard error measures how finely the
+/// equilibria's floor resolves a parameter, and a change of the solver's path moves the fit
+/// within that floor: the study's terminal-tendon rest length (standard error 1.0e-4 mm)
+/// moved by 4e-5 mm under an equivalent reordering of the factor's rows and by 1.0e-4 mm
+/// under another cold-start predictor. Three standard errors are 2.7e-3 of that length and
+/// at most 1.6e-5 of a modulus, while a change of the model moves parameters by percent.
+const PARAMETER_STANDARD_ERRORS: f64 = 3.0;
 
 /// The differences between two golden records beyond the committed tolerances, readable.
 fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
@@ -514,11 +525,15 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
         (Some(x), Some(y)) => {
             let d = (x - y).abs() / x.abs().max(1e-12);
             if d.is_nan() || d > rel {
-                out.push(format!("  {what}: golden {x:.9e}, now {y:.9e} (relative change {d:.2e}, tolerance {rel:.0e})"));
+                out.push(format!("  {what}: golden {x:.9e}, now {y:.9e} (relative change {d:.2e}, tolerance {rel:.1e})"));
             }
         }
         _ => out.push(format!("  {what}: golden {a}, now {b}")),
     };
+    // A golden file from before the standard errors were recorded has neither key.
+    let per_se = committed["tolerances"]["parameter_standard_errors"]
+        .as_f64()
+        .unwrap_or(0.0);
     let list = |v: &Value, k: &str| v[k].as_array().cloned().unwrap_or_default();
     let (gp, np) = (list(committed, "parameters"), list(now, "parameters"));
     if gp.len() != np.len() {
@@ -530,11 +545,13 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
         );
     }
     for (g, n) in gp.iter().zip(&np) {
+        let value = g["value"].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
+        let by_se = per_se * g["standard_error"].as_f64().unwrap_or(0.0) / value;
         cmp(
             format!("parameter {}", g["name"]),
             &g["value"],
             &n["value"],
-            tol("parameter_relative"),
+            tol("parameter_relative").max(by_se),
         );
     }
     let (ga, na) = (list(committed, "anova"), list(now, "anova"));
@@ -653,18 +670,33 @@ fn report(
     }
     let _ = writeln!(
         r,
-        "| parameter | unit | model | swarm | refined | bounds |\n| --- | --- | --- | --- | --- | --- |"
+        "| parameter | unit | model | swarm | refined | standard error | bounds |\n| --- | --- | --- | --- | --- | --- | --- |"
     );
     for p in id["parameters"].as_array().into_iter().flatten() {
         let _ = writeln!(
             r,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             p["name"].as_str().unwrap_or("?"),
             p["unit"].as_str().unwrap_or(""),
             f3(&p["nominal"]),
             f3(&p["swarm_value"]),
             f3(&p["value"]),
+            p["standard_error"]
+                .as_f64()
+                .map_or("-".into(), |e| format!("{e:.1e}")),
             p["bounds"]
+        );
+    }
+    let dof = &id["refinement"]["uncertainty"]["degrees_of_freedom"];
+    if dof.is_u64() {
+        let _ = writeln!(
+            r,
+            "\nThe standard errors are the linearised ones, s^2 (J^T J)^-1 from the exact Jacobian at the refined point ({dof} degrees of freedom){}.",
+            if id["data"]["synthetic"].as_bool() == Some(true) {
+                ": the target is synthetic and fitted to the solver's floor, so they say how finely that floor resolves each parameter, not how well cadaver data would pin it down"
+            } else {
+                ""
+            }
         );
     }
     let _ = writeln!(r, "\n![strain fit](figures/strain_fit.png)\n");
@@ -856,7 +888,7 @@ mod tests {
         assert_eq!(d.len(), 3, "{d:?}");
         assert!(
             d.iter()
-                .any(|l| l.contains("F of \"bundle\" at 2.9 N") && l.contains("tolerance 1e-4")),
+                .any(|l| l.contains("F of \"bundle\" at 2.9 N") && l.contains("tolerance 1.0e-4")),
             "{d:?}"
         );
         assert!(d.iter().any(|l| l.contains("parameter \"E(x)\"")), "{d:?}");
@@ -864,6 +896,19 @@ mod tests {
             d.iter()
                 .any(|l| l.contains("tendon area, \"full\" \"flexion\" 2.9 N")),
             "{d:?}"
+        );
+        let mut with_se = g.clone();
+        with_se["tolerances"]["parameter_standard_errors"] = json!(3.0);
+        with_se["parameters"][0]["standard_error"] = json!(0.1);
+        let mut inside = with_se.clone();
+        inside["parameters"][0]["value"] = json!(90.0 + 0.29);
+        assert!(compare_golden(&with_se, &inside).is_empty());
+        let mut outside = with_se.clone();
+        outside["parameters"][0]["value"] = json!(90.0 - 0.31);
+        let d = compare_golden(&with_se, &outside);
+        assert!(
+            d.len() == 1 && d[0].contains("tolerance 3.3e-3"),
+            "3 standard errors of 0.1 about 90 are 3.3e-3 relative: {d:?}"
         );
         let mut m = g.clone();
         m["areas"] = json!([]);
