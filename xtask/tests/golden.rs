@@ -50,5 +50,37 @@ fn the_reduced_study_matches_its_golden_numbers() {
     ] {
         assert!(out.join(f).exists(), "missing {f}");
     }
+    // Each identified parameter comes with a standard error, and their correlations form a
+    // correlation matrix: symmetric, 1 on the diagonal, every entry in [-1, 1].
+    let id: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("identification.json")).unwrap())
+            .unwrap();
+    let params = id["parameters"].as_array().unwrap();
+    for p in params {
+        let se = p["standard_error"].as_f64().unwrap_or(f64::NAN);
+        assert!(se.is_finite() && se > 0.0, "{p}");
+    }
+    let u = &id["uncertainty"];
+    let corr = u["correlation"].as_array().unwrap();
+    assert_eq!(corr.len(), params.len());
+    for (k, row) in corr.iter().enumerate() {
+        for (l, v) in row.as_array().unwrap().iter().enumerate() {
+            let v = v.as_f64().unwrap();
+            let t = corr[l][k].as_f64().unwrap();
+            assert!(
+                v.abs() <= 1.0 + 1e-12 && (v - t).abs() <= 1e-12,
+                "({k}, {l}): {v} vs {t}"
+            );
+            if k == l {
+                assert_eq!(v, 1.0);
+            }
+        }
+    }
+    assert_eq!(
+        u["degrees_of_freedom"].as_u64(),
+        Some(id["data"]["rows"].as_u64().unwrap() - params.len() as u64)
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| standard error |"), "{report}");
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -77,6 +77,13 @@ pub struct Identification {
     pub best: Vec<f64>,
     /// What it predicts (evaluated from the base model's solutions).
     pub prediction: Prediction,
+    /// Standard errors and correlations of the identified parameters when they are the
+    /// refined ones: from the refinement's Jacobian there and the residuals of
+    /// `prediction`, the strains this result reports (see [`uncertainty`]). On synthetic
+    /// data those residuals are the equilibria's floor, which a re-solve from other starts
+    /// reaches and the refinement's own path need not show. `None` for the swarm's point,
+    /// or when the data have no more rows than free parameters or J^T J is singular.
+    pub uncertainty: Option<Uncertainty>,
     /// Its parameter overrides for the model file.
     pub params: Params,
 }
@@ -220,8 +227,18 @@ pub fn identify(
             condition: f.condition,
             reason: f.reason,
         })?;
+    let uncertainty = refinement.as_ref().filter(|r| r.x == best).and_then(|r| {
+        let weighted: Vec<Vec<f64>> = r
+            .jacobian
+            .iter()
+            .zip(problem.weights())
+            .map(|(row, w)| row.iter().map(|v| w * v).collect())
+            .collect();
+        uncertainty::from_jacobian(&problem.residuals(&prediction.strains), &weighted)
+    });
     Ok(Identification {
         params: problem.params(&best),
+        uncertainty,
         swarm,
         swarm_stats: stats,
         iteration_stats,

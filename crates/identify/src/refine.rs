@@ -23,7 +23,6 @@ use serde::Serialize;
 
 use crate::experiment::RefineSettings;
 use crate::problem::{Prediction, Problem, SolveStats, WarmStarts};
-use crate::uncertainty::{self, Uncertainty};
 
 /// Why the refinement stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -60,11 +59,10 @@ pub struct Refinement {
     pub stats: SolveStats,
     /// Why it stopped.
     pub stop: RefineStop,
-    /// Standard errors and correlations of the refined parameters, from the weighted
-    /// Jacobian and residuals at the refined point (see [`uncertainty`]); `None` when the
-    /// refinement could not start, the data have no more rows than free parameters, or
-    /// J^T J is singular there.
-    pub uncertainty: Option<Uncertainty>,
+    /// The Jacobian of the predicted strains at `x` (unweighted; one row per data row, one
+    /// column per free parameter, strain per parameter unit); empty when the refinement
+    /// could not start.
+    pub jacobian: Vec<Vec<f64>>,
 }
 
 /// Refines `start` (inside the problem's bounds).
@@ -90,7 +88,7 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
                 history: Vec::new(),
                 stats,
                 stop: RefineStop::StartFailed,
-                uncertainty: None,
+                jacobian: Vec::new(),
             };
         }
     };
@@ -167,14 +165,6 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
             }
         }
     }
-    let w = problem.weights();
-    let weighted_jacobian: Vec<Vec<f64>> = jac
-        .iter()
-        .zip(w)
-        .map(|(row, wi)| row.iter().map(|v| wi * v).collect())
-        .collect();
-    let uncertainty =
-        uncertainty::from_jacobian(&problem.residuals(&current.strains), &weighted_jacobian);
     Refinement {
         x,
         cost: current.cost,
@@ -184,6 +174,6 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
         history,
         stats,
         stop,
-        uncertainty,
+        jacobian: jac,
     }
 }

@@ -165,7 +165,7 @@ fn with_noise_the_rmse_approaches_the_noise_level() {
     );
     let r = id.refinement.as_ref().unwrap();
     assert_eq!(id.best, r.x, "the refined point is the result");
-    let u = r.uncertainty.as_ref().expect("18 rows, 3 parameters");
+    let u = id.uncertainty.as_ref().expect("18 rows, 3 parameters");
     assert_eq!(u.degrees_of_freedom, 15);
     let ratio = u.residual_variance / (s * s);
     assert!((0.25..2.5).contains(&ratio), "s2 / s^2 = {ratio}");

@@ -283,12 +283,7 @@ fn summary(
 ) -> serde_json::Value {
     let exp = &problem.experiment;
     let nominal = exp.nominal(&problem.base_model);
-    // The standard errors belong to the refined point, so only when it is the result.
-    let uncertainty = id
-        .refinement
-        .as_ref()
-        .filter(|r| r.x == id.best)
-        .and_then(|r| r.uncertainty.as_ref());
+    let uncertainty = id.uncertainty.as_ref();
     let parameters: Vec<serde_json::Value> = exp
         .free
         .iter()
@@ -368,15 +363,15 @@ fn summary(
             "accepted_steps": r.accepted,
             "solves": r.stats.solves,
             "stop": r.stop,
-            "uncertainty": uncertainty.map(|u| json!({
-                "definition": "linearised covariance s^2 (J^T J)^-1 of the weighted residuals at the refined point, s^2 = sum r^2 / (rows - parameters); standard errors in each parameter's unit, correlations in the order of `parameters`; on synthetic data the residuals are the solver's floor, so these say how finely it resolves each parameter",
-                "standard_errors": u.standard_errors,
-                "correlation": u.correlation,
-                "residual_variance": u.residual_variance,
-                "degrees_of_freedom": u.degrees_of_freedom,
-            })),
             "cost_per_iteration": r.history,
             "settings": exp.refine,
+        })),
+        "uncertainty": uncertainty.map(|u| json!({
+            "definition": "linearised covariance s^2 (J^T J)^-1 at the refined point, J the exact Jacobian of the weighted predictions and s^2 = sum r^2 / (rows - parameters) over the residuals reported under `conditions`: standard errors in each parameter's unit, correlations in the order of `parameters`; on synthetic data the residuals are the solver's floor, so these say how finely it resolves each parameter",
+            "standard_errors": u.standard_errors,
+            "correlation": u.correlation,
+            "residual_variance": u.residual_variance,
+            "degrees_of_freedom": u.degrees_of_freedom,
         })),
         "data": {
             "path": d.file,

@@ -511,10 +511,10 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
 /// identified parameter may move before the golden check fails, when that is more than its
 /// relative bound. On the synthetic target the standard error measures how finely the
 /// equilibria's floor resolves a parameter, and a change of the solver's path moves the fit
-/// within that floor: the study's terminal-tendon rest length (standard error 1.0e-4 mm)
+/// within that floor: the study's terminal-tendon rest length (standard error 5.5e-5 mm)
 /// moved by 4e-5 mm under an equivalent reordering of the factor's rows and by 1.0e-4 mm
-/// under another cold-start predictor. Three standard errors are 2.7e-3 of that length and
-/// at most 1.6e-5 of a modulus, while a change of the model moves parameters by percent.
+/// under another cold-start predictor. Three standard errors are 1.4e-3 of that length and
+/// at most 1e-5 of a modulus, while a change of the model moves parameters by percent.
 const PARAMETER_STANDARD_ERRORS: f64 = 3.0;
 
 /// The differences between two golden records beyond the committed tolerances, readable.
@@ -687,11 +687,11 @@ fn report(
             p["bounds"]
         );
     }
-    let dof = &id["refinement"]["uncertainty"]["degrees_of_freedom"];
+    let dof = &id["uncertainty"]["degrees_of_freedom"];
     if dof.is_u64() {
         let _ = writeln!(
             r,
-            "\nThe standard errors are the linearised ones, s^2 (J^T J)^-1 from the exact Jacobian at the refined point ({dof} degrees of freedom){}.",
+            "\nThe standard errors are the linearised ones, s^2 (J^T J)^-1 from the exact Jacobian at the refined point and the residuals above ({dof} degrees of freedom){}.",
             if id["data"]["synthetic"].as_bool() == Some(true) {
                 ": the target is synthetic and fitted to the solver's floor, so they say how finely that floor resolves each parameter, not how well cadaver data would pin it down"
             } else {
