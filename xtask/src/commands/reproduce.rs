@@ -510,12 +510,16 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
 /// How many of its standard errors (at the fit, as the golden file records them) an
 /// identified parameter may move before the golden check fails, when that is more than its
 /// relative bound. On the synthetic target the standard error measures how finely the
-/// equilibria's floor resolves a parameter, and a change of the solver's path moves the fit
-/// within that floor: the study's terminal-tendon rest length (standard error 5.5e-5 mm)
-/// moved by 4e-5 mm under an equivalent reordering of the factor's rows and by 1.0e-4 mm
-/// under another cold-start predictor. Three standard errors are 1.4e-3 of that length and
-/// at most 1e-5 of a modulus, while a change of the model moves parameters by percent.
-const PARAMETER_STANDARD_ERRORS: f64 = 3.0;
+/// equilibria's floor resolves a parameter, and a change of the solver's path draws the fit
+/// anew from within that floor: the difference of two such fits has a spread of sqrt(2)
+/// standard errors, so 5 of them are 3.5 of its SDs (for 7 parameters, odds of 0.3 % that a
+/// change of path alone fails). Measured: the Newton shift relaxed by 0.3 instead of 0.1
+/// per iteration (and grown 2x instead of 10x) moved its parameters by 0.2-2.0 standard errors, up to 9.5e-4 relative (the
+/// terminal tendon's rest length, standard error 5.5e-5 mm), and an equivalent reordering
+/// of the factor's rows that length by 4e-5 mm. Five standard errors are 2.4e-3 of that
+/// length and at most 1.5e-5 of a modulus; a change of the model moves parameters by
+/// percent (a percent of that length is 20 standard errors).
+const PARAMETER_STANDARD_ERRORS: f64 = 5.0;
 
 /// The differences between two golden records beyond the committed tolerances, readable.
 fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
