@@ -514,11 +514,11 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
 /// anew from within that floor: the difference of two such fits has a spread of sqrt(2)
 /// standard errors, so 5 of them are 3.5 of its SDs (for 7 parameters, odds of 0.3 % that a
 /// change of path alone fails). Measured: the Newton shift relaxed by 0.3 instead of 0.1
-/// per iteration (and grown 2x instead of 10x) moved its parameters by 0.2-2.0 standard errors, up to 9.5e-4 relative (the
-/// terminal tendon's rest length, standard error 5.5e-5 mm), and an equivalent reordering
-/// of the factor's rows that length by 4e-5 mm. Five standard errors are 2.4e-3 of that
-/// length and at most 1.5e-5 of a modulus; a change of the model moves parameters by
-/// percent (a percent of that length is 20 standard errors).
+/// per iteration (and grown 2x instead of 10x) moved its parameters by 0.2-2.0 standard
+/// errors, up to 9.5e-4 relative (the terminal tendon's rest length, standard error 5.5e-5
+/// mm), and an equivalent reordering of the factor's rows that length by 4e-5 mm. Five
+/// standard errors are 2.4e-3 of that length and at most 1.5e-5 of a modulus; a change of
+/// the model moves parameters by percent (a percent of that length is 20 standard errors).
 const PARAMETER_STANDARD_ERRORS: f64 = 5.0;
 
 /// The differences between two golden records beyond the committed tolerances, readable.
