@@ -602,6 +602,34 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
     out
 }
 
+/// " The most correlated pair is A and B (r = R): ..." from identification.json's
+/// correlation matrix, or nothing without one.
+fn strongest_correlation(id: &Value) -> String {
+    let names: Vec<&str> = id["parameters"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|p| p["name"].as_str().unwrap_or("?"))
+        .collect();
+    let corr = &id["uncertainty"]["correlation"];
+    let mut best: Option<(usize, usize, f64)> = None;
+    for k in 0..names.len() {
+        for l in k + 1..names.len() {
+            if let Some(r) = corr[k][l].as_f64()
+                && best.is_none_or(|(_, _, b)| r.abs() > b.abs())
+            {
+                best = Some((k, l, r));
+            }
+        }
+    }
+    best.map_or(String::new(), |(k, l, r)| {
+        format!(
+            " The most correlated pair is {} and {} (r = {r:.2}): the strains tell these two apart least.",
+            names[k], names[l]
+        )
+    })
+}
+
 fn f3(v: &Value) -> String {
     v.as_f64().map_or("-".into(), |x| format!("{x:.3}"))
 }
@@ -695,12 +723,13 @@ fn report(
     if dof.is_u64() {
         let _ = writeln!(
             r,
-            "\nThe standard errors are the linearised ones, s^2 (J^T J)^-1 from the exact Jacobian at the refined point and the residuals above ({dof} degrees of freedom){}.",
+            "\nThe standard errors are the linearised ones, s^2 (J^T J)^-1 from the exact Jacobian at the refined point and the residuals of the reported fit ({dof} degrees of freedom){}.{}",
             if id["data"]["synthetic"].as_bool() == Some(true) {
                 ": the target is synthetic and fitted to the solver's floor, so they say how finely that floor resolves each parameter, not how well cadaver data would pin it down"
             } else {
                 ""
-            }
+            },
+            strongest_correlation(&id)
         );
     }
     let _ = writeln!(r, "\n![strain fit](figures/strain_fit.png)\n");
