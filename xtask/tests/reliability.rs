@@ -955,3 +955,47 @@ fn stats_leave_out_a_set_that_misses_a_posture() {
     assert_eq!(residual_df, [12.0, 24.0]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A bound that excludes the truth: the synthetic target was made with pulley b's radius at
+/// 2.5 mm, so with the radius bounded to [1, 2.2] mm the best fit lies on the upper bound
+/// (the strains' misfit falls all the way to it). identification.json flags that parameter,
+/// and only it, as at its bound, where its standard error is the cost's curvature, not a
+/// spread.
+#[test]
+fn a_parameter_held_at_its_bound_is_flagged() {
+    let dir = temp_dir("bound");
+    let mut exp: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("experiments/ci/identify.json")).unwrap(),
+    )
+    .unwrap();
+    let free = exp["free"].as_array_mut().unwrap();
+    let pulley = free
+        .iter_mut()
+        .find(|p| p["kind"] == "pulley_radius")
+        .expect("the CI experiment frees pulley b's radius");
+    pulley["bounds"] = serde_json::json!([1.0, 2.2]);
+    let path = dir.join("identify.json");
+    write(&path, &serde_json::to_string(&exp).unwrap());
+    let out = dir.join("out");
+    let r = run(
+        &[
+            "identify",
+            "--experiment",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let id: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("identification.json")).unwrap()).unwrap();
+    for p in id["parameters"].as_array().unwrap() {
+        let is_radius = p["kind"] == "pulley_radius";
+        assert_eq!(p["at_bound"].as_bool(), Some(is_radius), "{p}");
+        if is_radius {
+            assert_eq!(p["value"].as_f64(), Some(2.2), "{p}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

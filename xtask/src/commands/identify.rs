@@ -298,6 +298,9 @@ fn summary(
                 "unit": fp.unit(),
                 "value": id.best[k],
                 "standard_error": uncertainty.map(|u| u.standard_errors[k]),
+                // The refinement projects onto the bounds, so a bound is met exactly; there
+                // the standard error is the cost's curvature, not a spread.
+                "at_bound": fp.bounds.contains(&id.best[k]),
                 "swarm_value": id.swarm.best[k],
                 "nominal": nominal[k],
                 "bounds": fp.bounds,

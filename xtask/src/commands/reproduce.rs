@@ -713,9 +713,14 @@ fn report(
             f3(&p["nominal"]),
             f3(&p["swarm_value"]),
             f3(&p["value"]),
-            p["standard_error"]
-                .as_f64()
-                .map_or("-".into(), |e| format!("{e:.1e}")),
+            p["standard_error"].as_f64().map_or("-".into(), |e| format!(
+                "{e:.1e}{}",
+                if p["at_bound"].as_bool() == Some(true) {
+                    " (at its bound: the cost's curvature there, not a spread)"
+                } else {
+                    ""
+                }
+            )),
             p["bounds"]
         );
     }
