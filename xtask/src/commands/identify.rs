@@ -1,10 +1,10 @@
 //! `cargo xtask identify`: fit the model's free parameters to measured strains.
 //!
-//! Writes DIR/identification.json (parameters with their standard errors, RMSE of the swarm and of the refinement,
-//! seed, swarm settings and history, the data file with its hash and whether it is
-//! synthetic, measured and predicted strain per row, solver figures), DIR/identified_params.json
-//! (an `extensor-params/1` file every other command takes with `--params`) and the figure
-//! DIR/figures/strain_fit.{svg,png}.
+//! Writes DIR/identification.json (parameters with their standard errors and correlations,
+//! RMSE of the swarm and of the refinement, seed, swarm settings and history, the data file
+//! with its hash and whether it is synthetic, measured and predicted strain per row, solver
+//! figures), DIR/identified_params.json (an `extensor-params/1` file every other command
+//! takes with `--params`) and the figure DIR/figures/strain_fit.{svg,png}.
 
 use std::path::PathBuf;
 use std::process::ExitCode;

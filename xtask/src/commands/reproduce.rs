@@ -498,7 +498,7 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
             "parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
             "f_relative": 1e-4,
             "area_relative": 1e-5,
-            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it"
+            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5 at the same parameters, but up to ~2e-4 through the identified parameters it also moves: see results/golden/README.md) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it"
         },
         "parameters": parameters,
         "anova": f_values,
