@@ -217,24 +217,19 @@ pub fn identify(
         .refine
         .enabled
         .then(|| refine::refine(problem, &swarm.best, &problem.experiment.refine));
-    let best = match &refinement {
-        Some(r) if r.cost <= swarm.best_cost => r.x.clone(),
-        _ => swarm.best.clone(),
-    };
+    let refined = refinement.as_ref().filter(|r| r.cost <= swarm.best_cost);
+    let best = refined.map_or_else(|| swarm.best.clone(), |r| r.x.clone());
     let prediction = problem
         .evaluate(&best, &mut problem.fresh_warm_starts())
         .map_err(|f| IdentifyError::IdentifiedPointFails {
             condition: f.condition,
             reason: f.reason,
         })?;
-    let uncertainty = refinement.as_ref().filter(|r| r.x == best).and_then(|r| {
-        let weighted: Vec<Vec<f64>> = r
-            .jacobian
-            .iter()
-            .zip(problem.weights())
-            .map(|(row, w)| row.iter().map(|v| w * v).collect())
-            .collect();
-        uncertainty::from_jacobian(&problem.residuals(&prediction.strains), &weighted)
+    let uncertainty = refined.and_then(|r| {
+        uncertainty::from_jacobian(
+            &problem.residuals(&prediction.strains),
+            &problem.weighted_jacobian(&r.jacobian),
+        )
     });
     Ok(Identification {
         params: problem.params(&best),

@@ -12,7 +12,7 @@ use extensor_model::network::{Loads, Model, Params, ScenePatch, assemble};
 use extensor_model::scene::Scene;
 use extensor_model::sensitivity::{SceneDirection, structure_strain};
 use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
-use nalgebra::{Point3, Vector3};
+use nalgebra::{DMatrix, Point3, Vector3};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -410,6 +410,14 @@ impl Problem {
     /// The residual weights (1/SD or 1).
     pub fn weights(&self) -> &[f64] {
         &self.weights
+    }
+
+    /// The Jacobian of the weighted residuals: `jac` (of the predicted strains, one row per
+    /// data row, as [`Problem::evaluate_with_jacobian`] gives it) with each row times its
+    /// weight.
+    pub fn weighted_jacobian(&self, jac: &[Vec<f64>]) -> DMatrix<f64> {
+        let n = jac.first().map_or(0, Vec::len);
+        DMatrix::from_fn(jac.len(), n, |i, k| self.weights[i] * jac[i][k])
     }
 
     /// The directions of the free parameters on `scene` (assembled from `model`): one per

@@ -18,7 +18,7 @@
 //! exceeds 1e16 (no step along which S decreases: a minimum to the Jacobian's accuracy), or
 //! after `max_iterations`.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use serde::Serialize;
 
 use crate::experiment::RefineSettings;
@@ -105,8 +105,7 @@ pub fn refine(problem: &Problem, start: &[f64], settings: &RefineSettings) -> Re
         for _ in 0..settings.max_iterations {
             iterations += 1;
             let r = DVector::from_vec(problem.residuals(&current.strains));
-            let w = problem.weights();
-            let j = DMatrix::from_fn(r.len(), n, |i, k| w[i] * jac[i][k]);
+            let j = problem.weighted_jacobian(&jac);
             let jtj = j.transpose() * &j;
             let g = j.transpose() * &r;
             let max_diag = (0..n).map(|k| jtj[(k, k)]).fold(0.0, f64::max).max(1e-300);

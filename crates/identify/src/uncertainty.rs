@@ -35,17 +35,15 @@ pub struct Uncertainty {
 }
 
 /// The uncertainty of the fit whose weighted residuals are `residuals` and whose weighted
-/// Jacobian is `jacobian` (one row per residual, one column per parameter). `None` when
-/// there are no more residuals than parameters or when J^T J is singular (a parameter the
-/// data do not see, or two that they see only together).
-pub fn from_jacobian(residuals: &[f64], jacobian: &[Vec<f64>]) -> Option<Uncertainty> {
-    let n = residuals.len();
-    let p = jacobian.first().map_or(0, Vec::len);
-    if p == 0 || n <= p || jacobian.len() != n || jacobian.iter().any(|row| row.len() != p) {
+/// Jacobian is `j` (one row per residual, one column per parameter). `None` when there are
+/// no more residuals than parameters or when J^T J is singular (a parameter the data do not
+/// see, or two that they see only together).
+pub fn from_jacobian(residuals: &[f64], j: &DMatrix<f64>) -> Option<Uncertainty> {
+    let (n, p) = j.shape();
+    if p == 0 || n <= p || residuals.len() != n {
         return None;
     }
-    let j = DMatrix::from_fn(n, p, |i, k| jacobian[i][k]);
-    let jtj = j.transpose() * &j;
+    let jtj = j.transpose() * j;
     let inverse = jtj.cholesky()?.inverse();
     let dof = n - p;
     let s2 = residuals.iter().map(|r| r * r).sum::<f64>() / dof as f64;
@@ -87,7 +85,7 @@ mod tests {
         let b = sxy / sxx;
         let a = my - b * mx;
         let residuals: Vec<f64> = x.iter().zip(&y).map(|(u, v)| a + b * u - v).collect();
-        let jacobian: Vec<Vec<f64>> = x.iter().map(|u| vec![1.0, *u]).collect();
+        let jacobian = DMatrix::from_fn(x.len(), 2, |i, k| if k == 0 { 1.0 } else { x[i] });
         let u = from_jacobian(&residuals, &jacobian).unwrap();
         let s2 = residuals.iter().map(|r| r * r).sum::<f64>() / (n - 2.0);
         let mx2 = x.iter().map(|v| v * v).sum::<f64>() / n;
@@ -110,9 +108,9 @@ mod tests {
     /// No figures without spare residuals or with a parameter the data cannot see.
     #[test]
     fn too_few_residuals_or_a_blind_parameter_give_none() {
-        assert!(from_jacobian(&[0.1, 0.2], &[vec![1.0, 0.0], vec![0.0, 1.0]]).is_none());
-        let blind: Vec<Vec<f64>> = (0..4).map(|i| vec![i as f64, 0.0]).collect();
+        assert!(from_jacobian(&[0.1, 0.2], &DMatrix::identity(2, 2)).is_none());
+        let blind = DMatrix::from_fn(4, 2, |i, k| if k == 0 { i as f64 } else { 0.0 });
         assert!(from_jacobian(&[0.1, -0.1, 0.2, 0.0], &blind).is_none());
-        assert!(from_jacobian(&[], &[]).is_none());
+        assert!(from_jacobian(&[], &DMatrix::zeros(0, 0)).is_none());
     }
 }
