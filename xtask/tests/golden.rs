@@ -80,6 +80,25 @@ fn the_reduced_study_matches_its_golden_numbers() {
         u["degrees_of_freedom"].as_u64(),
         Some(id["data"]["rows"].as_u64().unwrap() - params.len() as u64)
     );
+    // The committed file allows each F value the change that its parameters' standard
+    // errors can make: finite and positive (every F value depends on the tendons' stiffness),
+    // and, since a standard error is at most ~5e-4 of its parameter (a pulley radius of 2.5
+    // mm to 1.4e-5 mm, a rest length of tens of mm to 6e-5 mm), well under a percent of F.
+    let committed: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("results/golden/ci.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        committed["tolerances"]["f_parameter_standard_errors"].as_f64(),
+        committed["tolerances"]["parameter_standard_errors"].as_f64()
+    );
+    for row in committed["anova"].as_array().unwrap() {
+        let c = row["change_per_standard_error"]
+            .as_f64()
+            .unwrap_or(f64::NAN);
+        let f = row["f"].as_f64().unwrap();
+        assert!(c.is_finite() && c > 0.0 && c < 1e-2 * f, "{row}");
+    }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("| standard error |"), "{report}");
     let _ = std::fs::remove_dir_all(&out);

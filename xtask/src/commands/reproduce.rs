@@ -357,6 +357,10 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     let golden_path = paths::in_repo(&exp.golden);
     if a.update_golden {
         let mut g = golden.clone();
+        let changes = f_change_per_standard_error(&out, &id_inputs, &mc_exp, &golden)?;
+        for (row, c) in g["anova"].as_array_mut().into_iter().flatten().zip(changes) {
+            row["change_per_standard_error"] = json!(c);
+        }
         g["how_made"] = json!(format!(
             "cargo xtask reproduce-paper --experiment {} --update-golden, at revision {rev}",
             exp.golden
@@ -474,13 +478,7 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
         .flatten()
         .map(|p| json!({"name": p["name"], "value": p["value"], "standard_error": p["standard_error"]}))
         .collect();
-    let f_values: Vec<Value> = anova["rows"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter(|r| r["f"].is_number())
-        .map(|r| json!({"load_n": r["load_n"], "term": r["term"], "df": r["df"], "f": r["f"]}))
-        .collect();
+    let f_values = f_rows(&anova);
     let hulls: Vec<Value> = areas["records"]
         .as_array()
         .into_iter()
@@ -497,14 +495,157 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
             "parameter_relative": 1e-4,
             "parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
             "f_relative": 1e-4,
+            "f_parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
             "area_relative": 1e-5,
-            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5 at the same parameters, but up to ~2e-4 through the identified parameters it also moves: see results/golden/README.md) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it"
+            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5 at the same parameters, but up to ~2e-4 through the identified parameters it also moves: see results/golden/README.md) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it, and an F value by the larger of its relative bound and `f_parameter_standard_errors` of its `change_per_standard_error` (written by --update-golden: the sum over the parameters of |dF/dp| times p's standard error, by forward differences of the Monte Carlo and the statistics), the most the parameters moving within their own allowance can move it"
         },
         "parameters": parameters,
         "anova": f_values,
         "areas": hulls,
         "rmse": id["rmse"],
     }))
+}
+
+/// The ANOVA rows of `anova` (stats/anova.json) that have an F value, as the golden file
+/// records them.
+fn f_rows(anova: &Value) -> Vec<Value> {
+    anova["rows"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|r| r["f"].is_number())
+        .map(|r| json!({"load_n": r["load_n"], "term": r["term"], "df": r["df"], "f": r["f"]}))
+        .collect()
+}
+
+/// How many identified parameters' standard errors a step of the finite differences in
+/// [`f_standard_errors`] is: large enough that each F value moves far beyond the 1e-6 N
+/// floor of the solves it comes from (which moves it by ~1e-5 relative), small enough that F
+/// is linear over it (a few 1e-3 relative).
+const F_DIFFERENCE_STEP: f64 = 10.0;
+
+/// How far each F value of `golden` (in its order) can move when every identified parameter
+/// moves by one of its standard errors, each in the direction that moves it most: the sum
+/// over the parameters of |dF/dp| times p's standard error (linearised, the same box the
+/// parameter check allows, scaled). The derivatives are forward differences: the Monte Carlo
+/// (the same seeds, so the same perturbations of each set) and the statistics rerun with one
+/// parameter moved by [`F_DIFFERENCE_STEP`] of its standard errors, in a folder inside `out`
+/// that is removed afterwards. It is the box, not the covariance's ellipsoid (the delta
+/// method), because a change of path does not move the parameters as the linearised
+/// covariance says: on the synthetic target its floor is the solver's, not noise, and the
+/// relinearised step model moved two parameters correlated at r = -0.94 by ~2 standard
+/// errors each the same way, which that covariance puts many SDs out. Seven parameters cost
+/// seven Monte Carlo runs, so only `--update-golden` calls it.
+fn f_change_per_standard_error(
+    out: &Path,
+    id_inputs: &super::identify::Inputs,
+    mc_exp: &Path,
+    golden: &Value,
+) -> Res<Vec<f64>> {
+    let id = read(&out.join("identification.json"))?;
+    let names = id_inputs.experiment.names();
+    let params = id["parameters"].as_array().cloned().unwrap_or_default();
+    let got: Vec<String> = params
+        .iter()
+        .map(|p| p["name"].as_str().unwrap_or("?").to_string())
+        .collect();
+    if got != names {
+        return Err(format!(
+            "identification.json's parameters {got:?} are not the experiment's {names:?}"
+        )
+        .into());
+    }
+    let x: Vec<f64> = params
+        .iter()
+        .map(|p| p["value"].as_f64().unwrap_or(f64::NAN))
+        .collect();
+    let se: Vec<f64> = params
+        .iter()
+        .map(|p| p["standard_error"].as_f64().unwrap_or(f64::NAN))
+        .collect();
+    if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(format!(
+            "{}: the F values' allowance needs every parameter's standard error, which this \
+             identification does not have",
+            out.join("identification.json").display()
+        )
+        .into());
+    }
+    let base_f: Vec<f64> = golden["anova"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|r| r["f"].as_f64().unwrap_or(f64::NAN))
+        .collect();
+    let base_model = id_inputs.base.apply(&id_inputs.model, "base parameters")?;
+    let scratch = out.join(".golden-differences");
+    let result = (|| -> Res<Vec<Vec<f64>>> {
+        let mut gradients = Vec::new();
+        for i in 0..x.len() {
+            let h = F_DIFFERENCE_STEP * se[i];
+            let mut xi = x.clone();
+            xi[i] += h;
+            let dir = scratch.join(format!("{i}"));
+            std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            let params = extensor_identify::experiment::merge_params(
+                &id_inputs.base,
+                &id_inputs.experiment.to_params(&base_model, &xi),
+            );
+            let params_path = dir.join("identified_params.json");
+            extensor_model::files::write_atomically(
+                &params_path,
+                (serde_json::to_string_pretty(&params)? + "\n").as_bytes(),
+            )?;
+            eprintln!(
+                "golden: F values with {} moved by {F_DIFFERENCE_STEP} standard errors ({}/{})",
+                names[i],
+                i + 1,
+                x.len()
+            );
+            let o = super::montecarlo::execute(&MonteCarloArgs {
+                experiment: Some(mc_exp.to_path_buf()),
+                params: Some(params_path),
+                sets: None,
+                seed: None,
+                out: dir.clone(),
+                allow_failures: false,
+                shard: None,
+            })?;
+            if o.failures > 0 {
+                return Err(format!(
+                    "{} Monte Carlo solves failed with {} moved (see {})",
+                    o.failures,
+                    names[i],
+                    o.dir.display()
+                )
+                .into());
+            }
+            super::stats::execute(&dir)?;
+            let moved = f_rows(&read(&dir.join("stats/anova.json"))?);
+            if moved.len() != base_f.len() {
+                return Err(format!("{} moved: another number of F values", names[i]).into());
+            }
+            gradients.push(
+                moved
+                    .iter()
+                    .zip(&base_f)
+                    .map(|(r, f0)| (r["f"].as_f64().unwrap_or(f64::NAN) - f0) / h)
+                    .collect(),
+            );
+        }
+        Ok(gradients)
+    })();
+    let _ = std::fs::remove_dir_all(&scratch);
+    let gradients = result?;
+    Ok((0..base_f.len())
+        .map(|k| {
+            gradients
+                .iter()
+                .zip(&se)
+                .map(|(g, s)| (g[k] * s).abs())
+                .sum()
+        })
+        .collect())
 }
 
 /// How many of its standard errors (at the fit, as the golden file records them) an
@@ -567,12 +708,18 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
             0.0,
         );
     }
+    // Golden files from before the F values' allowance was recorded have neither key.
+    let f_per_se = committed["tolerances"]["f_parameter_standard_errors"]
+        .as_f64()
+        .unwrap_or(0.0);
     for (g, n) in ga.iter().zip(&na) {
+        let f = g["f"].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
+        let by_se = f_per_se * g["change_per_standard_error"].as_f64().unwrap_or(0.0) / f;
         cmp(
             format!("F of {} at {} N", g["term"], g["load_n"]),
             &g["f"],
             &n["f"],
-            tol("f_relative"),
+            tol("f_relative").max(by_se),
         );
     }
     let (gh, nh) = (list(committed, "areas"), list(now, "areas"));
@@ -947,6 +1094,19 @@ mod tests {
         assert!(
             d.len() == 1 && d[0].contains("tolerance 3.3e-3"),
             "3 standard errors of 0.1 about 90 are 3.3e-3 relative: {d:?}"
+        );
+        let mut with_f = g.clone();
+        with_f["tolerances"]["f_parameter_standard_errors"] = json!(5.0);
+        with_f["anova"][0]["change_per_standard_error"] = json!(0.1);
+        let mut inside = with_f.clone();
+        inside["anova"][0]["f"] = json!(185.0 + 0.49);
+        assert!(compare_golden(&with_f, &inside).is_empty());
+        let mut outside = with_f.clone();
+        outside["anova"][0]["f"] = json!(185.0 - 0.51);
+        let d = compare_golden(&with_f, &outside);
+        assert!(
+            d.len() == 1 && d[0].contains("tolerance 2.7e-3"),
+            "5 changes of 0.1 about 185 are 2.7e-3 relative: {d:?}"
         );
         let mut m = g.clone();
         m["areas"] = json!([]);
