@@ -530,12 +530,11 @@ const F_DIFFERENCE_STEP: f64 = 10.0;
 /// parameter check allows, scaled). The derivatives are forward differences: the Monte Carlo
 /// (the same seeds, so the same perturbations of each set) and the statistics rerun with one
 /// parameter moved by [`F_DIFFERENCE_STEP`] of its standard errors, in a folder inside `out`
-/// that is removed afterwards. It is the box, not the covariance's ellipsoid (the delta
-/// method), because a change of path does not move the parameters as the linearised
-/// covariance says: on the synthetic target its floor is the solver's, not noise, and the
-/// relinearised step model moved two parameters correlated at r = -0.94 by ~2 standard
-/// errors each the same way, which that covariance puts many SDs out. Seven parameters cost
-/// seven Monte Carlo runs, so only `--update-golden` calls it.
+/// that is removed afterwards. It is that box and not the covariance's ellipsoid (the delta
+/// method) because the parameter check accepts every point of the box: any parameters it
+/// passes then move each F value by at most its allowance (to first order), so the two
+/// checks cannot disagree about one change of path. Seven parameters cost seven Monte Carlo
+/// runs, so only `--update-golden` calls it.
 fn f_change_per_standard_error(
     out: &Path,
     id_inputs: &super::identify::Inputs,
