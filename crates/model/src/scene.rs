@@ -174,6 +174,84 @@ pub struct Scene {
     pub solution: Option<SceneSolution>,
 }
 
+/// A scene document as [`Scene::read`] parses it: the scene, and the top-level entries that
+/// are not [`Scene::KEYS`] (kept to be written back), in one pass over the text. The
+/// scene's fields are read as its derived `Deserialize` reads them (the same types, the same
+/// defaults for `joints`, `fingertip` and `solution`, the same errors for a missing or
+/// repeated key), so only where the other keys go differs: a scan of the text for them after
+/// the typed parse took 0.4 of the 1.7 ms that reading a 456-node scene took.
+struct SceneDocument {
+    scene: Scene,
+    extra: serde_json::Map<String, serde_json::Value>,
+}
+
+impl<'de> Deserialize<'de> for SceneDocument {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(SceneDocumentVisitor)
+    }
+}
+
+struct SceneDocumentVisitor;
+
+impl<'de> serde::de::Visitor<'de> for SceneDocumentVisitor {
+    type Value = SceneDocument;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("struct Scene")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> Result<SceneDocument, A::Error> {
+        use serde::de::Error;
+        let (mut schema, mut kappa, mut nodes, mut elements) = (None, None, None, None);
+        let (mut obstacles, mut contacts, mut loads, mut joints) = (None, None, None, None);
+        let (mut fingertip, mut solution) = (None, None);
+        let mut extra = serde_json::Map::new();
+        // A repeated key is refused before its value is parsed, as the derived impl does.
+        macro_rules! field {
+            ($slot:ident) => {{
+                if $slot.is_some() {
+                    return Err(A::Error::duplicate_field(stringify!($slot)));
+                }
+                $slot = Some(map.next_value()?);
+            }};
+        }
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "schema" => field!(schema),
+                "kappa" => field!(kappa),
+                "nodes" => field!(nodes),
+                "elements" => field!(elements),
+                "obstacles" => field!(obstacles),
+                "contacts" => field!(contacts),
+                "loads" => field!(loads),
+                "joints" => field!(joints),
+                "fingertip" => field!(fingertip),
+                "solution" => field!(solution),
+                _ => {
+                    let value = map.next_value()?;
+                    extra.insert(key, value);
+                }
+            }
+        }
+        let scene = Scene {
+            schema: schema.ok_or_else(|| A::Error::missing_field("schema"))?,
+            kappa: kappa.ok_or_else(|| A::Error::missing_field("kappa"))?,
+            nodes: nodes.ok_or_else(|| A::Error::missing_field("nodes"))?,
+            elements: elements.ok_or_else(|| A::Error::missing_field("elements"))?,
+            obstacles: obstacles.ok_or_else(|| A::Error::missing_field("obstacles"))?,
+            contacts: contacts.ok_or_else(|| A::Error::missing_field("contacts"))?,
+            loads: loads.ok_or_else(|| A::Error::missing_field("loads"))?,
+            joints: joints.unwrap_or_default(),
+            fingertip: fingertip.unwrap_or_default(),
+            solution: solution.unwrap_or_default(),
+        };
+        Ok(SceneDocument { scene, extra })
+    }
+}
+
 impl Scene {
     /// The schema name this crate reads and writes.
     pub const SCHEMA: &'static str = "extensor-scene/1";
@@ -197,23 +275,9 @@ impl Scene {
     pub fn read(path: &Path) -> Result<(Scene, serde_json::Value), ModelError> {
         let file = path.display().to_string();
         let text = read_text(path)?;
-        let scene: Scene = parse_json_typed(&text, &file)?;
+        let SceneDocument { scene, extra } = parse_json_typed(&text, &file)?;
         scene.validate(&file)?;
-        Ok((scene, Self::extra_keys(&text, &file)?))
-    }
-
-    /// The top-level keys of the JSON object `text` (already parsed as a scene) that are
-    /// not [`Scene::KEYS`], with their values: a scan of the document that parses only
-    /// those values.
-    fn extra_keys(text: &str, file: &str) -> Result<serde_json::Value, ModelError> {
-        let mut extra = serde_json::Map::new();
-        for (key, value) in crate::json::scan::top_level_entries(text).unwrap_or_default() {
-            let key: String = parse_json_typed(key, file)?;
-            if !Self::KEYS.contains(&key.as_str()) {
-                extra.insert(key, parse_json_typed(value, file)?);
-            }
-        }
-        Ok(serde_json::Value::Object(extra))
+        Ok((scene, serde_json::Value::Object(extra)))
     }
 
     /// Parses and validates a scene from JSON text.

@@ -1,9 +1,7 @@
-//! JSON in and out: parsing with errors that say where and why ([`parse_json`]), the layout
-//! of the JSON this crate writes (`layout`) and a scan of a document's top-level entries
-//! (`scan`).
+//! JSON in and out: parsing with errors that say where and why ([`parse_json`]) and the
+//! layout of the JSON this crate writes (`layout`).
 
 pub(crate) mod layout;
-pub(crate) mod scan;
 
 use crate::error::ModelError;
 use crate::files::read_text;

@@ -194,3 +194,54 @@ fn bad_scenes_name_the_key() {
         assert!(e.contains(key), "error {e:?} does not name {key}");
     }
 }
+
+/// `Scene::read` parses a file in one pass that also keeps the keys a scene does not have;
+/// it must read the scene exactly as the derived parse (`Scene::from_json`) does: the same
+/// scene, and for bad input the same error, down to the key, line and column (an array
+/// aside, see below).
+#[test]
+fn a_scene_file_reads_as_the_derived_parse_and_keeps_other_keys() {
+    let good = {
+        let model = load(base_model()).unwrap();
+        let loads = [("EDC".to_string(), 2.9)].into_iter().collect();
+        extensor_model::network::assemble(&model, Default::default(), &loads).unwrap()
+    };
+    let dir = std::env::temp_dir().join(format!("extensor-read-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("scene.json");
+    let read = |text: &str| {
+        std::fs::write(&path, text).unwrap();
+        extensor_model::Scene::read(&path).map_err(|e| {
+            e.to_string()
+                .replace(&path.display().to_string(), "<scene>")
+        })
+    };
+    let mut v = serde_json::to_value(&good).unwrap();
+    v["provenance"] = serde_json::json!({"by": "a test", "seed": 7});
+    v["z_note"] = "kept".into();
+    let text = serde_json::to_string_pretty(&v).unwrap();
+    let (scene, extra) = read(&text).unwrap();
+    assert_eq!(scene, extensor_model::Scene::from_json(&text).unwrap());
+    assert_eq!(
+        extra,
+        serde_json::json!({"provenance": {"by": "a test", "seed": 7}, "z_note": "kept"})
+    );
+    let bad = [
+        text.replacen("\"kappa\"", "\"kappa\": 5.0,\n  \"kappa\"", 1),
+        text.replacen("\"nodes\"", "\"nodez\"", 1),
+        text.replacen("\"fixed\": true", "\"fixed\": 1", 1),
+        text.replacen("\"schema\": \"extensor-scene/1\"", "\"schema\": 3", 1),
+        text[..text.len() / 2].to_string(),
+    ];
+    for t in &bad {
+        let derived = extensor_model::Scene::from_json(t).unwrap_err().to_string();
+        assert_eq!(read(t).unwrap_err(), derived);
+    }
+    // The one difference: the derived parse would take the fields as an array, in order (a
+    // serde artefact no scene file uses); a file must hold an object.
+    assert_eq!(
+        read("[]").unwrap_err(),
+        "<scene>: invalid type: sequence, expected struct Scene at line 1 column 0"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
