@@ -358,6 +358,18 @@ impl Problem {
         self.experiment.free.iter().map(|p| p.bounds).collect()
     }
 
+    /// Which parameters of `x` lie exactly on one of their bounds. The refinement projects
+    /// its steps onto the bounds, so a parameter that the data push past one is held there
+    /// exactly; its standard error is then the cost's curvature at the bound, not a spread.
+    pub fn at_bounds(&self, x: &[f64]) -> Vec<bool> {
+        self.experiment
+            .free
+            .iter()
+            .zip(x)
+            .map(|(p, v)| p.bounds.contains(v))
+            .collect()
+    }
+
     /// The parameter overrides of `x` for the model file (the base overrides included).
     pub fn params(&self, x: &[f64]) -> Params {
         merge_params(&self.base, &self.experiment.to_params(&self.base_model, x))

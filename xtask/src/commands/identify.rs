@@ -284,6 +284,7 @@ fn summary(
     let exp = &problem.experiment;
     let nominal = exp.nominal(&problem.base_model);
     let uncertainty = id.uncertainty.as_ref();
+    let at_bound = problem.at_bounds(&id.best);
     let parameters: Vec<serde_json::Value> = exp
         .free
         .iter()
@@ -298,9 +299,7 @@ fn summary(
                 "unit": fp.unit(),
                 "value": id.best[k],
                 "standard_error": uncertainty.map(|u| u.standard_errors[k]),
-                // The refinement projects onto the bounds, so a bound is met exactly; there
-                // the standard error is the cost's curvature, not a spread.
-                "at_bound": fp.bounds.contains(&id.best[k]),
+                "at_bound": at_bound[k],
                 "swarm_value": id.swarm.best[k],
                 "nominal": nominal[k],
                 "bounds": fp.bounds,
