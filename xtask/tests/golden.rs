@@ -99,6 +99,20 @@ fn the_reduced_study_matches_its_golden_numbers() {
         let f = row["f"].as_f64().unwrap();
         assert!(c.is_finite() && c > 0.0 && c < 1e-2 * f, "{row}");
     }
+    // And each hull area (every one depends on the tendons' stiffness and paths).
+    assert_eq!(
+        committed["tolerances"]["area_parameter_standard_errors"].as_f64(),
+        committed["tolerances"]["parameter_standard_errors"].as_f64()
+    );
+    for row in committed["areas"].as_array().unwrap() {
+        for key in ["tendon", "fingertip"] {
+            let c = row[format!("{key}_change_per_standard_error")]
+                .as_f64()
+                .unwrap_or(f64::NAN);
+            let a = row[format!("{key}_area_n2")].as_f64().unwrap();
+            assert!(c.is_finite() && c >= 0.0 && c < 1e-2 * a, "{key}: {row}");
+        }
+    }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("| standard error |"), "{report}");
     let _ = std::fs::remove_dir_all(&out);

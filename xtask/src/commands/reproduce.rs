@@ -357,9 +357,15 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     let golden_path = paths::in_repo(&exp.golden);
     if a.update_golden {
         let mut g = golden.clone();
-        let changes = f_change_per_standard_error(&out, &id_inputs, &mc_exp, &golden)?;
-        for (row, c) in g["anova"].as_array_mut().into_iter().flatten().zip(changes) {
-            row["change_per_standard_error"] = json!(c);
+        let changes =
+            changes_per_standard_error(&out, &id_inputs, &mc_exp, &feasible_exp, &golden)?;
+        let mut changes = changes.into_iter();
+        for row in g["anova"].as_array_mut().into_iter().flatten() {
+            row["change_per_standard_error"] = json!(changes.next());
+        }
+        for row in g["areas"].as_array_mut().into_iter().flatten() {
+            row["tendon_change_per_standard_error"] = json!(changes.next());
+            row["fingertip_change_per_standard_error"] = json!(changes.next());
         }
         g["how_made"] = json!(format!(
             "cargo xtask reproduce-paper --experiment {} --update-golden, at revision {rev}",
@@ -479,15 +485,7 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
         .map(|p| json!({"name": p["name"], "value": p["value"], "standard_error": p["standard_error"]}))
         .collect();
     let f_values = f_rows(&anova);
-    let hulls: Vec<Value> = areas["records"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .map(|r| {
-            json!({"model": r["model"], "posture": r["posture"], "load_n": r["load_n"],
-                   "tendon_area_n2": r["tendon_area_n2"], "fingertip_area_n2": r["fingertip_area_n2"]})
-        })
-        .collect();
+    let hulls = hull_rows(&areas);
     Ok(json!({
         "schema": "extensor-golden/1",
         "experiment": exp.name,
@@ -496,8 +494,9 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
             "parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
             "f_relative": 1e-4,
             "f_parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
+            "area_parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
             "area_relative": 1e-5,
-            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5 at the same parameters, but up to ~2e-4 through the identified parameters it also moves: see results/golden/README.md) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it, and an F value by the larger of its relative bound and `f_parameter_standard_errors` of its `change_per_standard_error` (written by --update-golden: the sum over the parameters of |dF/dp| times p's standard error, by forward differences of the Monte Carlo and the statistics), the most the parameters moving within their own allowance can move it"
+            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5 at the same parameters, but up to ~2e-4 through the identified parameters it also moves: see results/golden/README.md) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it, and an F value or a hull area by the larger of its relative bound and `f_parameter_standard_errors` (`area_parameter_standard_errors`) of its `change_per_standard_error` (`tendon_`/`fingertip_change_per_standard_error`), written by --update-golden: the sum over the parameters of |dX/dp| times p's standard error, by forward differences of the Monte Carlo, the statistics and the feasible sets; the most the parameters moving within their own allowance can move it"
         },
         "parameters": parameters,
         "anova": f_values,
@@ -518,27 +517,55 @@ fn f_rows(anova: &Value) -> Vec<Value> {
         .collect()
 }
 
+/// The hull records of `areas` (feasible/areas.json), as the golden file records them.
+fn hull_rows(areas: &Value) -> Vec<Value> {
+    areas["records"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|r| {
+            json!({"model": r["model"], "posture": r["posture"], "load_n": r["load_n"],
+                   "tendon_area_n2": r["tendon_area_n2"], "fingertip_area_n2": r["fingertip_area_n2"]})
+        })
+        .collect()
+}
+
+/// The numbers of a golden record that the identified parameters move, in order: every F
+/// value, then each hull record's tendon and fingertip areas.
+fn parameter_dependent(golden: &Value) -> Vec<f64> {
+    let list = |k: &str| golden[k].as_array().cloned().unwrap_or_default();
+    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let mut out: Vec<f64> = list("anova").iter().map(|r| num(&r["f"])).collect();
+    for r in list("areas") {
+        out.push(num(&r["tendon_area_n2"]));
+        out.push(num(&r["fingertip_area_n2"]));
+    }
+    out
+}
+
 /// How many identified parameters' standard errors a step of the finite differences in
 /// [`f_standard_errors`] is: large enough that each F value moves far beyond the 1e-6 N
 /// floor of the solves it comes from (which moves it by ~1e-5 relative), small enough that F
 /// is linear over it (a few 1e-3 relative).
 const F_DIFFERENCE_STEP: f64 = 10.0;
 
-/// How far each F value of `golden` (in its order) can move when every identified parameter
-/// moves by one of its standard errors, each in the direction that moves it most: the sum
-/// over the parameters of |dF/dp| times p's standard error (linearised, the same box the
-/// parameter check allows, scaled). The derivatives are forward differences: the Monte Carlo
-/// (the same seeds, so the same perturbations of each set) and the statistics rerun with one
-/// parameter moved by [`F_DIFFERENCE_STEP`] of its standard errors, in a folder inside `out`
-/// that is removed afterwards. It is that box and not the covariance's ellipsoid (the delta
-/// method) because the parameter check accepts every point of the box: any parameters it
-/// passes then move each F value by at most its allowance (to first order), so the two
-/// checks cannot disagree about one change of path. Seven parameters cost seven Monte Carlo
-/// runs, so only `--update-golden` calls it.
-fn f_change_per_standard_error(
+/// How far each number of `golden` that the identified parameters move
+/// ([`parameter_dependent`]: the F values, then the hull areas) can move when every
+/// parameter moves by one of its standard errors, each in the direction that moves it most:
+/// the sum over the parameters of |dX/dp| times p's standard error (linearised, the same box
+/// the parameter check allows, scaled). The derivatives are forward differences: the Monte
+/// Carlo (the same seeds, so the same perturbations of each set), the statistics and the
+/// nominal feasible sets rerun with one parameter moved by [`F_DIFFERENCE_STEP`] of its
+/// standard errors, in a folder inside `out` that is removed afterwards. It is that box and
+/// not the covariance's ellipsoid (the delta method) because the parameter check accepts
+/// every point of the box: any parameters it passes then move each number by at most its
+/// allowance (to first order), so the checks cannot disagree about one change of path.
+/// Seven parameters cost seven reruns of those stages, so only `--update-golden` calls it.
+fn changes_per_standard_error(
     out: &Path,
     id_inputs: &super::identify::Inputs,
     mc_exp: &Path,
+    feasible_exp: &Path,
     golden: &Value,
 ) -> Res<Vec<f64>> {
     let id = read(&out.join("identification.json"))?;
@@ -564,18 +591,13 @@ fn f_change_per_standard_error(
         .collect();
     if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
         return Err(format!(
-            "{}: the F values' allowance needs every parameter's standard error, which this \
+            "{}: the golden allowances need every parameter's standard error, which this \
              identification does not have",
             out.join("identification.json").display()
         )
         .into());
     }
-    let base_f: Vec<f64> = golden["anova"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .map(|r| r["f"].as_f64().unwrap_or(f64::NAN))
-        .collect();
+    let base_f = parameter_dependent(golden);
     let base_model = id_inputs.base.apply(&id_inputs.model, "base parameters")?;
     let scratch = out.join(".golden-differences");
     let result = (|| -> Res<Vec<Vec<f64>>> {
@@ -596,7 +618,7 @@ fn f_change_per_standard_error(
                 (serde_json::to_string_pretty(&params)? + "\n").as_bytes(),
             )?;
             eprintln!(
-                "golden: F values with {} moved by {F_DIFFERENCE_STEP} standard errors ({}/{})",
+                "golden: F values and areas with {} moved by {F_DIFFERENCE_STEP} standard errors ({}/{})",
                 names[i],
                 i + 1,
                 x.len()
@@ -620,15 +642,33 @@ fn f_change_per_standard_error(
                 .into());
             }
             super::stats::execute(&dir)?;
-            let moved = f_rows(&read(&dir.join("stats/anova.json"))?);
+            let fs = super::feasible::execute(&super::feasible::FeasibleArgs {
+                params: Some(dir.join("identified_params.json")),
+                experiment: Some(feasible_exp.to_path_buf()),
+                out: dir.clone(),
+                sets: None,
+            })?;
+            if fs.records.iter().any(|r| !r.failed_patterns.is_empty()) {
+                return Err(format!(
+                    "feasible sets: a pattern did not solve with {} moved",
+                    names[i]
+                )
+                .into());
+            }
+            let moved = parameter_dependent(&json!({
+                "anova": f_rows(&read(&dir.join("stats/anova.json"))?),
+                "areas": hull_rows(&read(&dir.join("feasible/areas.json"))?),
+            }));
             if moved.len() != base_f.len() {
-                return Err(format!("{} moved: another number of F values", names[i]).into());
+                return Err(
+                    format!("{} moved: another number of F values or hulls", names[i]).into(),
+                );
             }
             gradients.push(
                 moved
                     .iter()
                     .zip(&base_f)
-                    .map(|(r, f0)| (r["f"].as_f64().unwrap_or(f64::NAN) - f0) / h)
+                    .map(|(x, x0)| (x - x0) / h)
                     .collect(),
             );
         }
@@ -730,20 +770,25 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
             0.0,
         );
     }
+    // Golden files from before the areas' allowance was recorded have neither key.
+    let area_per_se = committed["tolerances"]["area_parameter_standard_errors"]
+        .as_f64()
+        .unwrap_or(0.0);
     for (g, n) in gh.iter().zip(&nh) {
         let at = format!("{} {} {} N", g["model"], g["posture"], g["load_n"]);
-        cmp(
-            format!("tendon area, {at}"),
-            &g["tendon_area_n2"],
-            &n["tendon_area_n2"],
-            tol("area_relative"),
-        );
-        cmp(
-            format!("fingertip area, {at}"),
-            &g["fingertip_area_n2"],
-            &n["fingertip_area_n2"],
-            tol("area_relative"),
-        );
+        for key in ["tendon", "fingertip"] {
+            let area_key = format!("{key}_area_n2");
+            let area = g[&area_key].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
+            let change = g[format!("{key}_change_per_standard_error")]
+                .as_f64()
+                .unwrap_or(0.0);
+            cmp(
+                format!("{key} area, {at}"),
+                &g[&area_key],
+                &n[&area_key],
+                tol("area_relative").max(area_per_se * change / area),
+            );
+        }
     }
     out
 }
@@ -1106,6 +1151,18 @@ mod tests {
         assert!(
             d.len() == 1 && d[0].contains("tolerance 2.7e-3"),
             "5 changes of 0.1 about 185 are 2.7e-3 relative: {d:?}"
+        );
+        let mut with_area = g.clone();
+        with_area["tolerances"]["area_parameter_standard_errors"] = json!(5.0);
+        with_area["areas"][0]["tendon_change_per_standard_error"] = json!(0.001);
+        let mut inside = with_area.clone();
+        inside["areas"][0]["tendon_area_n2"] = json!(19.1 + 0.0049);
+        assert!(compare_golden(&with_area, &inside).is_empty());
+        inside["areas"][0]["fingertip_area_n2"] = json!(0.9 + 0.0049);
+        let d = compare_golden(&with_area, &inside);
+        assert!(
+            d.len() == 1 && d[0].contains("fingertip area") && d[0].contains("tolerance 1.0e-5"),
+            "the fingertip area has no allowance of its own: {d:?}"
         );
         let mut m = g.clone();
         m["areas"] = json!([]);
