@@ -359,7 +359,13 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         let mut g = golden.clone();
         let changes =
             changes_per_standard_error(&out, &id_inputs, &mc_exp, &feasible_exp, &golden)?;
-        let mut changes = changes.into_iter();
+        if changes.is_none() {
+            eprintln!(
+                "golden: the identification has no standard errors (not refined?), so the F \
+                 values and areas get their relative bounds alone"
+            );
+        }
+        let mut changes = changes.into_iter().flatten();
         for row in g["anova"].as_array_mut().into_iter().flatten() {
             row["change_per_standard_error"] = json!(changes.next());
         }
@@ -561,13 +567,14 @@ const F_DIFFERENCE_STEP: f64 = 10.0;
 /// every point of the box: any parameters it passes then move each number by at most its
 /// allowance (to first order), so the checks cannot disagree about one change of path.
 /// Seven parameters cost seven reruns of those stages, so only `--update-golden` calls it.
+/// `None` when the identification has no standard errors (an unrefined one).
 fn changes_per_standard_error(
     out: &Path,
     id_inputs: &super::identify::Inputs,
     mc_exp: &Path,
     feasible_exp: &Path,
     golden: &Value,
-) -> Res<Vec<f64>> {
+) -> Res<Option<Vec<f64>>> {
     let id = read(&out.join("identification.json"))?;
     let names = id_inputs.experiment.names();
     let params = id["parameters"].as_array().cloned().unwrap_or_default();
@@ -590,12 +597,7 @@ fn changes_per_standard_error(
         .map(|p| p["standard_error"].as_f64().unwrap_or(f64::NAN))
         .collect();
     if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(format!(
-            "{}: the golden allowances need every parameter's standard error, which this \
-             identification does not have",
-            out.join("identification.json").display()
-        )
-        .into());
+        return Ok(None);
     }
     let base_f = parameter_dependent(golden);
     let base_model = id_inputs.base.apply(&id_inputs.model, "base parameters")?;
@@ -676,15 +678,17 @@ fn changes_per_standard_error(
     })();
     let _ = std::fs::remove_dir_all(&scratch);
     let gradients = result?;
-    Ok((0..base_f.len())
-        .map(|k| {
-            gradients
-                .iter()
-                .zip(&se)
-                .map(|(g, s)| (g[k] * s).abs())
-                .sum()
-        })
-        .collect())
+    Ok(Some(
+        (0..base_f.len())
+            .map(|k| {
+                gradients
+                    .iter()
+                    .zip(&se)
+                    .map(|(g, s)| (g[k] * s).abs())
+                    .sum()
+            })
+            .collect(),
+    ))
 }
 
 /// How many of its standard errors (at the fit, as the golden file records them) an
