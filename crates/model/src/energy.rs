@@ -37,12 +37,12 @@ pub struct Element {
 }
 
 /// A contact pair on a free node.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
     /// Free index of the node.
     pub node: usize,
-    /// The obstacle's shape (global).
-    pub shape: CompiledShape,
+    /// Index of the obstacle in [`System::shapes`] (the scene's obstacle order).
+    pub obstacle: usize,
 }
 
 /// A muscle load on a free node.
@@ -67,6 +67,10 @@ pub struct System {
     pub node_of_free: Vec<usize>,
     /// Elements, in scene order (elements between two fixed nodes included; they are constant).
     pub elements: Vec<Element>,
+    /// Every obstacle of the scene, compiled, in its order. A contact holds an index into
+    /// it rather than a copy: the full model's 8,472 pairs then take 135 instead of 678 KB,
+    /// which a solve allocates and every energy evaluation reads.
+    pub shapes: Vec<CompiledShape>,
     /// Contacts on free nodes.
     pub contacts: Vec<Contact>,
     /// Loads.
@@ -114,7 +118,7 @@ impl System {
             .filter_map(|&[n, o]| {
                 free_of_node[n].map(|f| Contact {
                     node: f,
-                    shape: shapes[o],
+                    obstacle: o,
                 })
             })
             .collect();
@@ -132,6 +136,7 @@ impl System {
             free_of_node,
             node_of_free,
             elements,
+            shapes,
             contacts,
             loads,
         }
@@ -154,6 +159,7 @@ impl System {
             .collect();
         let mut contacts = self.contacts.iter();
         self.kappa.to_bits() == scene.kappa.to_bits()
+            && self.shapes == shapes
             && self.free_of_node.len() == scene.nodes.len()
             && scene
                 .nodes
@@ -182,9 +188,15 @@ impl System {
                 .all(|(f, o)| {
                     contacts
                         .next()
-                        .is_some_and(|c| c.node == f && c.shape == shapes[o])
+                        .is_some_and(|c| c.node == f && c.obstacle == o)
                 })
             && contacts.next().is_none()
+    }
+
+    /// The compiled shape of contact `c`'s obstacle.
+    #[inline]
+    pub fn shape(&self, c: &Contact) -> &CompiledShape {
+        &self.shapes[c.obstacle]
     }
 
     /// Number of free nodes.
@@ -238,7 +250,7 @@ impl System {
             }
         }
         self.for_each_contact(contacts, |c| {
-            if let Some(p) = c.shape.penetration(&x[c.node]) {
+            if let Some(p) = self.shape(c).penetration(&x[c.node]) {
                 e += 0.5 * self.kappa * p.depth * p.depth;
             }
         });
@@ -277,7 +289,7 @@ impl System {
             }
         }
         self.for_each_contact(contacts, |c| {
-            if let Some(p) = c.shape.penetration(&x[c.node]) {
+            if let Some(p) = self.shape(c).penetration(&x[c.node]) {
                 g[c.node] -= p.normal * (self.kappa * p.depth);
             }
         });
@@ -346,7 +358,7 @@ impl System {
             ContactCurvature::Exact | ContactCurvature::Dropped => {
                 let exact = contact == ContactCurvature::Exact;
                 self.for_each_contact(contacts, |c| {
-                    if let Some(p) = c.shape.penetration(&x[c.node]) {
+                    if let Some(p) = self.shape(c).penetration(&x[c.node]) {
                         sink.diagonal(c.node, &p.hessian(self.kappa, exact));
                     }
                 });
@@ -359,7 +371,7 @@ impl System {
                 let mut own = own.expect("allocated for Convexified");
                 let mut curvature = vec![Matrix3::zeros(); self.n_free()];
                 self.for_each_contact(contacts, |c| {
-                    if let Some(p) = c.shape.penetration(&x[c.node]) {
+                    if let Some(p) = self.shape(c).penetration(&x[c.node]) {
                         let normal = p.hessian(self.kappa, false);
                         own[c.node] += normal;
                         curvature[c.node] += p.hessian(self.kappa, true) - normal;
@@ -427,7 +439,7 @@ impl System {
             self.contacts
                 .iter()
                 .enumerate()
-                .filter(|(_, c)| c.shape.within(&x[c.node], reach))
+                .filter(|(_, c)| self.shape(c).within(&x[c.node], reach))
                 .map(|(i, _)| i as u32),
         );
     }

@@ -123,7 +123,7 @@ fn second_order_correction(
 ) {
     for c in contacts.iter().filter(|c| c.closed) {
         let predicted = c.depth - alpha * c.normal.dot(&dir[c.node]);
-        let shape = &system.contacts[c.index].shape;
+        let shape = system.shape(&system.contacts[c.index]);
         if let Some((depth, normal)) = shape.signed_depth(&trial[c.node], f64::INFINITY)
             && depth < predicted
         {
@@ -265,7 +265,7 @@ impl Newton {
         self.contacts.clear();
         for &index in &self.near {
             let c = &system.contacts[index as usize];
-            let (gap, depth) = c.shape.clearance_and_depth(&x[c.node], reach);
+            let (gap, depth) = system.shape(c).clearance_and_depth(&x[c.node], reach);
             self.clearances.push((index, gap));
             if gap <= CLEARANCE_MARGIN {
                 self.touching.push(index);
@@ -664,7 +664,11 @@ mod tests {
             free_of_node: vec![Some(0)],
             node_of_free: vec![0],
             elements: Vec::new(),
-            contacts: vec![Contact { node: 0, shape }],
+            shapes: vec![shape],
+            contacts: vec![Contact {
+                node: 0,
+                obstacle: 0,
+            }],
             loads: Vec::new(),
         };
         let x = Point3::new(0.0, 4.99, 0.0);

@@ -549,6 +549,7 @@ mod tests {
             free_of_node: (0..n).map(Some).collect(),
             node_of_free: (0..n).collect(),
             elements,
+            shapes: Vec::new(),
             contacts: Vec::new(),
             loads: Vec::new(),
         }
