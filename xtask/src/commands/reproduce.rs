@@ -550,9 +550,9 @@ fn parameter_dependent(golden: &Value) -> Vec<f64> {
 }
 
 /// How many identified parameters' standard errors a step of the finite differences in
-/// [`f_standard_errors`] is: large enough that each F value moves far beyond the 1e-6 N
-/// floor of the solves it comes from (which moves it by ~1e-5 relative), small enough that F
-/// is linear over it (a few 1e-3 relative).
+/// [`changes_per_standard_error`] is: large enough that each F value and area moves well
+/// beyond what the 1e-6 N floor of the solves it comes from moves it (~1e-5 relative for F,
+/// ~1e-6 for an area), small enough that it is linear over the step (a few 1e-3 relative).
 const F_DIFFERENCE_STEP: f64 = 10.0;
 
 /// How far each number of `golden` that the identified parameters move
@@ -562,12 +562,13 @@ const F_DIFFERENCE_STEP: f64 = 10.0;
 /// the parameter check allows, scaled). The derivatives are forward differences: the Monte
 /// Carlo (the same seeds, so the same perturbations of each set), the statistics and the
 /// nominal feasible sets rerun with one parameter moved by [`F_DIFFERENCE_STEP`] of its
-/// standard errors, in a folder inside `out` that is removed afterwards. It is that box and
-/// not the covariance's ellipsoid (the delta method) because the parameter check accepts
-/// every point of the box: any parameters it passes then move each number by at most its
-/// allowance (to first order), so the checks cannot disagree about one change of path.
-/// Seven parameters cost seven reruns of those stages, so only `--update-golden` calls it.
-/// `None` when the identification has no standard errors (an unrefined one).
+/// standard errors, in a folder inside `out` that is removed afterwards (kept, and named in
+/// the error, when a rerun fails). It is that box and not the covariance's ellipsoid (the
+/// delta method) because the parameter check accepts every point of the box: any
+/// parameters it passes then move each number by at most its allowance (to first order), so
+/// the checks cannot disagree about one change of path. Seven parameters cost seven reruns
+/// of those stages, so only `--update-golden` calls it. `None` when the identification has
+/// no standard errors (an unrefined one).
 fn changes_per_standard_error(
     out: &Path,
     id_inputs: &super::identify::Inputs,
@@ -676,8 +677,19 @@ fn changes_per_standard_error(
         }
         Ok(gradients)
     })();
-    let _ = std::fs::remove_dir_all(&scratch);
-    let gradients = result?;
+    let gradients = match result {
+        Ok(g) => {
+            let _ = std::fs::remove_dir_all(&scratch);
+            g
+        }
+        Err(e) => {
+            return Err(format!(
+                "golden allowances: {e}; the reruns are kept in {} (remove it when done)",
+                scratch.display()
+            )
+            .into());
+        }
+    };
     Ok(Some(
         (0..base_f.len())
             .map(|k| {
