@@ -350,6 +350,13 @@ impl IdentifyExperiment {
         p
     }
 
+    /// The whole parameter file of `x`: `base` (the overrides the experiment starts from)
+    /// with [`IdentifyExperiment::to_params`] of `x` on top, relative to `base_model`, the
+    /// model with `base` applied. What an identification writes as identified_params.json.
+    pub fn params_at(&self, base: &Params, base_model: &Model, x: &[f64]) -> Params {
+        merge_params(base, &self.to_params(base_model, x))
+    }
+
     /// The vector that `params` stands for, relative to `model`: the inverse of
     /// [`IdentifyExperiment::to_params`], read off `model` with `params` applied (so a
     /// pre-strain or a structure-wide override counts too). A tied parameter takes the mean

@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use crate::data::StrainData;
 use crate::error::IdentifyError;
-use crate::experiment::{FreeKind, IdentifyExperiment, merge_params};
+use crate::experiment::{FreeKind, IdentifyExperiment};
 
 /// Checks that the restricted model `base_model` (the strings some loaded muscle of
 /// `active` reaches) still holds every structure the data measure and every target of the
@@ -372,7 +372,7 @@ impl Problem {
 
     /// The parameter overrides of `x` for the model file (the base overrides included).
     pub fn params(&self, x: &[f64]) -> Params {
-        merge_params(&self.base, &self.experiment.to_params(&self.base_model, x))
+        self.experiment.params_at(&self.base, &self.base_model, x)
     }
 
     /// The model at `x`.

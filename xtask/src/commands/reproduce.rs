@@ -553,7 +553,7 @@ fn parameter_dependent(golden: &Value) -> Vec<f64> {
 /// [`changes_per_standard_error`] is: large enough that each F value and area moves well
 /// beyond what the 1e-6 N floor of the solves it comes from moves it (~1e-5 relative for F,
 /// ~1e-6 for an area), small enough that it is linear over the step (a few 1e-3 relative).
-const F_DIFFERENCE_STEP: f64 = 10.0;
+const DIFFERENCE_STEP: f64 = 10.0;
 
 /// How far each number of `golden` that the identified parameters move
 /// ([`parameter_dependent`]: the F values, then the hull areas) can move when every
@@ -561,7 +561,7 @@ const F_DIFFERENCE_STEP: f64 = 10.0;
 /// the sum over the parameters of |dX/dp| times p's standard error (linearised, the same box
 /// the parameter check allows, scaled). The derivatives are forward differences: the Monte
 /// Carlo (the same seeds, so the same perturbations of each set), the statistics and the
-/// nominal feasible sets rerun with one parameter moved by [`F_DIFFERENCE_STEP`] of its
+/// nominal feasible sets rerun with one parameter moved by [`DIFFERENCE_STEP`] of its
 /// standard errors, in a folder inside `out` that is removed afterwards (kept, and named in
 /// the error, when a rerun fails). It is that box and not the covariance's ellipsoid (the
 /// delta method) because the parameter check accepts every point of the box: any
@@ -576,12 +576,12 @@ fn changes_per_standard_error(
     feasible_exp: &Path,
     golden: &Value,
 ) -> Res<Option<Vec<f64>>> {
-    let id = read(&out.join("identification.json"))?;
+    // The parameters and standard errors golden_numbers took from identification.json.
+    let params = golden["parameters"].as_array().cloned().unwrap_or_default();
     let names = id_inputs.experiment.names();
-    let params = id["parameters"].as_array().cloned().unwrap_or_default();
-    let got: Vec<String> = params
+    let got: Vec<&str> = params
         .iter()
-        .map(|p| p["name"].as_str().unwrap_or("?").to_string())
+        .map(|p| p["name"].as_str().unwrap_or("?"))
         .collect();
     if got != names {
         return Err(format!(
@@ -589,14 +589,9 @@ fn changes_per_standard_error(
         )
         .into());
     }
-    let x: Vec<f64> = params
-        .iter()
-        .map(|p| p["value"].as_f64().unwrap_or(f64::NAN))
-        .collect();
-    let se: Vec<f64> = params
-        .iter()
-        .map(|p| p["standard_error"].as_f64().unwrap_or(f64::NAN))
-        .collect();
+    let value = |p: &Value, k: &str| p[k].as_f64().unwrap_or(f64::NAN);
+    let x: Vec<f64> = params.iter().map(|p| value(p, "value")).collect();
+    let se: Vec<f64> = params.iter().map(|p| value(p, "standard_error")).collect();
     if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
         return Ok(None);
     }
@@ -606,22 +601,21 @@ fn changes_per_standard_error(
     let result = (|| -> Res<Vec<Vec<f64>>> {
         let mut gradients = Vec::new();
         for i in 0..x.len() {
-            let h = F_DIFFERENCE_STEP * se[i];
+            let h = DIFFERENCE_STEP * se[i];
             let mut xi = x.clone();
             xi[i] += h;
             let dir = scratch.join(format!("{i}"));
             std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-            let params = extensor_identify::experiment::merge_params(
-                &id_inputs.base,
-                &id_inputs.experiment.to_params(&base_model, &xi),
-            );
+            let params = id_inputs
+                .experiment
+                .params_at(&id_inputs.base, &base_model, &xi);
             let params_path = dir.join("identified_params.json");
             extensor_model::files::write_atomically(
                 &params_path,
                 (serde_json::to_string_pretty(&params)? + "\n").as_bytes(),
             )?;
             eprintln!(
-                "golden: F values and areas with {} moved by {F_DIFFERENCE_STEP} standard errors ({}/{})",
+                "golden: F values and areas with {} moved by {DIFFERENCE_STEP} standard errors ({}/{})",
                 names[i],
                 i + 1,
                 x.len()
@@ -730,10 +724,14 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
         }
         _ => out.push(format!("  {what}: golden {a}, now {b}")),
     };
-    // A golden file from before the standard errors were recorded has neither key.
-    let per_se = committed["tolerances"]["parameter_standard_errors"]
-        .as_f64()
-        .unwrap_or(0.0);
+    // The larger of the relative bound `rel` and `per_se` (a tolerance key) times the change
+    // that `row` records under `change` (both missing, so 0, in golden files from before
+    // they were recorded), relative to `row[value]`.
+    let allowed = |rel: &str, per_se: &str, row: &Value, value: &str, change: &str| {
+        let per_se = committed["tolerances"][per_se].as_f64().unwrap_or(0.0);
+        let v = row[value].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
+        tol(rel).max(per_se * row[change].as_f64().unwrap_or(0.0) / v)
+    };
     let list = |v: &Value, k: &str| v[k].as_array().cloned().unwrap_or_default();
     let (gp, np) = (list(committed, "parameters"), list(now, "parameters"));
     if gp.len() != np.len() {
@@ -745,13 +743,17 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
         );
     }
     for (g, n) in gp.iter().zip(&np) {
-        let value = g["value"].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
-        let by_se = per_se * g["standard_error"].as_f64().unwrap_or(0.0) / value;
         cmp(
             format!("parameter {}", g["name"]),
             &g["value"],
             &n["value"],
-            tol("parameter_relative").max(by_se),
+            allowed(
+                "parameter_relative",
+                "parameter_standard_errors",
+                g,
+                "value",
+                "standard_error",
+            ),
         );
     }
     let (ga, na) = (list(committed, "anova"), list(now, "anova"));
@@ -763,18 +765,18 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
             0.0,
         );
     }
-    // Golden files from before the F values' allowance was recorded have neither key.
-    let f_per_se = committed["tolerances"]["f_parameter_standard_errors"]
-        .as_f64()
-        .unwrap_or(0.0);
     for (g, n) in ga.iter().zip(&na) {
-        let f = g["f"].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
-        let by_se = f_per_se * g["change_per_standard_error"].as_f64().unwrap_or(0.0) / f;
         cmp(
             format!("F of {} at {} N", g["term"], g["load_n"]),
             &g["f"],
             &n["f"],
-            tol("f_relative").max(by_se),
+            allowed(
+                "f_relative",
+                "f_parameter_standard_errors",
+                g,
+                "f",
+                "change_per_standard_error",
+            ),
         );
     }
     let (gh, nh) = (list(committed, "areas"), list(now, "areas"));
@@ -786,23 +788,21 @@ fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
             0.0,
         );
     }
-    // Golden files from before the areas' allowance was recorded have neither key.
-    let area_per_se = committed["tolerances"]["area_parameter_standard_errors"]
-        .as_f64()
-        .unwrap_or(0.0);
     for (g, n) in gh.iter().zip(&nh) {
         let at = format!("{} {} {} N", g["model"], g["posture"], g["load_n"]);
         for key in ["tendon", "fingertip"] {
-            let area_key = format!("{key}_area_n2");
-            let area = g[&area_key].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
-            let change = g[format!("{key}_change_per_standard_error")]
-                .as_f64()
-                .unwrap_or(0.0);
+            let area = format!("{key}_area_n2");
             cmp(
                 format!("{key} area, {at}"),
-                &g[&area_key],
-                &n[&area_key],
-                tol("area_relative").max(area_per_se * change / area),
+                &g[&area],
+                &n[&area],
+                allowed(
+                    "area_relative",
+                    "area_parameter_standard_errors",
+                    g,
+                    &area,
+                    &format!("{key}_change_per_standard_error"),
+                ),
             );
         }
     }
