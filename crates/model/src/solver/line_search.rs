@@ -1,8 +1,13 @@
 //! Backtracking line search with an Armijo test that stays meaningful at round-off level.
 //!
 //! Near convergence the energy changes by less than its rounding error (a 1e-6 N residual
-//! moves it by ~1e-12 N·mm), so a step whose energy change is lost in rounding is accepted
-//! when it lowers the residual instead.
+//! moves it by ~1e-12 N·mm), so when even the whole step predicts a decrease that rounding
+//! cannot resolve, a trial point whose energy change is lost in rounding is accepted when it
+//! lowers the residual instead. The whole step's prediction, not the trial's: a step cut
+//! far enough predicts nothing resolvable either, and judged so, steps of 1e-9 to 1e-17 mm,
+//! whose residuals differ from the last by rounding, were accepted one after another, and a
+//! cold solve of the full model stalled at 4.1e-4 N for 860 iterations (the shift, which
+//! only a rejected step raises, stayed put).
 
 use nalgebra::{Point3, Vector3};
 
@@ -52,6 +57,7 @@ pub fn backtrack(
     // Loads are measured relative to x, so e0 holds only the elastic and contact terms:
     // their rounding error bounds what an energy difference can resolve.
     let scale = e0.abs() + 1.0;
+    let unresolvable = (alpha0 * slope).abs() < 1e-12 * scale;
     let mut alpha = alpha0;
     let mut trial: Vec<Point3<f64>> = x.to_vec();
     for _ in 0..40 {
@@ -69,9 +75,9 @@ pub fn backtrack(
         if de <= ARMIJO * alpha * slope {
             return Some(trial);
         }
-        // The decrease predicted by the slope is below what rounding can resolve:
-        // judge the step by the residual instead.
-        if (alpha * slope).abs() < 1e-12 * scale && de.abs() < 1e-12 * scale {
+        // The decrease the whole step predicts is below what rounding can resolve: judge
+        // the step by the residual instead.
+        if unresolvable && de.abs() < 1e-12 * scale {
             system.gradient_in(&trial, grad_buf, which);
             if System::max_residual(grad_buf) < res0 {
                 return Some(trial);
@@ -96,4 +102,50 @@ pub fn backtrack(
         alpha = next;
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::energy::{Element, End};
+
+    /// A node held between two fixed nodes by taut strings (100 N/mm each, stretched
+    /// 0.1 mm), at its equilibrium: along +x the energy rises as 100 alpha^2 N·mm. Told that
+    /// the gradient there is (-1e-3, 0, 0) N, as a step model that misjudges a kink would
+    /// tell it, the search cuts the step until alpha < 2e-9, where neither the predicted nor
+    /// the actual energy change is resolvable against the energy (1 N·mm), and the true
+    /// residual (200 alpha N) is below the claimed 1e-3 N. Judged by the trial's own
+    /// prediction, that step of 1e-9 mm would be accepted; by the whole step's, which
+    /// rounding resolves, it is not, and the search reports that it found nothing.
+    #[test]
+    fn a_step_cut_to_nothing_is_not_accepted_by_its_residual() {
+        let element = |other: f64| Element {
+            a: End::Free(0),
+            b: End::Fixed(Point3::new(other, 0.0, 0.0)),
+            rest_length: 0.9,
+            stiffness: 100.0,
+        };
+        let system = System {
+            kappa: 1e3,
+            free_of_node: vec![Some(0)],
+            node_of_free: vec![0],
+            elements: vec![element(0.0), element(2.0)],
+            shapes: Vec::new(),
+            contacts: Vec::new(),
+            loads: Vec::new(),
+        };
+        let x = [Point3::new(1.0, 0.0, 0.0)];
+        let mut g = Vec::new();
+        system.gradient_in(&x, &mut g, Contacts::All);
+        assert!(System::max_residual(&g) < 1e-12, "x is the equilibrium");
+        let claimed = [Vector3::new(-1e-3, 0.0, 0.0)];
+        let dir = [Vector3::new(1.0, 0.0, 0.0)];
+        let trials = Trials {
+            correct: |_: f64, _: &mut [Point3<f64>]| {},
+            near: None,
+        };
+        let mut buf = Vec::new();
+        let step = backtrack(&system, &x, &claimed, &dir, 1.0, &mut buf, trials);
+        assert!(step.is_none(), "accepted {step:?}");
+    }
 }
