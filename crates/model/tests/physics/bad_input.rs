@@ -148,13 +148,16 @@ fn unknown_body_names_the_key() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The base model at its reference posture with the EDC pulling 2.9 N, as a scene.
+fn good_scene() -> extensor_model::Scene {
+    let model = load(base_model()).unwrap();
+    let loads = [("EDC".to_string(), 2.9)].into_iter().collect();
+    extensor_model::network::assemble(&model, Default::default(), &loads).unwrap()
+}
+
 #[test]
 fn bad_scenes_name_the_key() {
-    let good = {
-        let model = load(base_model()).unwrap();
-        let loads = [("EDC".to_string(), 2.9)].into_iter().collect();
-        extensor_model::network::assemble(&model, Default::default(), &loads).unwrap()
-    };
+    let good = good_scene();
     type Edit = Box<dyn Fn(&mut serde_json::Value)>;
     let cases: Vec<(Edit, &str)> = vec![
         (
@@ -201,11 +204,7 @@ fn bad_scenes_name_the_key() {
 /// aside, see below).
 #[test]
 fn a_scene_file_reads_as_the_derived_parse_and_keeps_other_keys() {
-    let good = {
-        let model = load(base_model()).unwrap();
-        let loads = [("EDC".to_string(), 2.9)].into_iter().collect();
-        extensor_model::network::assemble(&model, Default::default(), &loads).unwrap()
-    };
+    let good = good_scene();
     let dir = std::env::temp_dir().join(format!("extensor-read-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("scene.json");
