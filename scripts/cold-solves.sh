@@ -70,27 +70,27 @@ specs+=(
   "trivial 52,20,28 EDC=1.14,UI=2.70,RI=3.19,LU=2.17 1"
   "trivial 30,11,46 EDC=0.31,UI=3.41,RI=2.75,LU=0.30 1.78"
 )
-total_it=0
-total_ms=0
-failed=0
 i=0
 for spec in "${specs[@]}"; do
   read -r model posture muscles scale <<< "$spec"
   name=$(printf "%02d-%s-%s-%s" "$i" "$model" "$posture" "$scale")
   i=$((i + 1))
-  "$xtask" scene --model "$model" --posture "$posture" --muscles "$muscles" \
-    --element-scale "$scale" --out "$work/scene.json" > /dev/null 2>&1
-  if line=$("$xtask" solve "$work/scene.json" --out "$work/solved.json" 2>&1 | tail -n 1) &&
-    [[ $line =~ converged\ in\ ([0-9]+)\ iterations\ \(([0-9.]+)\ ms ]]; then
-    it=${BASH_REMATCH[1]}
-    ms=${BASH_REMATCH[2]}
-    total_it=$((total_it + it))
-    total_ms=$(awk -v a="$total_ms" -v b="$ms" 'BEGIN { print a + b }')
-    printf "%-36s %5d %8.1f\n" "$name" "$it" "$ms"
-  else
-    failed=$((failed + 1))
-    printf "%-36s FAILED: %s\n" "$name" "$line"
+  if ! err=$("$xtask" scene --model "$model" --posture "$posture" --muscles "$muscles" \
+    --element-scale "$scale" --out "$work/scene.json" 2>&1); then
+    echo "$name: $err" >&2
+    exit 1
   fi
-done
-printf "%-36s %5d %8.1f   (%d scenes, %d failed)\n" "total" "$total_it" "$total_ms" "$i" "$failed"
-[ "$failed" -eq 0 ]
+  line=$("$xtask" solve "$work/scene.json" --out "$work/solved.json" 2>&1 | tail -n 1) || true
+  if [[ $line =~ converged\ in\ ([0-9]+)\ iterations\ \(([0-9.]+)\ ms ]]; then
+    echo "$name ${BASH_REMATCH[1]} ${BASH_REMATCH[2]}"
+  else
+    echo "$name FAILED: $line"
+  fi
+done | awk '
+  $2 == "FAILED:" { failed++; print; next }
+  { printf "%-36s %5d %8.1f\n", $1, $2, $3; it += $2; ms += $3 }
+  END {
+    if (NR == 0) exit 1
+    printf "%-36s %5d %8.1f   (%d scenes, %d failed)\n", "total", it, ms, NR, failed
+    exit failed > 0
+  }'
