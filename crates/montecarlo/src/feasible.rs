@@ -4,13 +4,17 @@
 //! For n muscles each at 0 or at the load there are 2^n patterns, written as a string of
 //! 0/1 in the order of the muscles given (`"1011"`: the first, third and fourth on). The
 //! all-off pattern is the origin by definition: nothing pulls, every force is zero; it is
-//! not solved. The others are solved in Gray-code order starting from the all-on pattern, so
-//! that each one warm-starts from a neighbour with one muscle more or less (the all-on
-//! pattern is solved cold, or warm from a given start). When a muscle is off, the strings
-//! only it pulled go slack; their nodes are then held by nothing but the solver's small
-//! diagonal regularisation, which leaves them where the neighbouring pattern put them (they
-//! carry no force, so where they rest changes no read-out), and the residual of the other
-//! nodes decides convergence as always.
+//! not solved. The all-on pattern is solved first (cold, or warm from a given start); every
+//! other pattern warm-starts from its parent, the pattern with its first muscle that is off
+//! switched on ([`pattern_parent`]): one muscle apart, and the same start whatever order the
+//! patterns are solved in. (Where a model has two equilibria, the start picks one; a chain
+//! in which each pattern starts from the one solved before let the path pick it, and
+//! the trivial model in flexion then put pattern 0101 on another branch than 1101, 5.5e-4 N
+//! apart in the terminal tendon, though by that model's structure the EDC cannot move it.)
+//! When a muscle is off, the strings only it pulled go slack; their nodes are then held by
+//! nothing but the solver's small diagonal regularisation, which leaves them where the
+//! parent put them (they carry no force, so where they rest changes no read-out), and the
+//! residual of the other nodes decides convergence as always.
 
 use std::collections::BTreeMap;
 
@@ -42,22 +46,19 @@ pub struct PatternPoint {
     pub max_residual_n: f64,
 }
 
-/// The patterns of `n` muscles in the order solved: Gray code from all-on, all-off last.
-/// Consecutive patterns differ in one muscle, except around the all-off one.
+/// The patterns of `n` muscles in the order solved and reported: from all-on (`2^n - 1`)
+/// down to all-off (0), so that every pattern comes after its [`pattern_parent`].
 pub fn pattern_order(n: usize) -> Vec<u32> {
-    let count = 1u32 << n;
-    let gray: Vec<u32> = (0..count).map(|i| i ^ (i >> 1)).collect();
-    let all = count - 1;
-    let start = gray
-        .iter()
-        .position(|&g| g == all)
-        .expect("all-on is a Gray code");
-    let mut order: Vec<u32> = (0..count as usize)
-        .map(|k| gray[(start + k) % count as usize])
-        .collect();
-    order.retain(|&g| g != 0);
-    order.push(0);
-    order
+    (0..1u32 << n).rev().collect()
+}
+
+/// The pattern a pattern's solve starts from: `bits` with its first muscle that is off (the
+/// most significant zero of its `n` bits) switched on; `None` for all-on.
+pub fn pattern_parent(bits: u32, n: usize) -> Option<u32> {
+    (0..n)
+        .rev()
+        .find(|&k| bits & (1 << k) == 0)
+        .map(|k| bits | (1 << k))
 }
 
 /// The pattern's string: bit i (counting from the first muscle as the most significant).
@@ -157,8 +158,8 @@ pub fn solve_patterns(
     let mut solver = SceneSolver::new(&scene);
     let mut points = Vec::with_capacity(1 << n);
     let mut failures = Vec::new();
-    let mut warm: Option<Vec<Point3<f64>>> = start.map(<[Point3<f64>]>::to_vec);
-    let mut all_on = None;
+    // The equilibrium of every pattern solved so far, by its bits.
+    let mut solved: Vec<Option<Vec<Point3<f64>>>> = vec![None; 1 << n];
     for bits in pattern_order(n) {
         let name = pattern_name(bits, n);
         if bits == 0 {
@@ -175,19 +176,26 @@ pub fn solve_patterns(
             continue;
         }
         set_loads(&mut scene, &loads_of(bits))?;
-        let solved = match &warm {
+        // The nearest solved ancestor (the parent, unless it failed), or the given start.
+        let mut warm = start;
+        let mut up = pattern_parent(bits, n);
+        while let Some(p) = up {
+            if let Some(x) = &solved[p as usize] {
+                warm = Some(x.as_slice());
+                break;
+            }
+            up = pattern_parent(p, n);
+        }
+        let result = match warm {
             Some(w) => solver
                 .solve(&scene, Some(w), opts)
                 .or_else(|_| solver.solve(&scene, None, opts)),
             None => solver.solve(&scene, None, opts),
         };
-        match solved {
+        match result {
             Ok(eq) => {
                 points.push(point(name, &eq, medial, terminal));
-                if bits == all {
-                    all_on = Some(eq.positions.clone());
-                }
-                warm = Some(eq.positions);
+                solved[bits as usize] = Some(eq.positions);
             }
             Err(e) => failures.push(PatternFailure {
                 pattern: name,
@@ -195,6 +203,7 @@ pub fn solve_patterns(
             }),
         }
     }
+    let all_on = solved[all as usize].take();
     Ok(PatternSet {
         points,
         all_on,
@@ -207,11 +216,10 @@ pub fn solve_patterns(
 mod tests {
     use super::*;
 
-    /// Gray order from all-on: each pattern differs from the one before in one muscle except
-    /// where the sequence steps over the (unsolved) origin, which comes last; all 16 appear
-    /// once.
+    /// All 16 patterns once, all-on first and the origin last, each after its parent, which
+    /// differs from it in one muscle (switched on).
     #[test]
-    fn patterns_come_in_gray_code_order() {
+    fn every_pattern_comes_after_its_parent() {
         let order = pattern_order(4);
         assert_eq!(order.len(), 16);
         assert_eq!(order[0], 15);
@@ -219,11 +227,16 @@ mod tests {
         let mut seen = order.clone();
         seen.sort_unstable();
         assert_eq!(seen, (0..16).collect::<Vec<_>>());
-        let flips: Vec<u32> = order[..15]
-            .windows(2)
-            .map(|w| (w[0] ^ w[1]).count_ones())
-            .collect();
-        assert_eq!(flips.iter().filter(|&&f| f != 1).count(), 1, "{order:?}");
+        let at = |b: u32| order.iter().position(|&x| x == b).unwrap();
+        assert_eq!(pattern_parent(15, 4), None);
+        for &b in &order[1..] {
+            let p = pattern_parent(b, 4).unwrap();
+            assert!(at(p) < at(b), "{b:04b} before its parent {p:04b}");
+            assert_eq!((p ^ b).count_ones(), 1);
+            assert_eq!(p & b, b, "{p:04b} switches a muscle of {b:04b} off");
+        }
+        assert_eq!(pattern_parent(0b0101, 4), Some(0b1101));
+        assert_eq!(pattern_parent(0b1011, 4), Some(0b1111));
         assert_eq!(pattern_name(0b1011, 4), "1011");
         assert_eq!(pattern_name(1, 4), "0001");
     }
