@@ -6,9 +6,9 @@
 //! lowers the residual instead. The whole step's prediction, not the trial's: a step cut
 //! far enough predicts nothing resolvable either, and judged so, steps of 1e-9 to 1e-17 mm,
 //! whose residuals differ from the last by rounding, were accepted one after another, and a
-//! cold solve of the full model (in a variant of the contact continuation that lifted nodes
-//! between stages) stalled at 4.1e-4 N for 860 iterations (the shift, which only a rejected
-//! step raises, stayed put).
+//! cold solve of the full model (contacts lifted between the continuation's stages, as now,
+//! with the slack coupling of 1e-2 used then) stalled at 4.1e-4 N for 860 iterations (the
+//! shift, which only a rejected step raises, stayed put).
 
 use nalgebra::{Point3, Vector3};
 

@@ -52,22 +52,19 @@ pub struct SolverOptions {
     pub regularization: f64,
     /// Axial stiffness given to slack elements in the Newton matrix (not in the energy), as a
     /// fraction of their own: it makes a slack chain follow its loaded end (see
-    /// [`crate::energy::System::hessian_blocks`]). 0 turns it off.
+    /// [`crate::energy::System::hessian_blocks`]). 0 turns it off. Cold and warm solves use
+    /// the same: 1e-3 took 12 % fewer iterations than 1e-2 over 324 warm solves sampled from
+    /// the identification's swarm, and 14 % fewer over the 66 cold solves of
+    /// scripts/cold-solves.sh (a stiff coupling slows the steps of the taut network).
     pub slack_coupling: f64,
     /// The slack coupling is used while the largest residual force exceeds this (N); below
     /// it the slack chains have found their muscles and the exact Hessian converges faster
-    /// (the coupling's stiffness, absent from the energy, makes convergence linear).
+    /// (the coupling's stiffness, absent from the energy, makes convergence linear). Kept
+    /// further down (1e-5 N), it saved another 15 % of the warm iterations but, solved to
+    /// 1e-9 N, the trivial model's terminal force then depended on the EDC by 5e-4 N, which by
+    /// that model's structure it cannot: a point off the equilibrium along a direction only
+    /// the weak guides hold.
     pub slack_coupling_until: f64,
-    /// The slack coupling of a solve from a warm start (see [`crate::SceneSolver::solve`]),
-    /// as a fraction of each element's stiffness: softer than a cold solve's, because the
-    /// slack chains start near their muscles' paths and a stiff coupling then only slows
-    /// the steps of the taut network (1e-3 against 1e-2: 12 % fewer iterations over 324
-    /// warm solves sampled from the identification's swarm). It is used while the residual
-    /// exceeds `slack_coupling_until`, as in a cold solve: kept further down (1e-5 N), it
-    /// saved another 15 % but, solved to 1e-9 N, the trivial model's terminal force then
-    /// depended on the EDC by 5e-4 N, which by that model's structure it cannot: a point
-    /// off the equilibrium along a direction only the weak guides hold.
-    pub warm_slack_coupling: f64,
     /// Start a cold Newton solve with softer contacts (see
     /// [`crate::SceneSolver::solve`]); the answer is that of the scene's own kappa.
     pub contact_continuation: bool,
@@ -81,9 +78,8 @@ impl Default for SolverOptions {
             max_iterations: 5000,
             max_step: 3.0,
             regularization: 1e-10,
-            slack_coupling: 1e-2,
+            slack_coupling: 1e-3,
             slack_coupling_until: 1e-3,
-            warm_slack_coupling: 1e-3,
             contact_continuation: true,
         }
     }
