@@ -257,8 +257,13 @@ fn a_bounded_evaluation_stops_at_the_first_condition_past_its_bound() {
 }
 
 /// Cutting the evaluations of particles that cannot beat their own best leaves the
-/// swarm's path as it was (the same positions, so the same best, and the same best cost
-/// per iteration up to the solver tolerance's effect on the warm starts), with fewer solves.
+/// swarm's path as it was (the same positions, so the same best), with fewer solves. The
+/// best cost per iteration is the same up to the swarm's solver tolerance: a cut particle's
+/// conditions start its next evaluation from other points, which stop elsewhere within
+/// the tolerance. A residual force r on a band's node moves its tension by at most ~r and
+/// its strain by r / EA, EA at least 65 MPa x 1.1 mm^2 = 71.5 N here (a lateral band at the
+/// lower bound of its modulus); each cost, an RMS of strain errors, then lies within r / EA
+/// of the exactly solved one, and the two within twice that.
 #[test]
 fn cutting_evaluations_leaves_the_swarm_path() {
     let run = |cut: bool| {
@@ -271,9 +276,10 @@ fn cutting_evaluations_leaves_the_swarm_path() {
     assert!(cut.cut_evaluations.iter().sum::<usize>() > 0);
     assert!(cut.swarm_stats.solves < full.swarm_stats.solves);
     assert_eq!(cut.swarm.best, full.swarm.best);
+    let within = 2.0 * SwarmSettings::default().solver_tolerance_n / (65.0 * 1.1);
     for (a, b) in cut.swarm.history.iter().zip(&full.swarm.history) {
         assert!(
-            (a.best_cost - b.best_cost).abs() <= 1e-3 * b.best_cost,
+            (a.best_cost - b.best_cost).abs() <= within,
             "{a:?} vs {b:?}"
         );
     }

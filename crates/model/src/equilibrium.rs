@@ -192,7 +192,8 @@ impl SceneSolver {
     /// tolerance, then the scene's own kappa to the asked tolerance. A stiff penalty makes
     /// nodes chatter on and off the surfaces while the network finds its shape; a soft one
     /// lets it settle first. Between stages the penetrating nodes are lifted (see
-    /// [`lift_contacts`]). Only the last stage decides convergence; the iterations and
+    /// [`lift_contacts`]); every stage relaxes the Newton shift by
+    /// [`COLD_SHIFT_RELAXATION`]. Only the last stage decides convergence; the iterations and
     /// residuals of all stages are reported, and they share `opts.max_iterations` (a soft
     /// stage may use at most a third of what is left, so the last always has the most).
     fn minimize_with_continuation(
@@ -212,6 +213,7 @@ impl SceneSolver {
             previous = Some(factor);
             self.system.kappa = kappa * factor;
             let stage = SolverOptions {
+                shift_relaxation: COLD_SHIFT_RELAXATION,
                 tolerance: opts.tolerance.max(1e-3),
                 max_iterations: (opts.max_iterations - iterations) / 3,
                 ..*opts
@@ -226,6 +228,7 @@ impl SceneSolver {
             lift_contacts(&self.system, &mut x, p);
         }
         let last_stage = SolverOptions {
+            shift_relaxation: COLD_SHIFT_RELAXATION,
             max_iterations: opts.max_iterations - iterations,
             ..*opts
         };
@@ -236,6 +239,19 @@ impl SceneSolver {
         last
     }
 }
+
+/// What a cold solve's stages multiply the Newton shift by from one iteration to the next
+/// (instead of `SolverOptions::shift_relaxation`, 0.1). Far from the equilibrium a shift
+/// relaxed tenfold after every accepted step is soon too small, the next step fails and the
+/// shift grows tenfold again, each failure a factorisation and a line search; relaxed by 0.3
+/// the 66 cold solves of scripts/cold-solves.sh factorised 4.23 million block rows instead of
+/// 5.09 (13,908 factorisations instead of 16,778, 3,486 Newton iterations instead of 3,717),
+/// and the 456-node scene took 30 iterations instead of 33 and 11.2-12.1 ms instead of
+/// 13.0-14.3 (runs alternated). Only cold solves: a warm one starts near its equilibrium.
+/// Relaxed by 0.3 there too, the whole study factorised 7 % fewer rows, but the swarm's loose
+/// solves (to 1e-3 N) ended nearer their tolerance: in the identify crate's test of the cut
+/// evaluations, the cut and uncut swarms' best costs came 7.7e-6 apart instead of 2.4e-7.
+pub const COLD_SHIFT_RELAXATION: f64 = 0.3;
 
 /// Moves every node that penetrates an obstacle outward, to the depth at which the next
 /// stage's stiffer contact (kappa / `ratio`, `ratio` < 1 the old kappa over the new) pushes

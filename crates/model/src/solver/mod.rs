@@ -65,6 +65,10 @@ pub struct SolverOptions {
     /// that model's structure it cannot: a point off the equilibrium along a direction only
     /// the weak guides hold.
     pub slack_coupling_until: f64,
+    /// What the Newton solver's diagonal shift is multiplied by from one iteration to the
+    /// next (it grows by 10 when a step fails); a cold solve uses
+    /// [`crate::equilibrium::COLD_SHIFT_RELAXATION`] instead.
+    pub shift_relaxation: f64,
     /// Start a cold Newton solve with softer contacts (see
     /// [`crate::SceneSolver::solve`]); the answer is that of the scene's own kappa.
     pub contact_continuation: bool,
@@ -80,6 +84,7 @@ impl Default for SolverOptions {
             regularization: 1e-10,
             slack_coupling: 1e-3,
             slack_coupling_until: 1e-3,
+            shift_relaxation: 0.1,
             contact_continuation: true,
         }
     }

@@ -551,8 +551,8 @@ impl Newton {
                 return finish(x, it, res, Termination::MaxIterations, history);
             }
             // The exact Hessian (near-quadratic convergence), shifted by tau I until it is
-            // positive definite; tau is remembered between iterations and relaxed by 10 each
-            // time. A saddle (a band balanced on the crest of a bone) has a negative
+            // positive definite; tau is remembered between iterations and relaxed by
+            // `shift_relaxation` each time. A saddle (a band balanced on the crest of a bone) has a negative
             // eigenvalue: the shift then just exceeds it and the step runs along that
             // direction, cut to `max_step`, which is how the saddle is left.
             self.collect_contacts(system, &x, opts.max_step);
@@ -571,7 +571,7 @@ impl Newton {
             );
             let scale = self.hessian.max_diagonal().max(1e-12);
             let floor = opts.regularization * scale;
-            let mut tau = (tau_memory * 0.1).max(floor);
+            let mut tau = (tau_memory * opts.shift_relaxation).max(floor);
             self.hessian.add_to_diagonal(tau);
             let mut step = None;
             let mut factorized_once = false;
