@@ -69,13 +69,15 @@ pub fn run(a: SolveArgs) -> CmdResult {
     let out = a.out.unwrap_or_else(|| a.scene.clone());
     scene.write(&out, Some(&raw))?;
     let write_ms = write_start.elapsed().as_secs_f64() * 1e3;
-    eprintln!(
-        "{}: converged in {} iterations ({:.1} ms; reading the scene {read_ms:.1} ms, writing it {write_ms:.1} ms), max residual {:.2e} N; wrote {}",
+    // One write to the unbuffered stderr, not one per piece of the line.
+    let line = format!(
+        "{}: converged in {} iterations ({:.1} ms; reading the scene {read_ms:.1} ms, writing it {write_ms:.1} ms), max residual {:.2e} N; wrote {}\n",
         a.scene.display(),
         eq.minimum.iterations,
         elapsed.as_secs_f64() * 1e3,
         eq.minimum.max_residual,
         out.display()
     );
+    eprint!("{line}");
     Ok(ExitCode::SUCCESS)
 }
