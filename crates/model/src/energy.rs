@@ -81,6 +81,27 @@ pub struct System {
 pub type Positions = Vec<Point3<f64>>;
 
 impl System {
+    /// A system of `n_free` free nodes, scene node i being free node i, with no loads: the
+    /// small networks of the solver's unit tests, built without a scene.
+    #[cfg(test)]
+    pub(crate) fn of_free_nodes(
+        n_free: usize,
+        kappa: f64,
+        elements: Vec<Element>,
+        shapes: Vec<CompiledShape>,
+        contacts: Vec<Contact>,
+    ) -> System {
+        System {
+            kappa,
+            free_of_node: (0..n_free).map(Some).collect(),
+            node_of_free: (0..n_free).collect(),
+            elements,
+            shapes,
+            contacts,
+            loads: Vec::new(),
+        }
+    }
+
     /// Compiles a validated scene.
     pub fn new(scene: &Scene) -> System {
         let mut free_of_node = vec![None; scene.nodes.len()];

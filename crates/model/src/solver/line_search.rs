@@ -126,15 +126,8 @@ mod tests {
             rest_length: 0.9,
             stiffness: 100.0,
         };
-        let system = System {
-            kappa: 1e3,
-            free_of_node: vec![Some(0)],
-            node_of_free: vec![0],
-            elements: vec![element(0.0), element(2.0)],
-            shapes: Vec::new(),
-            contacts: Vec::new(),
-            loads: Vec::new(),
-        };
+        let elements = vec![element(0.0), element(2.0)];
+        let system = System::of_free_nodes(1, 1e3, elements, Vec::new(), Vec::new());
         let x = [Point3::new(1.0, 0.0, 0.0)];
         let mut g = Vec::new();
         system.gradient_in(&x, &mut g, Contacts::All);

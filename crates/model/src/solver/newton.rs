@@ -659,18 +659,11 @@ mod tests {
             center: Point3::origin(),
             radius: 5.0,
         };
-        let system = System {
-            kappa: 1e3,
-            free_of_node: vec![Some(0)],
-            node_of_free: vec![0],
-            elements: Vec::new(),
-            shapes: vec![shape],
-            contacts: vec![Contact {
-                node: 0,
-                obstacle: 0,
-            }],
-            loads: Vec::new(),
+        let contact = Contact {
+            node: 0,
+            obstacle: 0,
         };
+        let system = System::of_free_nodes(1, 1e3, Vec::new(), vec![shape], vec![contact]);
         let x = Point3::new(0.0, 4.99, 0.0);
         let (depth, normal) = shape.signed_depth(&x, 1.0).unwrap();
         let contacts = [ModelContact {

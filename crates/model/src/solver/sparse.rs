@@ -544,15 +544,7 @@ mod tests {
             elements.push(el(End::Free(i), End::Free(j)));
         }
         elements.push(el(End::Free(0), End::Fixed(Point3::origin())));
-        System {
-            kappa: 1.0,
-            free_of_node: (0..n).map(Some).collect(),
-            node_of_free: (0..n).collect(),
-            elements,
-            shapes: Vec::new(),
-            contacts: Vec::new(),
-            loads: Vec::new(),
-        }
+        System::of_free_nodes(n, 1.0, elements, Vec::new(), Vec::new())
     }
 
     fn random_block(rng: &mut ChaCha8Rng, rank_one: bool) -> Matrix3<f64> {
