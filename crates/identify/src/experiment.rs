@@ -77,6 +77,31 @@ impl FreeParameter {
         }
     }
 
+    /// The first structure, string or pulley it sets that `model` does not have: its key in
+    /// the experiment (`structures`, `strings`, `pulley`), what it is, and its name.
+    pub fn first_missing<'a>(
+        &'a self,
+        model: &Model,
+    ) -> Option<(&'static str, &'static str, &'a str)> {
+        match self.kind {
+            FreeKind::YoungsModulus => self
+                .structures
+                .iter()
+                .find(|s| !model.file.strings.iter().any(|x| &x.structure == *s))
+                .map(|s| ("structures", "structure", s.as_str())),
+            FreeKind::RestLength => self
+                .strings
+                .iter()
+                .find(|s| model.string_index(s).is_none())
+                .map(|s| ("strings", "string", s.as_str())),
+            FreeKind::PulleyRadius => self
+                .pulley
+                .as_deref()
+                .filter(|n| !model.skeleton.pulleys.iter().any(|q| q.name == *n))
+                .map(|n| ("pulley", "pulley", n)),
+        }
+    }
+
     /// The model-level parameters it moves together (derivatives add up over them).
     pub fn sensitivity_parameters(&self) -> Vec<Parameter> {
         match self.kind {
@@ -240,18 +265,17 @@ impl IdentifyExperiment {
                     format!("[{lo}, {hi}] must be finite with lower < upper"),
                 );
             }
+            if let Some((k, what, name)) = p.first_missing(model) {
+                let of = match p.kind {
+                    FreeKind::PulleyRadius => "the skeleton",
+                    _ => model.source.as_str(),
+                };
+                return bad(k, format!("{name:?} is not a {what} of {of}"));
+            }
             match p.kind {
                 FreeKind::YoungsModulus => {
                     if p.structures.is_empty() {
                         return bad("structures", "names no structure".into());
-                    }
-                    for s in &p.structures {
-                        if !model.file.strings.iter().any(|x| &x.structure == s) {
-                            return bad(
-                                "structures",
-                                format!("{s:?} is not a structure of {}", model.source),
-                            );
-                        }
                     }
                     if lo <= 0.0 {
                         return bad(
@@ -265,12 +289,7 @@ impl IdentifyExperiment {
                         return bad("strings", "names no string".into());
                     }
                     for s in &p.strings {
-                        let Some(i) = model.string_index(s) else {
-                            return bad(
-                                "strings",
-                                format!("{s:?} is not a string of {}", model.source),
-                            );
-                        };
+                        let i = model.string_index(s).expect("checked above");
                         let rest = model.layout.strings[i].rest_length;
                         if rest + lo <= 0.0 {
                             return bad(
@@ -283,14 +302,8 @@ impl IdentifyExperiment {
                     }
                 }
                 FreeKind::PulleyRadius => {
-                    let Some(name) = &p.pulley else {
+                    if p.pulley.is_none() {
                         return bad("pulley", "names no pulley".into());
-                    };
-                    if !model.skeleton.pulleys.iter().any(|q| &q.name == name) {
-                        return bad(
-                            "pulley",
-                            format!("{name:?} is not a pulley of the skeleton"),
-                        );
                     }
                     if lo <= 0.0 {
                         return bad(

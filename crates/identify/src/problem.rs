@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use crate::data::StrainData;
 use crate::error::IdentifyError;
-use crate::experiment::{FreeKind, IdentifyExperiment};
+use crate::experiment::IdentifyExperiment;
 
 /// Checks that the restricted model `base_model` (the strings some loaded muscle of
 /// `active` reaches) still holds every structure the data measure and every target of the
@@ -49,36 +49,14 @@ fn check_reached(
     }
     let file = format!("experiment {:?}", experiment.name);
     for (i, p) in experiment.free.iter().enumerate() {
-        let unreached = |k: &str, what: &str, name: &str| {
-            Err(IdentifyError::experiment(
+        if let Some((key, what, name)) = p.first_missing(base_model) {
+            return Err(IdentifyError::experiment(
                 &file,
-                format!("free[{i}].{k}"),
+                format!("free[{i}].{key}"),
                 format!(
                     "{what} {name:?}: no loaded muscle of the data reaches it in any condition (muscles loaded somewhere: {loaded}), so the data cannot identify it"
                 ),
-            ))
-        };
-        match p.kind {
-            FreeKind::YoungsModulus => {
-                if let Some(s) = p.structures.iter().find(|s| !has_structure(s)) {
-                    return unreached("structures", "structure", s);
-                }
-            }
-            FreeKind::RestLength => {
-                if let Some(s) = p
-                    .strings
-                    .iter()
-                    .find(|s| base_model.string_index(s).is_none())
-                {
-                    return unreached("strings", "string", s);
-                }
-            }
-            FreeKind::PulleyRadius => {
-                let name = p.pulley.as_deref().unwrap_or_default();
-                if !base_model.skeleton.pulleys.iter().any(|q| q.name == name) {
-                    return unreached("pulley", "pulley", name);
-                }
-            }
+            ));
         }
     }
     Ok(())
