@@ -9,7 +9,8 @@
 #
 # Prints one line per scene (name, Newton iterations, solve time in ms as `xtask solve`
 # reports it) and the totals; a scene that does not converge is listed as FAILED and makes
-# the exit status non-zero. Iteration counts do not depend on the machine; times do (compare
+# the exit status non-zero, and a scene that `xtask scene` refuses ends the run with its
+# error on stderr and a total marked INCOMPLETE. Iteration counts do not depend on the machine; times do (compare
 # two builds by alternating them). Leaves nothing behind.
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
@@ -78,6 +79,7 @@ for spec in "${specs[@]}"; do
   if ! err=$("$xtask" scene --model "$model" --posture "$posture" --muscles "$muscles" \
     --element-scale "$scale" --out "$work/scene.json" 2>&1); then
     echo "$name: $err" >&2
+    echo "$name STOPPED"
     exit 1
   fi
   line=$("$xtask" solve "$work/scene.json" --out "$work/solved.json" 2>&1 | tail -n 1) || true
@@ -87,10 +89,15 @@ for spec in "${specs[@]}"; do
     echo "$name FAILED: $line"
   fi
 done | awk '
-  $2 == "FAILED:" { failed++; print; next }
-  { printf "%-36s %5d %8.1f\n", $1, $2, $3; it += $2; ms += $3 }
+  $2 == "FAILED:" { failed++; n++; print; next }
+  $2 == "STOPPED" { stopped = $1; next }
+  { printf "%-36s %5d %8.1f\n", $1, $2, $3; it += $2; ms += $3; n++ }
   END {
-    if (NR == 0) exit 1
-    printf "%-36s %5d %8.1f   (%d scenes, %d failed)\n", "total", it, ms, NR, failed
+    if (stopped != "") {
+      printf "%-36s %5d %8.1f   (INCOMPLETE: %d scenes, stopped at %s)\n", "total", it, ms, n, stopped
+      exit 1
+    }
+    if (n == 0) exit 1
+    printf "%-36s %5d %8.1f   (%d scenes, %d failed)\n", "total", it, ms, n, failed
     exit failed > 0
   }'
