@@ -257,9 +257,10 @@ pub const COLD_SHIFT_RELAXATION: f64 = 0.3;
 /// stage's stiffer contact (kappa / `ratio`, `ratio` < 1 the old kappa over the new) pushes
 /// with the force the last stage's did: depth x `ratio`. Left where it was, every contact
 /// force would grow by 1 / `ratio` at once and the next stage would start far from balance
-/// (the 456-node scene of scripts/cold-solves.sh: at 24 N, then 6.4 N, instead of 1.6 N and
-/// 7e-9 N; 33 Newton iterations instead of 38, and 3,717 instead of 3,922 over that script's
-/// 66 cold solves). A node in two obstacles is lifted out of each in turn.
+/// (the 456-node scene of scripts/cold-solves.sh: its second and last stages start at 24 and
+/// 6.4 N unlifted, at 1.6 and 0.39 N lifted, and it takes 34 Newton iterations instead of
+/// 30; over that script's 66 cold solves, before the shift relaxation of 0.3, 3,922 instead
+/// of 3,717). A node in two obstacles is lifted out of each in turn.
 fn lift_contacts(system: &System, x: &mut [Point3<f64>], ratio: f64) {
     for c in &system.contacts {
         if let Some(p) = system.shape(c).penetration(&x[c.node]) {
