@@ -10,8 +10,8 @@
 # Prints one line per scene (name, Newton iterations, solve time in ms as `xtask solve`
 # reports it) and the totals; a scene that does not converge is listed as FAILED and makes
 # the exit status non-zero, and a scene that `xtask scene` refuses ends the run with its
-# error on stderr and a total marked INCOMPLETE. Iteration counts do not depend on the machine; times do (compare
-# two builds by alternating them). Leaves nothing behind.
+# error on stderr and a total marked INCOMPLETE. Iteration counts do not depend on the
+# machine; times do (compare two builds by alternating them). Leaves nothing behind.
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 xtask="${1:-$repo/target/debug/xtask}"

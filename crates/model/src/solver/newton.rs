@@ -551,10 +551,10 @@ impl Newton {
                 return finish(x, it, res, Termination::MaxIterations, history);
             }
             // The exact Hessian (near-quadratic convergence), shifted by tau I until it is
-            // positive definite; tau is remembered between iterations and relaxed by
-            // `shift_relaxation` each time. A saddle (a band balanced on the crest of a bone) has a negative
-            // eigenvalue: the shift then just exceeds it and the step runs along that
-            // direction, cut to `max_step`, which is how the saddle is left.
+            // positive definite; tau is remembered between iterations and multiplied by
+            // `shift_relaxation` each time. A saddle (a band balanced on the crest of a bone)
+            // has a negative eigenvalue: the shift then just exceeds it and the step runs
+            // along that direction, cut to `max_step`, which is how the saddle is left.
             self.collect_contacts(system, &x, opts.max_step);
             let coupling = if res > opts.slack_coupling_until {
                 opts.slack_coupling
