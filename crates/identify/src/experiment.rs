@@ -87,7 +87,7 @@ impl FreeParameter {
             FreeKind::YoungsModulus => self
                 .structures
                 .iter()
-                .find(|s| !model.file.strings.iter().any(|x| &x.structure == *s))
+                .find(|s| !model.has_structure(s))
                 .map(|s| ("structures", "structure", s.as_str())),
             FreeKind::RestLength => self
                 .strings

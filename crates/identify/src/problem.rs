@@ -30,13 +30,16 @@ fn check_reached(
     experiment: &IdentifyExperiment,
     data: &StrainData,
 ) -> Result<(), IdentifyError> {
-    let has_structure = |s: &str| base_model.file.strings.iter().any(|x| x.structure == s);
     let loaded = if active.is_empty() {
         "none".to_string()
     } else {
         active.join(", ")
     };
-    if let Some(r) = data.rows.iter().find(|r| !has_structure(&r.structure)) {
+    if let Some(r) = data
+        .rows
+        .iter()
+        .find(|r| !base_model.has_structure(&r.structure))
+    {
         return Err(IdentifyError::data(
             &data.file,
             r.line,

@@ -201,22 +201,25 @@ impl SceneSolver {
         x0: Vec<Point3<f64>>,
         opts: &SolverOptions,
     ) -> Minimum {
+        // The soft stages' contact stiffness, as fractions of the scene's own.
+        const SOFT: [f64; 2] = [0.03, 0.3];
+        let cold = SolverOptions {
+            shift_relaxation: COLD_SHIFT_RELAXATION,
+            ..*opts
+        };
         let mut x = x0;
         let mut iterations = 0;
         let mut history = Vec::new();
         let kappa = self.system.kappa;
-        let mut previous = None;
-        for factor in [0.03, 0.3] {
-            if let Some(p) = previous {
-                lift_contacts(&self.system, &mut x, p / factor);
+        for (i, &factor) in SOFT.iter().enumerate() {
+            if i > 0 {
+                lift_contacts(&self.system, &mut x, SOFT[i - 1] / factor);
             }
-            previous = Some(factor);
             self.system.kappa = kappa * factor;
             let stage = SolverOptions {
-                shift_relaxation: COLD_SHIFT_RELAXATION,
                 tolerance: opts.tolerance.max(1e-3),
                 max_iterations: (opts.max_iterations - iterations) / 3,
-                ..*opts
+                ..cold
             };
             let m = self.newton.minimize(&self.system, x, &stage);
             iterations += m.iterations;
@@ -224,13 +227,10 @@ impl SceneSolver {
             x = m.x;
         }
         self.system.kappa = kappa;
-        if let Some(p) = previous {
-            lift_contacts(&self.system, &mut x, p);
-        }
+        lift_contacts(&self.system, &mut x, SOFT[SOFT.len() - 1]);
         let last_stage = SolverOptions {
-            shift_relaxation: COLD_SHIFT_RELAXATION,
             max_iterations: opts.max_iterations - iterations,
-            ..*opts
+            ..cold
         };
         let mut last = self.newton.minimize(&self.system, x, &last_stage);
         last.iterations += iterations;

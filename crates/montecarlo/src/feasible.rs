@@ -177,15 +177,9 @@ pub fn solve_patterns(
         }
         set_loads(&mut scene, &loads_of(bits))?;
         // The nearest solved ancestor (the parent, unless it failed), or the given start.
-        let mut warm = start;
-        let mut up = pattern_parent(bits, n);
-        while let Some(p) = up {
-            if let Some(x) = &solved[p as usize] {
-                warm = Some(x.as_slice());
-                break;
-            }
-            up = pattern_parent(p, n);
-        }
+        let warm = std::iter::successors(pattern_parent(bits, n), |&p| pattern_parent(p, n))
+            .find_map(|p| solved[p as usize].as_deref())
+            .or(start);
         let result = match warm {
             Some(w) => solver
                 .solve(&scene, Some(w), opts)

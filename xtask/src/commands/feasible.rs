@@ -149,7 +149,7 @@ impl FeasibleExperiment {
             }
         }
         for (key, s) in [("medial", &self.medial), ("terminal", &self.terminal)] {
-            if !model.file.strings.iter().any(|x| &x.structure == s) {
+            if !model.has_structure(s) {
                 return bad(
                     key.into(),
                     format!("model {name:?} ({}) has no structure {s:?}", model.source),
@@ -259,8 +259,7 @@ pub fn run(a: FeasibleArgs) -> CmdResult {
 /// `params` without the structures, strings and pulleys `model` does not have.
 pub fn restrict(params: &Params, model: &Model) -> Params {
     let mut p = params.clone();
-    p.structures
-        .retain(|s, _| model.file.strings.iter().any(|x| &x.structure == s));
+    p.structures.retain(|s, _| model.has_structure(s));
     p.strings.retain(|s, _| model.string_index(s).is_some());
     p.pulleys
         .retain(|s, _| model.skeleton.pulleys.iter().any(|q| &q.name == s));

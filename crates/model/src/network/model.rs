@@ -266,6 +266,11 @@ impl Model {
         out
     }
 
+    /// Whether some string of the model belongs to the structure `name`.
+    pub fn has_structure(&self, name: &str) -> bool {
+        self.file.strings.iter().any(|s| s.structure == name)
+    }
+
     /// The index of a string by name in the model file (and its layout).
     pub fn string_index(&self, name: &str) -> Option<usize> {
         self.file.strings.iter().position(|s| s.name == name)
