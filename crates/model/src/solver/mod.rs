@@ -3,6 +3,7 @@
 mod lbfgs;
 mod line_search;
 mod newton;
+mod ordering;
 mod sparse;
 
 use std::fmt;

@@ -2,8 +2,9 @@
 //! sparse block factorisation.
 //!
 //! The pattern depends only on the network's topology, so it, the fill-reducing node
-//! ordering (AMD, from faer) and the structure of the factor are computed once per network
-//! and reused by every Newton iteration and every warm-started solve.
+//! ordering (minimum degree, [`super::ordering`]) and the structure of the factor are
+//! computed once per network and reused by every Newton iteration and every warm-started
+//! solve.
 //!
 //! The factorisation is H = L D L^T with L unit lower triangular in 3x3 blocks and D block
 //! diagonal with positive definite 3x3 blocks: a block Cholesky factorisation (the same
@@ -20,13 +21,9 @@
 //! active-set Newton refactorises several times per iteration. The tests below check it
 //! against a dense Cholesky.
 
-use faer::Side;
-use faer::sparse::SymbolicSparseColMatRef;
-use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
-};
 use nalgebra::{Matrix3, Point3, Vector3};
 
+use super::ordering::minimum_degree;
 use crate::energy::{ContactCurvature, Contacts, End, HessianSink, System};
 
 const NONE: usize = usize::MAX;
@@ -90,7 +87,7 @@ impl SparseHessian {
             v.sort_unstable();
             v.dedup();
         }
-        let perm = amd_order(&neighbours);
+        let perm = minimum_degree(&neighbours);
         let mut inv = vec![0; n];
         for (new, &old) in perm.iter().enumerate() {
             inv[old] = new;
@@ -469,32 +466,6 @@ impl Pivot {
         let c1 = self.solve(&ut.column(1).into_owned());
         let c2 = self.solve(&ut.column(2).into_owned());
         Matrix3::from_columns(&[c0, c1, c2]).transpose()
-    }
-}
-
-/// A fill-reducing order of the nodes (approximate minimum degree, faer's implementation on
-/// the node graph): new index -> node.
-fn amd_order(neighbours: &[Vec<usize>]) -> Vec<usize> {
-    let n = neighbours.len();
-    let mut col_ptr = Vec::with_capacity(n + 1);
-    let mut row_idx = Vec::new();
-    col_ptr.push(0u32);
-    for (j, nb) in neighbours.iter().enumerate() {
-        row_idx.extend(nb.iter().filter(|&&i| i < j).map(|&i| i as u32));
-        row_idx.push(j as u32);
-        col_ptr.push(row_idx.len() as u32);
-    }
-    let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-    let symbolic = factorize_symbolic_cholesky(
-        pattern,
-        Side::Upper,
-        SymmetricOrdering::Amd,
-        CholeskySymbolicParams::default(),
-    )
-    .expect("symbolic analysis of a valid pattern");
-    match symbolic.perm() {
-        Some(p) => p.arrays().0.iter().map(|&i| i as usize).collect(),
-        None => (0..n).collect(),
     }
 }
 
