@@ -1,7 +1,7 @@
 //! One equilibrium of a finger-sized network: cold from the drape, and warm after a 5 %
 //! change of the loads; and the one-off cold solve of `xtask solve` on the full model divided
 //! into elements 1.78 times as long (456 free nodes). Run with `cargo bench -p
-//! extensor-model --bench solve`.
+//! extensor-model --features bench --bench solve`.
 #![allow(missing_docs)] // criterion_group! generates undocumented public items
 
 use std::hint::black_box;
