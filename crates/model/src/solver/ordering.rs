@@ -9,15 +9,15 @@
 //! elimination tree (what a contact toggle refactorises) is 20.6 instead of 37.9 nodes on the
 //! full model, 66 instead of 84 on the trivial one and 16.2 instead of 25.1 on the 456-node
 //! scene. Nested dissection by level structures (George and Liu 1981, ch. 8) was tried too:
-//! paths of 21.4 nodes on the 456-node scene, but 1,434 blocks in the factor, so twice the
-//! work of every full factorisation.
+//! paths of 21.4 nodes on the 456-node scene, but 1,434 blocks in the factor instead of 775
+//! and 6.6 times the block products of a full factorisation.
 
 use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use std::collections::{BTreeSet, BinaryHeap};
 
 /// Minimum degree on the elimination graph: eliminate a node with the fewest neighbours,
 /// join its neighbours to one another, repeat. Among nodes of equal degree the one whose
-/// degree last changed earliest goes first (the lowest index among untouched nodes): the
+/// neighbours last changed earliest goes first (the lowest index among untouched nodes): the
 /// ends of every chain are then peeled in turn rather than one chain end to end, which roots
 /// the elimination tree near the chains' middles and halves the paths up it.
 ///
@@ -25,29 +25,29 @@ use std::collections::BinaryHeap;
 /// new index -> node. Deterministic: it depends only on the graph and its numbering.
 pub fn minimum_degree(neighbours: &[Vec<usize>]) -> Vec<usize> {
     let n = neighbours.len();
-    let mut adj = neighbours.to_vec();
+    // Sets, not sorted vectors: a node many others join (a hub of a hand-written scene)
+    // then loses each eliminated neighbour in O(log d), not O(d).
+    let mut adj: Vec<BTreeSet<usize>> = neighbours
+        .iter()
+        .map(|v| v.iter().copied().collect())
+        .collect();
     let mut done = vec![false; n];
-    // When each node's degree last changed: a heap entry whose stamp differs is stale.
+    // When each node's neighbours last changed: a heap entry with another stamp is stale.
     let mut changed: Vec<usize> = (0..n).collect();
     let mut clock = n;
     let mut heap: BinaryHeap<Reverse<(usize, usize, usize)>> =
         (0..n).map(|i| Reverse((adj[i].len(), i, i))).collect();
     let mut order = Vec::with_capacity(n);
-    let mut joined = Vec::new();
     while let Some(Reverse((_, stamp, v))) = heap.pop() {
         if done[v] || stamp != changed[v] {
             continue;
         }
         done[v] = true;
         order.push(v);
-        let clique = std::mem::take(&mut adj[v]);
+        let clique: Vec<usize> = std::mem::take(&mut adj[v]).into_iter().collect();
         for &u in &clique {
-            // u's new neighbours: its old ones and v's other ones, without v.
-            joined.clear();
-            joined.extend(adj[u].iter().chain(&clique).filter(|&&w| w != u && w != v));
-            joined.sort_unstable();
-            joined.dedup();
-            std::mem::swap(&mut adj[u], &mut joined);
+            adj[u].remove(&v);
+            adj[u].extend(clique.iter().copied().filter(|&w| w != u));
             clock += 1;
             changed[u] = clock;
             heap.push(Reverse((adj[u].len(), clock, u)));
@@ -59,7 +59,6 @@ pub fn minimum_degree(neighbours: &[Vec<usize>]) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::collections::BTreeSet;
 
     fn graph(n: usize, edges: &[(usize, usize)]) -> Vec<Vec<usize>> {
         let mut nb = vec![Vec::new(); n];
@@ -136,10 +135,23 @@ mod tests {
 
     #[test]
     fn a_path_is_peeled_from_both_ends() {
-        // Ties go to the node whose degree changed first, so the two ends alternate and the
+        // Ties go to the node whose neighbours changed first, so the two ends alternate and the
         // last node eliminated (the elimination tree's root) is the middle one.
         let nb = graph(9, &(0..8).map(|i| (i, i + 1)).collect::<Vec<_>>());
         assert_eq!(minimum_degree(&nb), [0, 8, 1, 7, 2, 6, 3, 5, 4]);
+    }
+
+    #[test]
+    fn a_hub_goes_after_its_leaves() {
+        // A star: every leaf has degree 1 and the hub all the others, so the leaves go first
+        // in index order and the hub last, without fill. With 200,000 leaves this also
+        // guards the cost: updating the hub as a sorted vector took O(leaves^2).
+        let leaves = 200_000;
+        let edges: Vec<_> = (1..=leaves).map(|i| (0, i)).collect();
+        let order = minimum_degree(&graph(leaves + 1, &edges));
+        assert_eq!(order.len(), leaves + 1);
+        assert!(order[..leaves].iter().zip(1..).all(|(&v, i)| v == i));
+        assert_eq!(order[leaves], 0);
     }
 
     #[test]
