@@ -5,10 +5,10 @@
 //! updated explicitly (no quotient graph, no approximate degrees). Measured against faer's
 //! AMD, which this replaced: on the full model (819 free nodes) the factor has 1,354
 //! off-diagonal blocks instead of 1,355, the trivial model's (697) 752 as before, the
-//! 456-node scene's 775 instead of 776; with the ties broken as below, the mean path of a node up the
-//! elimination tree (what a contact toggle refactorises) is 20.6 instead of 37.9 nodes on the
-//! full model, 66 instead of 84 on the trivial one and 16.2 instead of 25.1 on the 456-node
-//! scene. Nested dissection by level structures (George and Liu 1981, ch. 8) was tried too:
+//! 456-node scene's 775 instead of 776; with the ties broken as below, the mean path of a
+//! node up the elimination tree (what a contact toggle refactorises) is 20.6 instead of 37.9
+//! nodes on the full model, 66 instead of 84 on the trivial one and 16.2 instead of 25.1 on
+//! the 456-node scene. Nested dissection by level structures (George and Liu 1981, ch. 8) was tried too:
 //! paths of 21.4 nodes on the 456-node scene, but 1,434 off-diagonal blocks instead of 775
 //! and 6.6 times the block products of a full factorisation.
 
