@@ -8,9 +8,9 @@
 //! 456-node scene's 775 instead of 776; with the ties broken as below, the mean path of a
 //! node up the elimination tree (what a contact toggle refactorises) is 20.6 instead of 37.9
 //! nodes on the full model, 66 instead of 84 on the trivial one and 16.2 instead of 25.1 on
-//! the 456-node scene. Nested dissection by level structures (George and Liu 1981, ch. 8) was tried too:
-//! paths of 21.4 nodes on the 456-node scene, but 1,434 off-diagonal blocks instead of 775
-//! and 6.6 times the block products of a full factorisation.
+//! the 456-node scene. Nested dissection by level structures (George and Liu 1981, ch. 8)
+//! was tried too: paths of 21.4 nodes on the 456-node scene, but 1,434 off-diagonal blocks
+//! instead of 775 and 6.6 times the block products of a full factorisation.
 
 use std::cmp::Reverse;
 use std::collections::{BTreeSet, BinaryHeap};
