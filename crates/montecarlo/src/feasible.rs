@@ -61,16 +61,16 @@ pub fn pattern_parent(bits: u32, n: usize) -> Option<u32> {
         .map(|k| bits | (1 << k))
 }
 
-/// The pattern's string: bit i (counting from the first muscle as the most significant).
+/// Whether muscle `i` (0 the first of `n`) is on in the pattern `bits`: the first muscle is
+/// the most significant of the `n` bits.
+pub fn is_on(bits: u32, n: usize, i: usize) -> bool {
+    bits & (1 << (n - 1 - i)) != 0
+}
+
+/// The pattern's string: '1' or '0' per muscle, in the order given (see [`is_on`]).
 pub fn pattern_name(bits: u32, n: usize) -> String {
     (0..n)
-        .map(|i| {
-            if bits & (1 << (n - 1 - i)) != 0 {
-                '1'
-            } else {
-                '0'
-            }
-        })
+        .map(|i| if is_on(bits, n, i) { '1' } else { '0' })
         .collect()
 }
 
@@ -141,16 +141,7 @@ pub fn solve_patterns(
         muscles
             .iter()
             .enumerate()
-            .map(|(i, m)| {
-                (
-                    m.clone(),
-                    if bits & (1 << (n - 1 - i)) != 0 {
-                        load
-                    } else {
-                        0.0
-                    },
-                )
-            })
+            .map(|(i, m)| (m.clone(), if is_on(bits, n, i) { load } else { 0.0 }))
             .collect()
     };
     let all = (1u32 << n) - 1;
@@ -233,5 +224,7 @@ mod tests {
         assert_eq!(pattern_parent(0b1011, 4), Some(0b1111));
         assert_eq!(pattern_name(0b1011, 4), "1011");
         assert_eq!(pattern_name(1, 4), "0001");
+        let on: Vec<bool> = (0..4).map(|i| is_on(0b1011, 4, i)).collect();
+        assert_eq!(on, [true, false, true, true]);
     }
 }
