@@ -97,7 +97,7 @@ impl FreeParameter {
             FreeKind::PulleyRadius => self
                 .pulley
                 .as_deref()
-                .filter(|n| !model.skeleton.pulleys.iter().any(|q| q.name == *n))
+                .filter(|n| !model.skeleton.has_pulley(n))
                 .map(|n| ("pulley", "pulley", n)),
         }
     }

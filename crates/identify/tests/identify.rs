@@ -497,6 +497,31 @@ fn an_sd_on_some_rows_only_is_refused() {
     assert!(e.starts_with("lab.csv: line 3, column sd: "), "{e}");
 }
 
+/// A free pulley radius of a pulley the skeleton does not have (its pulleys are a-e) is
+/// refused, naming the key and the name; pulley b's is accepted.
+#[test]
+fn a_free_radius_of_an_unknown_pulley_is_refused() {
+    let radius_of = |name: &str| FreeParameter {
+        kind: FreeKind::PulleyRadius,
+        structures: Vec::new(),
+        strings: Vec::new(),
+        pulley: Some(name.to_string()),
+        bounds: [1.0, 3.0],
+    };
+    let mut exp = experiment(1, 0, false);
+    exp.free = vec![radius_of("b"), radius_of("z")];
+    let e = exp
+        .check_against(&model(), "exp.json")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "exp.json: key `free[1].pulley`: \"z\" is not a pulley of the skeleton"
+    );
+    exp.free.pop();
+    exp.check_against(&model(), "exp.json").unwrap();
+}
+
 /// One structure's modulus, one string's rest length or one pulley's radius set by two
 /// free parameters (or listed twice in one) is refused, naming the entry and the name.
 #[test]

@@ -748,9 +748,7 @@ fn trivial_medial_tendon_carries_what_the_edc_pulls_alone() {
 fn pulley<'a>(model: &'a Model, name: &str) -> &'a Pulley {
     model
         .skeleton
-        .pulleys
-        .iter()
-        .find(|p| p.name == name)
+        .pulley(name)
         .unwrap_or_else(|| panic!("no pulley {name}"))
 }
 

@@ -261,8 +261,7 @@ pub fn restrict(params: &Params, model: &Model) -> Params {
     let mut p = params.clone();
     p.structures.retain(|s, _| model.has_structure(s));
     p.strings.retain(|s, _| model.string_index(s).is_some());
-    p.pulleys
-        .retain(|s, _| model.skeleton.pulleys.iter().any(|q| &q.name == s));
+    p.pulleys.retain(|s, _| model.skeleton.has_pulley(s));
     p
 }
 

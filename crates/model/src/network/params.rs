@@ -174,7 +174,7 @@ impl Params {
             *out.skeleton.dims_mut(*body).expect("a bone") = new;
         }
         for (name, p) in &self.pulleys {
-            match out.skeleton.pulleys.iter_mut().find(|q| &q.name == name) {
+            match out.skeleton.pulley_mut(name) {
                 Some(q) => {
                     if let Some(r) = p.radius {
                         q.radius = r;

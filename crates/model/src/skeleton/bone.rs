@@ -126,6 +126,21 @@ impl SkeletonSpec {
     /// Schema name of skeleton files.
     pub const SCHEMA: &'static str = "extensor-skeleton/1";
 
+    /// The pulley named `name`, if the skeleton has one.
+    pub fn pulley(&self, name: &str) -> Option<&Pulley> {
+        self.pulleys.iter().find(|p| p.name == name)
+    }
+
+    /// The pulley named `name`, mutable, if the skeleton has one.
+    pub fn pulley_mut(&mut self, name: &str) -> Option<&mut Pulley> {
+        self.pulleys.iter_mut().find(|p| p.name == name)
+    }
+
+    /// Whether the skeleton has a pulley named `name`.
+    pub fn has_pulley(&self, name: &str) -> bool {
+        self.pulley(name).is_some()
+    }
+
     /// Dimensions of a bone; `None` for the ground.
     pub fn dims(&self, body: Body) -> Option<&BoneDims> {
         match body {
