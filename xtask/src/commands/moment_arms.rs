@@ -28,7 +28,8 @@ pub struct MomentArmArgs {
     /// Force of the muscle, pulling alone (N).
     #[arg(long, default_value_t = 2.9)]
     pub force: f64,
-    /// Posture of the joints that are not swept (name or MCP,PIP,DIP[,ABD]).
+    /// Posture of the joints that are not swept: a name, or MCP,PIP,DIP or MCP,PIP,DIP,ABD in
+    /// degrees.
     #[arg(long, default_value = "extension", allow_hyphen_values = true)]
     pub base: String,
     /// Spacing of the swept joint angles (deg).

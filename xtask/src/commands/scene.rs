@@ -17,7 +17,8 @@ pub struct NetworkArgs {
     /// Model name (data/models/NAME.json) or path to a model file.
     #[arg(long)]
     pub model: String,
-    /// Posture name (extension, mid-flexion, flexion) or MCP,PIP,DIP[,ABD] in degrees.
+    /// Posture name (extension, mid-flexion, flexion), or MCP,PIP,DIP or MCP,PIP,DIP,ABD in
+    /// degrees.
     #[arg(long, allow_hyphen_values = true)]
     pub posture: String,
     /// Puts EDC, UI, RI and LU at this force (N).
