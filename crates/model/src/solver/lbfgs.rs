@@ -11,7 +11,7 @@ use std::collections::VecDeque;
 
 use nalgebra::{Point3, Vector3};
 
-use super::line_search::{Trials, backtrack};
+use super::line_search::{Accepted, Trials, backtrack};
 use super::{Method, Minimum, SolverOptions, Termination};
 use crate::energy::System;
 
@@ -104,7 +104,7 @@ impl Lbfgs {
             } else {
                 1.0
             };
-            let Some(next) = backtrack(
+            let Some(Accepted { x: next, .. }) = backtrack(
                 system,
                 &x,
                 &g,

@@ -8,7 +8,7 @@
 //! whose residuals differ from the last by rounding, were accepted one after another, and a
 //! cold solve of the full model (contacts lifted between the continuation's stages, as now,
 //! with the slack coupling of 1e-2 used then) stalled at 4.1e-4 N for 860 iterations (the
-//! shift, which only a rejected step raises, stayed put).
+//! shift, which then only a rejected step raised, stayed put).
 
 use nalgebra::{Point3, Vector3};
 
@@ -25,9 +25,18 @@ pub struct Trials<'a, F: Fn(f64, &mut [Point3<f64>])> {
     pub near: Option<(&'a [u32], f64)>,
 }
 
+/// A point the line search accepted.
+#[derive(Debug)]
+pub struct Accepted {
+    /// Free node positions (mm).
+    pub x: Vec<Point3<f64>>,
+    /// Whether it lies short of the first trial point (the search cut the step).
+    pub cut: bool,
+}
+
 /// Searches along `dir` from `x` (where the gradient is `g`), starting at `alpha0`, with the
-/// trial points `trials` describes. Returns the accepted point (free node positions, mm), or
-/// `None` if no acceptable step was found.
+/// trial points `trials` describes. Returns the accepted point, or `None` if no acceptable
+/// step was found.
 pub fn backtrack(
     system: &System,
     x: &[Point3<f64>],
@@ -36,7 +45,7 @@ pub fn backtrack(
     alpha0: f64,
     grad_buf: &mut Vec<Vector3<f64>>,
     trials: Trials<impl Fn(f64, &mut [Point3<f64>])>,
-) -> Option<Vec<Point3<f64>>> {
+) -> Option<Accepted> {
     const ARMIJO: f64 = 1e-4;
     let slope: f64 = g.iter().zip(dir).map(|(a, b)| a.dot(b)).sum();
     if slope.is_nan() || slope >= 0.0 {
@@ -73,15 +82,19 @@ pub fn backtrack(
             continue;
         }
         let de = e1 - e0;
+        let accept = |x: Vec<Point3<f64>>| Accepted {
+            x,
+            cut: alpha < alpha0,
+        };
         if de <= ARMIJO * alpha * slope {
-            return Some(trial);
+            return Some(accept(trial));
         }
         // The decrease the whole step predicts is below what rounding can resolve: judge
         // the step by the residual instead.
         if unresolvable && de.abs() < 1e-12 * scale {
             system.gradient_in(&trial, grad_buf, which);
             if System::max_residual(grad_buf) < res0 {
-                return Some(trial);
+                return Some(accept(trial));
             }
         }
         // Quadratic interpolation of the energy along the line, safeguarded.

@@ -4,13 +4,14 @@
 //! positive definite pivot blocks, i.e. Cholesky; see [`super::SparseHessian`]) whose
 //! symbolic analysis is shared by all iterations (and all solves of the same network). tau
 //! is the smallest shift (times 10) that makes the matrix positive definite, remembered
-//! between iterations and relaxed each time (Hessian modification). Two changes to H keep
-//! the shift small far from the solution: each contact keeps only as much of its negative
-//! curvature as leaves its node's own block positive semidefinite (the exact Hessian near a
-//! stable equilibrium), and, until the residual is small, slack elements get a small axial
-//! stiffness so that a slack chain follows the muscle that pulls it. The step is cut so that
-//! no node moves more than `max_step`, then a backtracking line search on the
-//! cancellation-free energy accepts it.
+//! between iterations, relaxed after a step the line search took whole and grown after one it
+//! had to cut (Hessian modification, with the step-length test of a trust region). Two
+//! changes to H keep the shift small far from the solution: each contact keeps only as much
+//! of its negative curvature as leaves its node's own block positive semidefinite (the
+//! exact Hessian near a stable equilibrium), and, until the residual is small, slack
+//! elements get a small axial stiffness so that a slack chain follows the muscle that pulls
+//! it. The step is cut so that no node moves more than `max_step`, then a backtracking line
+//! search on the cancellation-free energy accepts it.
 //!
 //! Contacts that open or close during a step are the hard part of the problem: a node just
 //! outside a bone has no contact stiffness in H, so the plain Newton step sends it deep into
@@ -63,6 +64,15 @@ const MAX_SET_ROUNDS: usize = 8;
 
 /// Re-guesses in which contacts may open as well as close; later ones may only close.
 const FREE_SET_ROUNDS: usize = 2;
+
+/// What the shift is multiplied by after a step that the line search had to cut, instead of
+/// `SolverOptions::shift_relaxation`: the step model was poor at that step's length, so the
+/// next step is damped more, not less (the gain-ratio rule of Levenberg-Marquardt and trust
+/// region methods; Nocedal and Wright, sec. 4.1, and Moré, Lecture Notes in Mathematics
+/// 630, 1978). Relaxed after every accepted step, the shift let a tendon sliding around a
+/// joint head take steps of 2-3 mm that the search cut to 0.1 mm, iteration after iteration,
+/// a contact front moving node by node along the lumbrical tendon.
+const CUT_SHIFT_GROWTH: f64 = 3.0;
 
 /// A contact whose node's side of the surface the step model decides: its node, signed depth
 /// at x (mm, positive inside), outward normal, and whether the model has it closed.
@@ -523,8 +533,8 @@ impl Newton {
             residual_history: history,
             stable: None,
         };
-        // The diagonal shift of the last iteration (N/mm).
-        let mut tau_memory: f64 = 0.0;
+        // The diagonal shift the next iteration starts from (N/mm).
+        let mut next_shift: f64 = 0.0;
         // A new solve may start anywhere: collect the near pairs afresh.
         self.anchor.clear();
         self.exact_at.clear();
@@ -552,9 +562,10 @@ impl Newton {
             }
             // The exact Hessian (near-quadratic convergence), shifted by tau I until it is
             // positive definite; tau is remembered between iterations and multiplied by
-            // `shift_relaxation` each time. A saddle (a band balanced on the crest of a bone)
-            // has a negative eigenvalue: the shift then just exceeds it and the step runs
-            // along that direction, cut to `max_step`, which is how the saddle is left.
+            // `shift_relaxation`, or by `CUT_SHIFT_GROWTH` after a step the line search cut.
+            // A saddle (a band balanced on the crest of a bone) has a negative eigenvalue:
+            // the shift then just exceeds it and the step runs along that direction, cut to
+            // `max_step`, which is how the saddle is left.
             self.collect_contacts(system, &x, opts.max_step);
             let coupling = if res > opts.slack_coupling_until {
                 opts.slack_coupling
@@ -571,7 +582,7 @@ impl Newton {
             );
             let scale = self.hessian.max_diagonal().max(1e-12);
             let floor = opts.regularization * scale;
-            let mut tau = (tau_memory * opts.shift_relaxation).max(floor);
+            let mut tau = next_shift.max(floor);
             self.hessian.add_to_diagonal(tau);
             let mut step = None;
             let mut factorized_once = false;
@@ -620,10 +631,15 @@ impl Newton {
                 self.hessian.add_to_diagonal(more);
                 tau += more;
             }
-            tau_memory = tau;
             match step {
                 Some(next) => {
-                    x = next;
+                    next_shift = tau
+                        * if next.cut {
+                            CUT_SHIFT_GROWTH
+                        } else {
+                            opts.shift_relaxation
+                        };
+                    x = next.x;
                     reached_valid = !self.reachable_is_near;
                     if reached_valid {
                         std::mem::swap(&mut reached, &mut self.reachable);
