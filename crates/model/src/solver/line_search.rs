@@ -123,6 +123,42 @@ mod tests {
     use super::*;
     use crate::energy::{Element, End};
 
+    /// A node 0.05 mm off its equilibrium between two taut strings (100 N/mm each, in line,
+    /// so the energy along x is exactly quadratic: 100 dx^2 N·mm). The Newton step, 0.05 mm
+    /// back, is taken whole (`cut` false) and lands on the equilibrium; a step twice as long
+    /// ends where it started in energy, fails the Armijo test, and the quadratic
+    /// interpolation through it halves it: the same point, with `cut` true.
+    #[test]
+    fn the_search_says_whether_it_cut_the_step() {
+        let element = |other: f64| Element {
+            a: End::Free(0),
+            b: End::Fixed(Point3::new(other, 0.0, 0.0)),
+            rest_length: 0.9,
+            stiffness: 100.0,
+        };
+        let system =
+            System::of_free_nodes(1, 1e3, vec![element(0.0), element(2.0)], vec![], vec![]);
+        let x = [Point3::new(1.05, 0.0, 0.0)];
+        let mut g = Vec::new();
+        system.gradient_in(&x, &mut g, Contacts::All);
+        assert!((g[0].x - 10.0).abs() < 1e-12, "g = {}", g[0]);
+        let mut buf = Vec::new();
+        for (length, cut) in [(0.05, false), (0.1, true)] {
+            let dir = [Vector3::new(-length, 0.0, 0.0)];
+            let trials = Trials {
+                correct: |_: f64, _: &mut [Point3<f64>]| {},
+                near: None,
+            };
+            let step = backtrack(&system, &x, &g, &dir, 1.0, &mut buf, trials).unwrap();
+            assert_eq!(step.cut, cut, "step of {length} mm");
+            assert!(
+                (step.x[0].x - 1.0).abs() < 1e-12,
+                "{length} mm: {}",
+                step.x[0]
+            );
+        }
+    }
+
     /// A node held between two fixed nodes by taut strings (100 N/mm each, stretched
     /// 0.1 mm), at its equilibrium: along +x the energy rises as 100 alpha^2 N·mm. Told that
     /// the gradient there is (-1e-3, 0, 0) N, as a step model that misjudges a kink would
