@@ -67,8 +67,10 @@ pub struct SolverOptions {
     /// the weak guides hold.
     pub slack_coupling_until: f64,
     /// What the Newton solver's diagonal shift is multiplied by from one iteration to the
-    /// next (it grows by 10 when a step fails); the stages of a cold solve's contact
-    /// continuation use [`crate::equilibrium::COLD_SHIFT_RELAXATION`] instead.
+    /// next after a step the line search took whole (after one it had to cut the shift
+    /// grows 3x, and within an iteration 10x when a step fails); the stages of a cold
+    /// solve's contact continuation use [`crate::equilibrium::COLD_SHIFT_RELAXATION`]
+    /// instead.
     pub shift_relaxation: f64,
     /// Start a cold Newton solve with softer contacts (see
     /// [`crate::SceneSolver::solve`]); the answer is that of the scene's own kappa.
