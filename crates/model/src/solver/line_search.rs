@@ -123,6 +123,27 @@ mod tests {
     use super::*;
     use crate::energy::{Element, End};
 
+    /// A free node between fixed nodes at x = 0 and x = 2 mm, joined to each by a string of
+    /// rest length 0.9 mm and stiffness 100 N/mm, in line: both are taut for 0.9 < x < 1.1,
+    /// where the energy is exactly quadratic, 100 (x - 1)^2 N·mm plus a constant.
+    fn node_between_taut_strings() -> System {
+        let element = |other: f64| Element {
+            a: End::Free(0),
+            b: End::Fixed(Point3::new(other, 0.0, 0.0)),
+            rest_length: 0.9,
+            stiffness: 100.0,
+        };
+        System::of_free_nodes(1, 1e3, vec![element(0.0), element(2.0)], vec![], vec![])
+    }
+
+    /// Trial points on the straight line, with every pair of the system considered.
+    fn straight_trials() -> Trials<'static, impl Fn(f64, &mut [Point3<f64>])> {
+        Trials {
+            correct: |_: f64, _: &mut [Point3<f64>]| {},
+            near: None,
+        }
+    }
+
     /// A node 0.05 mm off its equilibrium between two taut strings (100 N/mm each, in line,
     /// so the energy along x is exactly quadratic: 100 dx^2 N·mm). The Newton step, 0.05 mm
     /// back, is taken whole (`cut` false) and lands on the equilibrium; a step twice as long
@@ -130,14 +151,7 @@ mod tests {
     /// interpolation through it halves it: the same point, with `cut` true.
     #[test]
     fn the_search_says_whether_it_cut_the_step() {
-        let element = |other: f64| Element {
-            a: End::Free(0),
-            b: End::Fixed(Point3::new(other, 0.0, 0.0)),
-            rest_length: 0.9,
-            stiffness: 100.0,
-        };
-        let system =
-            System::of_free_nodes(1, 1e3, vec![element(0.0), element(2.0)], vec![], vec![]);
+        let system = node_between_taut_strings();
         let x = [Point3::new(1.05, 0.0, 0.0)];
         let mut g = Vec::new();
         system.gradient_in(&x, &mut g, Contacts::All);
@@ -145,10 +159,7 @@ mod tests {
         let mut buf = Vec::new();
         for (length, cut) in [(0.05, false), (0.1, true)] {
             let dir = [Vector3::new(-length, 0.0, 0.0)];
-            let trials = Trials {
-                correct: |_: f64, _: &mut [Point3<f64>]| {},
-                near: None,
-            };
+            let trials = straight_trials();
             let step = backtrack(&system, &x, &g, &dir, 1.0, &mut buf, trials).unwrap();
             assert_eq!(step.cut, cut, "step of {length} mm");
             assert!(
@@ -169,25 +180,14 @@ mod tests {
     /// rounding resolves, it is not, and the search reports that it found nothing.
     #[test]
     fn a_step_cut_to_nothing_is_not_accepted_by_its_residual() {
-        let element = |other: f64| Element {
-            a: End::Free(0),
-            b: End::Fixed(Point3::new(other, 0.0, 0.0)),
-            rest_length: 0.9,
-            stiffness: 100.0,
-        };
-        let elements = vec![element(0.0), element(2.0)];
-        let system = System::of_free_nodes(1, 1e3, elements, Vec::new(), Vec::new());
+        let system = node_between_taut_strings();
         let x = [Point3::new(1.0, 0.0, 0.0)];
         let mut g = Vec::new();
         system.gradient_in(&x, &mut g, Contacts::All);
         assert!(System::max_residual(&g) < 1e-12, "x is the equilibrium");
         let claimed = [Vector3::new(-1e-3, 0.0, 0.0)];
         let dir = [Vector3::new(1.0, 0.0, 0.0)];
-        let trials = Trials {
-            correct: |_: f64, _: &mut [Point3<f64>]| {},
-            near: None,
-        };
-        let mut buf = Vec::new();
+        let (mut buf, trials) = (Vec::new(), straight_trials());
         let step = backtrack(&system, &x, &claimed, &dir, 1.0, &mut buf, trials);
         assert!(step.is_none(), "accepted {step:?}");
     }
