@@ -418,7 +418,7 @@ impl Newton {
                 // was holding up kept curvature): back to the previous guess and its step.
                 self.flip(system, &changed, &changed_elements);
                 let ok = self.hessian.factorize();
-                debug_assert!(ok, "the matrix factorised before");
+                assert!(ok, "the matrix factorised before");
                 break;
             }
             self.solve_model(system.kappa, g, dir);
@@ -439,7 +439,7 @@ impl Newton {
             .collect();
         self.flip(system, &changed, &changed_elements);
         let ok = self.hessian.factorize();
-        debug_assert!(ok, "the matrix factorised before");
+        assert!(ok, "the matrix factorised before");
     }
 
     /// Switches the contacts `contacts` and the elements `elements` to their other state,
