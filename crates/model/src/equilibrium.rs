@@ -188,10 +188,10 @@ impl SceneSolver {
             && self.system.is_compiled_from(scene)
     }
 
-    /// A cold solve in stages of growing contact stiffness: kappa x 0.03 and x 0.3 to a loose
-    /// tolerance, then the scene's own kappa to the asked tolerance. A stiff penalty makes
-    /// nodes chatter on and off the surfaces while the network finds its shape; a soft one
-    /// lets it settle first. Between stages the penetrating nodes are lifted (see
+    /// A cold solve in stages of growing contact stiffness: kappa x 0.1 to a loose tolerance,
+    /// then the scene's own kappa to the asked tolerance. A stiff penalty makes nodes chatter
+    /// on and off the surfaces while the network finds its shape; a soft one lets it settle
+    /// first. Between stages the penetrating nodes are lifted (see
     /// [`lift_contacts`]); every stage relaxes the Newton shift by
     /// [`COLD_SHIFT_RELAXATION`]. Only the last stage decides convergence; the iterations and
     /// residuals of all stages are reported, and they share `opts.max_iterations` (a soft
@@ -201,8 +201,12 @@ impl SceneSolver {
         x0: Vec<Point3<f64>>,
         opts: &SolverOptions,
     ) -> Minimum {
-        // The soft stages' contact stiffness, as fractions of the scene's own.
-        const SOFT: [f64; 2] = [0.03, 0.3];
+        // The soft stages' contact stiffness, as fractions of the scene's own. One stage at
+        // 0.1: over the 66 scenes of scripts/cold-solves.sh 2,892 Newton iterations, against
+        // 2,993 for two at 0.03 and 0.3; one stage anywhere from 0.03 to 0.5 took 2,864-2,936
+        // (its 456-node scene 21-32, with no trend), so since the shift grows after a cut
+        // step a second soft stage no longer pays. Without the lift below, 3,271.
+        const SOFT: [f64; 1] = [0.1];
         let cold = SolverOptions {
             shift_relaxation: COLD_SHIFT_RELAXATION,
             ..*opts
@@ -257,10 +261,11 @@ pub const COLD_SHIFT_RELAXATION: f64 = 0.3;
 /// stage's stiffer contact (kappa / `ratio`, `ratio` < 1 the old kappa over the new) pushes
 /// with the force the last stage's did: depth x `ratio`. Left where it was, every contact
 /// force would grow by 1 / `ratio` at once and the next stage would start far from balance
-/// (the 456-node scene of scripts/cold-solves.sh: its second and last stages start at 24 and
-/// 6.4 N unlifted, at 1.6 and 0.39 N lifted, and it takes 34 Newton iterations instead of
-/// 30; over that script's 66 cold solves, before the shift relaxation of 0.3, 3,922 instead
-/// of 3,717). A node in two obstacles is lifted out of each in turn.
+/// (with the two soft stages of before, the 456-node scene of scripts/cold-solves.sh: its
+/// second and last stages start at 24 and 6.4 N unlifted, at 1.6 and 0.39 N lifted, and it
+/// takes 34 Newton iterations instead of 30; over that script's 66 cold solves, before the
+/// shift relaxation of 0.3, 3,922 instead of 3,717; with the one soft stage of now, 3,271
+/// instead of 2,892). A node in two obstacles is lifted out of each in turn.
 fn lift_contacts(system: &System, x: &mut [Point3<f64>], ratio: f64) {
     for c in &system.contacts {
         if let Some(p) = system.shape(c).penetration(&x[c.node]) {
