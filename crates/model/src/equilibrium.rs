@@ -188,56 +188,47 @@ impl SceneSolver {
             && self.system.is_compiled_from(scene)
     }
 
-    /// A cold solve in stages of growing contact stiffness: kappa x 0.1 to a loose tolerance,
+    /// A cold solve in two stages of contact stiffness: kappa x 0.1 to a loose tolerance,
     /// then the scene's own kappa to the asked tolerance. A stiff penalty makes nodes chatter
     /// on and off the surfaces while the network finds its shape; a soft one lets it settle
-    /// first. Between stages the penetrating nodes are lifted (see
-    /// [`lift_contacts`]); every stage relaxes the Newton shift by
-    /// [`COLD_SHIFT_RELAXATION`]. Only the last stage decides convergence; the iterations and
-    /// residuals of all stages are reported, and they share `opts.max_iterations` (a soft
-    /// stage may use at most a third of what is left, so the last always has the most).
+    /// first. Between the stages the penetrating nodes are lifted (see [`lift_contacts`]);
+    /// both relax the Newton shift by [`COLD_SHIFT_RELAXATION`]. Only the last stage decides
+    /// convergence; the iterations and residuals of both are reported, and they share
+    /// `opts.max_iterations` (the soft stage may use at most a third, so the last always has
+    /// the most).
     fn minimize_with_continuation(
         &mut self,
         x0: Vec<Point3<f64>>,
         opts: &SolverOptions,
     ) -> Minimum {
-        // The soft stages' contact stiffness, as fractions of the scene's own. One stage at
-        // 0.1: over the 66 scenes of scripts/cold-solves.sh 2,892 Newton iterations, against
-        // 2,993 for two at 0.03 and 0.3; one stage anywhere from 0.03 to 0.5 took 2,864-2,936
-        // (its 456-node scene 21-32, with no trend), so since the shift grows after a cut
-        // step a second soft stage no longer pays. Without the lift below, 3,271.
-        const SOFT: [f64; 1] = [0.1];
+        // The soft stage's contact stiffness, as a fraction of the scene's own. Over the 66
+        // scenes of scripts/cold-solves.sh, 0.1 took 2,892 Newton iterations, against 2,993
+        // for two soft stages at 0.03 and 0.3; one stage anywhere from 0.03 to 0.5 took
+        // 2,864-2,936 (its 456-node scene 21-32, with no trend), so since the shift grows
+        // after a cut step a second soft stage no longer pays. Without the lift below, 3,271.
+        const SOFT: f64 = 0.1;
         let cold = SolverOptions {
             shift_relaxation: COLD_SHIFT_RELAXATION,
             ..*opts
         };
-        let mut x = x0;
-        let mut iterations = 0;
-        let mut history = Vec::new();
         let kappa = self.system.kappa;
-        for (i, &factor) in SOFT.iter().enumerate() {
-            if i > 0 {
-                lift_contacts(&self.system, &mut x, SOFT[i - 1] / factor);
-            }
-            self.system.kappa = kappa * factor;
-            let stage = SolverOptions {
-                tolerance: opts.tolerance.max(1e-3),
-                max_iterations: (opts.max_iterations - iterations) / 3,
-                ..cold
-            };
-            let m = self.newton.minimize(&self.system, x, &stage);
-            iterations += m.iterations;
-            history.extend(m.residual_history);
-            x = m.x;
-        }
+        self.system.kappa = kappa * SOFT;
+        let soft_stage = SolverOptions {
+            tolerance: opts.tolerance.max(1e-3),
+            max_iterations: opts.max_iterations / 3,
+            ..cold
+        };
+        let soft = self.newton.minimize(&self.system, x0, &soft_stage);
         self.system.kappa = kappa;
-        lift_contacts(&self.system, &mut x, SOFT[SOFT.len() - 1]);
+        let mut x = soft.x;
+        lift_contacts(&self.system, &mut x, SOFT);
         let last_stage = SolverOptions {
-            max_iterations: opts.max_iterations - iterations,
+            max_iterations: opts.max_iterations - soft.iterations,
             ..cold
         };
         let mut last = self.newton.minimize(&self.system, x, &last_stage);
-        last.iterations += iterations;
+        last.iterations += soft.iterations;
+        let mut history = soft.residual_history;
         history.extend(last.residual_history);
         last.residual_history = history;
         last
