@@ -11,9 +11,75 @@
 //! the 456-node scene. Nested dissection by level structures (George and Liu 1981, ch. 8)
 //! was tried too: paths of 21.4 nodes on the 456-node scene, but 1,434 off-diagonal blocks
 //! instead of 775 and 6.6 times the block products of a full factorisation.
+//!
+//! Each node's neighbours are a small sorted vector and the nodes wait in a bucket per
+//! degree. With a B-tree per node and a binary heap, as first written, ordering the
+//! 456-node scene took 0.16-0.24 ms of its 6 ms solve (a process's first), 0.10-0.15 ms with
+//! the small sets and 0.055-0.067 ms with the buckets too; a solver's whole set-up (the
+//! `set-up` group of the criterion benchmark: system, ordering, symbolic analysis) 210
+//! against 130-151 us there, 378 against 213-229 us for the full model. The order is the
+//! same, tie for tie (the test below keeps the first version as its oracle).
 
-use std::cmp::Reverse;
-use std::collections::{BTreeSet, BinaryHeap};
+use std::collections::{BTreeSet, VecDeque};
+
+/// Above this many neighbours a node's set is a B-tree instead of a sorted vector.
+const FEW: usize = 32;
+
+/// A node's neighbours in the elimination graph, as a set iterated in ascending order.
+/// String networks give nearly every node two or three, which a sorted vector holds with
+/// no allocation per change and no pointer chasing; a node many others join (a hub of a
+/// hand-written scene) becomes a B-tree, so that losing each eliminated neighbour costs
+/// O(log d), not O(d).
+enum Neighbours {
+    Few(Vec<usize>),
+    Many(BTreeSet<usize>),
+}
+
+impl Neighbours {
+    fn len(&self) -> usize {
+        match self {
+            Neighbours::Few(v) => v.len(),
+            Neighbours::Many(s) => s.len(),
+        }
+    }
+
+    fn remove(&mut self, node: usize) {
+        match self {
+            Neighbours::Few(v) => {
+                if let Ok(i) = v.binary_search(&node) {
+                    v.remove(i);
+                }
+            }
+            Neighbours::Many(s) => {
+                s.remove(&node);
+            }
+        }
+    }
+
+    /// Adds every node of `nodes` but `except`.
+    fn extend(&mut self, nodes: &[usize], except: usize) {
+        if let Neighbours::Few(v) = self {
+            for &w in nodes.iter().filter(|&&w| w != except) {
+                if let Err(i) = v.binary_search(&w) {
+                    v.insert(i, w);
+                }
+            }
+            if v.len() > FEW {
+                *self = Neighbours::Many(v.iter().copied().collect());
+            }
+        } else if let Neighbours::Many(s) = self {
+            s.extend(nodes.iter().copied().filter(|&w| w != except));
+        }
+    }
+
+    /// The neighbours in ascending order, leaving the set empty.
+    fn take(&mut self) -> Vec<usize> {
+        match std::mem::replace(self, Neighbours::Few(Vec::new())) {
+            Neighbours::Few(v) => v,
+            Neighbours::Many(s) => s.into_iter().collect(),
+        }
+    }
+}
 
 /// Minimum degree on the elimination graph: eliminate a node with the fewest neighbours,
 /// join its neighbours to one another, repeat. Among nodes of equal degree the one whose
@@ -25,40 +91,84 @@ use std::collections::{BTreeSet, BinaryHeap};
 /// new index -> node. Deterministic: it depends only on the graph and its numbering.
 pub fn minimum_degree(neighbours: &[Vec<usize>]) -> Vec<usize> {
     let n = neighbours.len();
-    // Sets, not sorted vectors: a node many others join (a hub of a hand-written scene)
-    // then loses each eliminated neighbour in O(log d), not O(d).
-    let mut adj: Vec<BTreeSet<usize>> = neighbours
+    let mut adj: Vec<Neighbours> = neighbours
         .iter()
-        .map(|v| v.iter().copied().collect())
+        .map(|v| {
+            if v.len() > FEW {
+                Neighbours::Many(v.iter().copied().collect())
+            } else {
+                Neighbours::Few(v.clone())
+            }
+        })
         .collect();
     let mut done = vec![false; n];
-    // When each node's neighbours last changed: a heap entry with another stamp is stale.
+    // When each node's neighbours last changed: a queued entry with another stamp is stale.
     let mut changed: Vec<usize> = (0..n).collect();
     let mut clock = n;
-    let mut heap: BinaryHeap<Reverse<(usize, usize, usize)>> =
-        (0..n).map(|i| Reverse((adj[i].len(), i, i))).collect();
+    let mut queue = DegreeQueue::default();
+    for (i, a) in adj.iter().enumerate() {
+        queue.push(a.len(), i, i);
+    }
     let mut order = Vec::with_capacity(n);
-    while let Some(Reverse((_, stamp, v))) = heap.pop() {
+    while order.len() < n {
+        let (stamp, v) = queue
+            .pop()
+            .expect("every node not yet ordered has a live entry");
         if done[v] || stamp != changed[v] {
             continue;
         }
         done[v] = true;
         order.push(v);
-        let clique: Vec<usize> = std::mem::take(&mut adj[v]).into_iter().collect();
+        let clique = adj[v].take();
         for &u in &clique {
-            adj[u].remove(&v);
-            adj[u].extend(clique.iter().copied().filter(|&w| w != u));
+            adj[u].remove(v);
+            adj[u].extend(&clique, u);
             clock += 1;
             changed[u] = clock;
-            heap.push(Reverse((adj[u].len(), clock, u)));
+            queue.push(adj[u].len(), clock, u);
         }
     }
     order
 }
 
+/// The nodes waiting to be eliminated, by degree and then by stamp: a bucket of entries
+/// (stamp, node) per degree. Every entry is pushed with a larger stamp than all before it,
+/// so each bucket, first in first out, is in stamp order, and the front of the lowest
+/// non-empty bucket is the least (degree, stamp), as a binary heap would give it, in O(1)
+/// instead of O(log entries).
+#[derive(Default)]
+struct DegreeQueue {
+    buckets: Vec<VecDeque<(usize, usize)>>,
+    /// No bucket below this one holds an entry.
+    lowest: usize,
+}
+
+impl DegreeQueue {
+    fn push(&mut self, degree: usize, stamp: usize, node: usize) {
+        if degree >= self.buckets.len() {
+            self.buckets.resize_with(degree + 1, VecDeque::new);
+        }
+        self.buckets[degree].push_back((stamp, node));
+        self.lowest = self.lowest.min(degree);
+    }
+
+    /// The entry of least degree, and among those of least stamp.
+    fn pop(&mut self) -> Option<(usize, usize)> {
+        while self.lowest < self.buckets.len() {
+            if let Some(entry) = self.buckets[self.lowest].pop_front() {
+                return Some(entry);
+            }
+            self.lowest += 1;
+        }
+        None
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
 
     fn graph(n: usize, edges: &[(usize, usize)]) -> Vec<Vec<usize>> {
         let mut nb = vec![Vec::new(); n];
@@ -103,6 +213,83 @@ mod tests {
             && order
                 .iter()
                 .all(|&v| v < n && !std::mem::replace(&mut seen[v], true))
+    }
+
+    /// The ordering as it was written before the small sets (every node's neighbours a
+    /// B-tree), kept as the oracle: the factor's rounding depends on the order, so the new
+    /// sets must give the same one, tie for tie.
+    fn minimum_degree_with_btrees(neighbours: &[Vec<usize>]) -> Vec<usize> {
+        let n = neighbours.len();
+        let mut adj: Vec<BTreeSet<usize>> = neighbours
+            .iter()
+            .map(|v| v.iter().copied().collect())
+            .collect();
+        let mut done = vec![false; n];
+        let mut changed: Vec<usize> = (0..n).collect();
+        let mut clock = n;
+        let mut heap: BinaryHeap<Reverse<(usize, usize, usize)>> =
+            (0..n).map(|i| Reverse((adj[i].len(), i, i))).collect();
+        let mut order = Vec::with_capacity(n);
+        while let Some(Reverse((_, stamp, v))) = heap.pop() {
+            if done[v] || stamp != changed[v] {
+                continue;
+            }
+            done[v] = true;
+            order.push(v);
+            let clique: Vec<usize> = std::mem::take(&mut adj[v]).into_iter().collect();
+            for &u in &clique {
+                adj[u].remove(&v);
+                adj[u].extend(clique.iter().copied().filter(|&w| w != u));
+                clock += 1;
+                changed[u] = clock;
+                heap.push(Reverse((adj[u].len(), clock, u)));
+            }
+        }
+        order
+    }
+
+    #[test]
+    fn the_small_sets_order_as_the_btrees_did() {
+        use rand::rngs::ChaCha8Rng;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = ChaCha8Rng::seed_from_u64(15);
+        for case in 0..300 {
+            // Chains joined at random junctions, as a string network is, plus random chords
+            // (up to dense graphs, whose elimination cliques pass `FEW` and turn B-trees) and,
+            // in some cases, a hub joined to a random share of the nodes.
+            let n = rng.random_range(1..200);
+            let mut edges = Vec::new();
+            for i in 1..n {
+                let j = if rng.random_range(0..5) == 0 {
+                    rng.random_range(0..i)
+                } else {
+                    i - 1
+                };
+                edges.push((i, j));
+            }
+            let chords = rng.random_range(0..=n * (case % 4));
+            for _ in 0..chords {
+                let (a, b) = (rng.random_range(0..n), rng.random_range(0..n));
+                if a != b {
+                    edges.push((a, b));
+                }
+            }
+            if case % 3 == 0 {
+                let hub = rng.random_range(0..n);
+                for i in 0..n {
+                    if i != hub && rng.random_range(0..3) != 0 {
+                        edges.push((hub, i));
+                    }
+                }
+            }
+            let nb = graph(n, &edges);
+            assert_eq!(
+                minimum_degree(&nb),
+                minimum_degree_with_btrees(&nb),
+                "case {case}: {n} nodes, {} edges",
+                edges.len()
+            );
+        }
     }
 
     #[test]
