@@ -1,7 +1,8 @@
 //! One equilibrium of a finger-sized network: cold from the drape, and warm after a 5 %
-//! change of the loads; and the one-off cold solve of `xtask solve` on the full model divided
-//! into elements 1.78 times as long (456 free nodes). Run with `cargo bench -p
-//! extensor-model --features bench --bench solve`.
+//! change of the loads; the one-off cold solve of `xtask solve` on the full model divided
+//! into elements 1.78 times as long (456 free nodes); and a solver's set-up for each of the
+//! two networks (the compiled system, the node ordering and the symbolic analysis, done once
+//! per topology). Run with `cargo bench -p extensor-model --features bench --bench solve`.
 #![allow(missing_docs)] // criterion_group! generates undocumented public items
 
 use std::hint::black_box;
@@ -68,6 +69,15 @@ fn bench(c: &mut Criterion) {
     group.sample_size(30);
     group.bench_function("one-off cold solve", |b| {
         b.iter(|| black_box(extensor_model::solve(&scene, &opts).unwrap()))
+    });
+    group.finish();
+    let full = assemble(&model, Posture::new(10.0, 10.0, 10.0), &loads(2.9)).unwrap();
+    let mut group = c.benchmark_group("set-up");
+    group.bench_function("full (819 free nodes)", |b| {
+        b.iter(|| black_box(SceneSolver::new(&full)))
+    });
+    group.bench_function(format!("coarse ({free} free nodes)"), |b| {
+        b.iter(|| black_box(SceneSolver::new(&scene)))
     });
     group.finish();
 }
