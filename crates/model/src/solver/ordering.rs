@@ -26,10 +26,10 @@ use std::collections::{BTreeSet, VecDeque};
 const FEW: usize = 32;
 
 /// A node's neighbours in the elimination graph, as a set iterated in ascending order.
-/// String networks give nearly every node two or three, which a sorted vector holds with
-/// no allocation per change and no pointer chasing; a node many others join (a hub of a
-/// hand-written scene) becomes a B-tree, so that losing each eliminated neighbour costs
-/// O(log d), not O(d).
+/// String networks give nearly every node two or three, which a sorted vector holds in
+/// place, searched and shifted without following pointers; a node many others join (a hub
+/// of a hand-written scene) becomes a B-tree, so that losing each eliminated neighbour
+/// costs O(log d), not O(d).
 enum Neighbours {
     Few(Vec<usize>),
     Many(BTreeSet<usize>),
