@@ -125,15 +125,21 @@ mod tests {
 
     /// A free node between fixed nodes at x = 0 and x = 2 mm, joined to each by a string of
     /// rest length 0.9 mm and stiffness 100 N/mm, in line: both are taut for 0.9 < x < 1.1,
-    /// where the energy is exactly quadratic, 100 (x - 1)^2 N·mm plus a constant.
-    fn node_between_taut_strings() -> System {
+    /// where the energy is exactly quadratic, 100 (x - 1)^2 N·mm plus a constant. Returns
+    /// the system, the node at `x` (mm along the line) and the gradient there (N).
+    fn node_between_taut_strings_at(x: f64) -> (System, [Point3<f64>; 1], Vec<Vector3<f64>>) {
         let element = |other: f64| Element {
             a: End::Free(0),
             b: End::Fixed(Point3::new(other, 0.0, 0.0)),
             rest_length: 0.9,
             stiffness: 100.0,
         };
-        System::of_free_nodes(1, 1e3, vec![element(0.0), element(2.0)], vec![], vec![])
+        let system =
+            System::of_free_nodes(1, 1e3, vec![element(0.0), element(2.0)], vec![], vec![]);
+        let x = [Point3::new(x, 0.0, 0.0)];
+        let mut g = Vec::new();
+        system.gradient_in(&x, &mut g, Contacts::All);
+        (system, x, g)
     }
 
     /// Trial points on the straight line, with every pair of the system considered.
@@ -151,10 +157,7 @@ mod tests {
     /// interpolation through it halves it: the same point, with `cut` true.
     #[test]
     fn the_search_says_whether_it_cut_the_step() {
-        let system = node_between_taut_strings();
-        let x = [Point3::new(1.05, 0.0, 0.0)];
-        let mut g = Vec::new();
-        system.gradient_in(&x, &mut g, Contacts::All);
+        let (system, x, g) = node_between_taut_strings_at(1.05);
         assert!((g[0].x - 10.0).abs() < 1e-12, "g = {}", g[0]);
         let mut buf = Vec::new();
         for (length, cut) in [(0.05, false), (0.1, true)] {
@@ -180,10 +183,7 @@ mod tests {
     /// rounding resolves, it is not, and the search reports that it found nothing.
     #[test]
     fn a_step_cut_to_nothing_is_not_accepted_by_its_residual() {
-        let system = node_between_taut_strings();
-        let x = [Point3::new(1.0, 0.0, 0.0)];
-        let mut g = Vec::new();
-        system.gradient_in(&x, &mut g, Contacts::All);
+        let (system, x, g) = node_between_taut_strings_at(1.0);
         assert!(System::max_residual(&g) < 1e-12, "x is the equilibrium");
         let claimed = [Vector3::new(-1e-3, 0.0, 0.0)];
         let dir = [Vector3::new(1.0, 0.0, 0.0)];

@@ -36,6 +36,15 @@ enum Neighbours {
 }
 
 impl Neighbours {
+    /// The set of `sorted` (ascending, no repeats), in the form its size calls for.
+    fn new(sorted: Vec<usize>) -> Neighbours {
+        if sorted.len() > FEW {
+            Neighbours::Many(sorted.into_iter().collect())
+        } else {
+            Neighbours::Few(sorted)
+        }
+    }
+
     fn len(&self) -> usize {
         match self {
             Neighbours::Few(v) => v.len(),
@@ -58,17 +67,18 @@ impl Neighbours {
 
     /// Adds every node of `nodes` but `except`.
     fn extend(&mut self, nodes: &[usize], except: usize) {
-        if let Neighbours::Few(v) = self {
-            for &w in nodes.iter().filter(|&&w| w != except) {
-                if let Err(i) = v.binary_search(&w) {
-                    v.insert(i, w);
+        match self {
+            Neighbours::Few(v) => {
+                for &w in nodes.iter().filter(|&&w| w != except) {
+                    if let Err(i) = v.binary_search(&w) {
+                        v.insert(i, w);
+                    }
+                }
+                if v.len() > FEW {
+                    *self = Neighbours::new(std::mem::take(v));
                 }
             }
-            if v.len() > FEW {
-                *self = Neighbours::Many(v.iter().copied().collect());
-            }
-        } else if let Neighbours::Many(s) = self {
-            s.extend(nodes.iter().copied().filter(|&w| w != except));
+            Neighbours::Many(s) => s.extend(nodes.iter().copied().filter(|&w| w != except)),
         }
     }
 
@@ -91,18 +101,9 @@ impl Neighbours {
 /// new index -> node. Deterministic: it depends only on the graph and its numbering.
 pub fn minimum_degree(neighbours: &[Vec<usize>]) -> Vec<usize> {
     let n = neighbours.len();
-    let mut adj: Vec<Neighbours> = neighbours
-        .iter()
-        .map(|v| {
-            if v.len() > FEW {
-                Neighbours::Many(v.iter().copied().collect())
-            } else {
-                Neighbours::Few(v.clone())
-            }
-        })
-        .collect();
-    let mut done = vec![false; n];
+    let mut adj: Vec<Neighbours> = neighbours.iter().cloned().map(Neighbours::new).collect();
     // When each node's neighbours last changed: a queued entry with another stamp is stale.
+    // Stamps are never reused, so an eliminated node's live entry is the one that was popped.
     let mut changed: Vec<usize> = (0..n).collect();
     let mut clock = n;
     let mut queue = DegreeQueue::default();
@@ -114,10 +115,9 @@ pub fn minimum_degree(neighbours: &[Vec<usize>]) -> Vec<usize> {
         let (stamp, v) = queue
             .pop()
             .expect("every node not yet ordered has a live entry");
-        if done[v] || stamp != changed[v] {
+        if stamp != changed[v] {
             continue;
         }
-        done[v] = true;
         order.push(v);
         let clique = adj[v].take();
         for &u in &clique {
