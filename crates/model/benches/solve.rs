@@ -28,8 +28,11 @@ fn loads(n: f64) -> Loads {
 fn bench(c: &mut Criterion) {
     let model = model();
     let opts = SolverOptions::default();
+    let extension = Posture::new(10.0, 10.0, 10.0);
+    // The full model's scene in extension, kept for the set-up group below.
+    let mut full_extension = None;
     for (name, posture) in [
-        ("extension", Posture::new(10.0, 10.0, 10.0)),
+        ("extension", extension),
         ("mid-flexion", Posture::new(45.0, 45.0, 10.0)),
         ("flexion", Posture::new(90.0, 90.0, 80.0)),
     ] {
@@ -54,11 +57,14 @@ fn bench(c: &mut Criterion) {
             b.iter(|| black_box(solver.solve(&nearby, Some(&eq.positions), &opts).unwrap()))
         });
         group.finish();
+        if posture == extension {
+            full_extension = Some(scene);
+        }
     }
     // What `xtask solve` does with the README's 456-free-node scene (`xtask scene --model
     // full --posture extension --load 2.9 --element-scale 1.78`): one solve from nothing.
     let coarse = model.with_element_lengths_scaled(1.78).unwrap();
-    let scene = assemble(&coarse, Posture::new(10.0, 10.0, 10.0), &loads(2.9)).unwrap();
+    let scene = assemble(&coarse, extension, &loads(2.9)).unwrap();
     let free = scene.nodes.iter().filter(|n| !n.fixed).count();
     let eq = extensor_model::solve(&scene, &opts).unwrap();
     eprintln!(
@@ -71,7 +77,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(extensor_model::solve(&scene, &opts).unwrap()))
     });
     group.finish();
-    let full = assemble(&model, Posture::new(10.0, 10.0, 10.0), &loads(2.9)).unwrap();
+    let full = full_extension.expect("the loop solved the extension");
     let mut group = c.benchmark_group("set-up");
     group.bench_function("full (819 free nodes)", |b| {
         b.iter(|| black_box(SceneSolver::new(&full)))
