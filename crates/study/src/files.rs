@@ -1,0 +1,237 @@
+//! Typed files: experiment files read into their types with unknown keys rejected, and
+//! result files written from a struct and read back into the same struct, each carrying a
+//! schema version that reading checks.
+//!
+//! ```
+//! use extensor_study::files::{self, ResultFile};
+//! use serde::{Deserialize, Serialize};
+//!
+//! #[derive(Debug, PartialEq, Serialize, Deserialize)]
+//! #[serde(deny_unknown_fields)]
+//! struct Areas {
+//!     schema: String,
+//!     area_n2: f64,
+//! }
+//! impl ResultFile for Areas {
+//!     const SCHEMA: &'static str = "example-areas/1";
+//!     fn schema(&self) -> &str {
+//!         &self.schema
+//!     }
+//! }
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let dir = std::env::temp_dir().join(format!("extensor-files-doc-{}", std::process::id()));
+//! let path = dir.join("areas.json");
+//! let written = Areas { schema: Areas::SCHEMA.into(), area_n2: 2.5 };
+//! files::write_result(&path, &written)?;
+//! let read: Areas = files::read_result(&path)?;
+//! assert_eq!(read, written);
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok(()) }
+//! ```
+
+use std::path::Path;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use thiserror::Error;
+
+/// The schema key every experiment file carries.
+pub const EXPERIMENT_SCHEMA: &str = "extensor-experiment/1";
+
+/// What can go wrong reading or writing a typed file. Every variant names the file.
+#[derive(Debug, Error)]
+pub enum FileError {
+    /// The file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The system's error.
+        source: std::io::Error,
+    },
+    /// The text is not valid JSON, has an unknown key or a bad value; `key` is the path of
+    /// the key at fault (`stages[2].load_n`), empty for the document as a whole.
+    #[error("{path}: {}{message}", if key.is_empty() || key == "." { String::new() } else { format!("key `{key}`: ") })]
+    Parse {
+        /// The file.
+        path: String,
+        /// The key path at fault.
+        key: String,
+        /// What is wrong, with the line and column.
+        message: String,
+    },
+    /// The file's `schema` is not the one this version reads.
+    #[error("{path}: key `schema`: expected \"{expected}\", found \"{found}\"")]
+    Schema {
+        /// The file.
+        path: String,
+        /// The schema this version reads.
+        expected: String,
+        /// The schema the file says it has.
+        found: String,
+    },
+}
+
+/// A result the pipeline writes as one JSON file, read back into the same type.
+pub trait ResultFile: Serialize + DeserializeOwned {
+    /// The schema tag written into the file and checked on read, `NAME/VERSION`.
+    const SCHEMA: &'static str;
+    /// The schema the value carries (the `schema` field).
+    fn schema(&self) -> &str;
+}
+
+/// The text of `path` with a leading byte-order mark removed (spreadsheets save one), with
+/// an error that names the file.
+pub fn read_text(path: &Path) -> Result<String, FileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FileError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    Ok(match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
+    })
+}
+
+/// `text` parsed into `T`, errors naming `path` and the key at fault.
+pub fn parse_json<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, FileError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| FileError::Parse {
+        path: path.display().to_string(),
+        key: e.path().to_string(),
+        message: e.inner().to_string(),
+    })
+}
+
+/// Reads the result file `path` into `T` and checks its schema.
+pub fn read_result<T: ResultFile>(path: &Path) -> Result<T, FileError> {
+    let value: T = parse_json(&read_text(path)?, path)?;
+    if value.schema() != T::SCHEMA {
+        return Err(FileError::Schema {
+            path: path.display().to_string(),
+            expected: T::SCHEMA.into(),
+            found: value.schema().into(),
+        });
+    }
+    Ok(value)
+}
+
+/// Writes `value` to `path` as pretty JSON with a final newline, atomically (a reader never
+/// sees half of it; the folder is created if missing).
+pub fn write_result<T: ResultFile>(path: &Path, value: &T) -> Result<(), FileError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| FileError::Parse {
+        path: path.display().to_string(),
+        key: String::new(),
+        message: e.to_string(),
+    })? + "\n";
+    extensor_model::files::write_atomically(path, text.as_bytes()).map_err(|e| FileError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::other(e.to_string()),
+    })
+}
+
+/// Reads an experiment file (`"schema": "extensor-experiment/1"`) into `T`, which should
+/// reject unknown keys (`#[serde(deny_unknown_fields)]`); `schema` returns its schema field.
+pub fn read_experiment<T: DeserializeOwned>(
+    path: &Path,
+    schema: fn(&T) -> &str,
+) -> Result<T, FileError> {
+    let exp: T = parse_json(&read_text(path)?, path)?;
+    if schema(&exp) != EXPERIMENT_SCHEMA {
+        return Err(FileError::Schema {
+            path: path.display().to_string(),
+            expected: EXPERIMENT_SCHEMA.into(),
+            found: schema(&exp).into(),
+        });
+    }
+    Ok(exp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Demo {
+        schema: String,
+        value_n: f64,
+        solved: bool,
+        missing: Option<f64>,
+    }
+    impl ResultFile for Demo {
+        const SCHEMA: &'static str = "demo/1";
+        fn schema(&self) -> &str {
+            &self.schema
+        }
+    }
+
+    fn dir(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("extensor-files-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn a_result_round_trips_with_booleans_and_nulls() {
+        let d = dir("roundtrip");
+        let p = d.join("demo.json");
+        let v = Demo {
+            schema: "demo/1".into(),
+            value_n: 0.1 + 0.2,
+            solved: true,
+            missing: None,
+        };
+        write_result(&p, &v).unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(text.contains("\"solved\": true") && text.contains("\"missing\": null"));
+        assert_eq!(read_result::<Demo>(&p).unwrap(), v);
+        std::fs::remove_dir_all(d).unwrap();
+    }
+
+    #[test]
+    fn a_wrong_schema_and_an_unknown_key_are_named() {
+        let d = dir("errors");
+        let p = d.join("demo.json");
+        std::fs::write(
+            &p,
+            r#"{"schema":"demo/2","value_n":1,"solved":false,"missing":null}"#,
+        )
+        .unwrap();
+        let e = read_result::<Demo>(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("demo.json") && e.contains("`schema`") && e.contains("demo/1"),
+            "{e}"
+        );
+        std::fs::write(
+            &p,
+            r#"{"schema":"demo/1","value_n":1,"solved":false,"missing":null,"extra":3}"#,
+        )
+        .unwrap();
+        let e = read_result::<Demo>(&p).unwrap_err().to_string();
+        assert!(e.contains("demo.json") && e.contains("extra"), "{e}");
+        std::fs::write(
+            &p,
+            r#"{"schema":"demo/1","value_n":"x","solved":false,"missing":null}"#,
+        )
+        .unwrap();
+        let e = read_result::<Demo>(&p).unwrap_err().to_string();
+        assert!(e.contains("key `value_n`"), "{e}");
+        std::fs::remove_dir_all(d).unwrap();
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_dropped() {
+        let d = dir("bom");
+        let p = d.join("demo.json");
+        std::fs::write(
+            &p,
+            "\u{feff}{\"schema\":\"demo/1\",\"value_n\":1,\"solved\":true,\"missing\":2}\r\n",
+        )
+        .unwrap();
+        assert_eq!(read_result::<Demo>(&p).unwrap().missing, Some(2.0));
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
