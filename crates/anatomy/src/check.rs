@@ -165,7 +165,7 @@ pub fn report(
     }
 
     // Where the bands lie.
-    let over = |p: &Point3<f64>| over_bone(&pose, skeleton, p);
+    let over = |p: &Point3<f64>| pose.nearest_bone(p);
     let mut strings_at: Vec<HashSet<&str>> = vec![HashSet::new(); scene.nodes.len()];
     for e in &scene.elements {
         if let Some(s) = e.string.as_deref() {
@@ -244,36 +244,4 @@ pub fn report(
         contact_excess_mm,
         deepest_uncontacted,
     }
-}
-
-/// The bone whose axis segment is nearest to `p`, `p` in its local frame, and the angle
-/// (deg) of `p` from the sagittal plane seen from the nearest point of that axis: around the
-/// shaft over a shaft, from the joint centre beyond an end.
-pub fn over_bone(
-    pose: &SkeletonPose,
-    skeleton: &SkeletonSpec,
-    p: &Point3<f64>,
-) -> (Body, Point3<f64>, f64) {
-    let mut best: Option<(f64, Body, Point3<f64>, f64)> = None;
-    for body in Body::BONES {
-        let q = pose.pose(body).inverse_transform_point(p);
-        let len = skeleton.dims(body).map_or(0.0, |d| d.length);
-        let (lo, hi) = if body == Body::Metacarpal {
-            (-len, 0.0)
-        } else {
-            (0.0, len)
-        };
-        let foot = q.x.clamp(lo, hi);
-        let v = q - Point3::new(foot, 0.0, 0.0);
-        let angle = if lo < q.x && q.x < hi {
-            v.z.atan2(v.y).abs()
-        } else {
-            v.z.abs().atan2(v.x.hypot(v.y.max(0.0)))
-        };
-        if best.as_ref().is_none_or(|b| v.norm() < b.0) {
-            best = Some((v.norm(), body, q, angle.to_degrees()));
-        }
-    }
-    let (_, body, q, angle) = best.expect("four bones");
-    (body, q, angle)
 }

@@ -77,7 +77,6 @@ struct Solved {
     scene: Scene,
     eq: Equilibrium,
     pose: SkeletonPose,
-    lengths: HashMap<Body, f64>,
     loads: Loads,
     /// String names of the elements at each node.
     strings_at: Vec<HashSet<String>>,
@@ -105,16 +104,11 @@ impl Solved {
             strings_at[e.a].insert(s.clone());
             strings_at[e.b].insert(s);
         }
-        let lengths = Body::BONES
-            .iter()
-            .map(|&b| (b, model.skeleton.dims(b).expect("a bone").length))
-            .collect();
         Solved {
             label,
             scene,
             eq,
             pose: SkeletonPose::new(&model.skeleton, p),
-            lengths,
             loads: loads.clone(),
             strings_at,
         }
@@ -158,32 +152,10 @@ impl Solved {
             .fold(0.0, f64::max)
     }
 
-    /// The bone whose axis segment is nearest to `p`, `p` in its local frame, and the angle
-    /// (deg) of `p` from the sagittal plane seen from the nearest point of that axis: around
-    /// the shaft over a shaft, from the joint centre over a head.
+    /// The bone nearest to `p`, `p` in its frame, and its angle from the sagittal plane
+    /// (deg): [`SkeletonPose::nearest_bone`].
     fn over(&self, p: &Point3<f64>) -> (Body, Point3<f64>, f64) {
-        let mut best: Option<(f64, Body, Point3<f64>, f64)> = None;
-        for body in Body::BONES {
-            let q = self.pose.pose(body).inverse_transform_point(p);
-            let len = self.lengths[&body];
-            let (lo, hi) = if body == Body::Metacarpal {
-                (-len, 0.0)
-            } else {
-                (0.0, len)
-            };
-            let foot = q.x.clamp(lo, hi);
-            let v = q - Point3::new(foot, 0.0, 0.0);
-            let angle = if lo < q.x && q.x < hi {
-                v.z.atan2(v.y).abs()
-            } else {
-                v.z.abs().atan2(v.x.hypot(v.y.max(0.0)))
-            };
-            if best.as_ref().is_none_or(|b| v.norm() < b.0) {
-                best = Some((v.norm(), body, q, angle.to_degrees()));
-            }
-        }
-        let (_, body, q, angle) = best.expect("four bones");
-        (body, q, angle)
+        self.pose.nearest_bone(p)
     }
 }
 

@@ -62,21 +62,6 @@ pub fn rows(exps: &[Experiment], model: &Model) -> ModelValidation {
     v
 }
 
-fn describe(r: &Row) -> String {
-    format!(
-        "{} {} [{}]: model {:?} {}, band [{:?}, {:?}], cadaver {} ({})",
-        r.experiment,
-        r.quantity,
-        r.posture,
-        r.model_value,
-        r.unit,
-        r.band_lo,
-        r.band_hi,
-        r.cadaver_statement,
-        r.outcome.label()
-    )
-}
-
 /// Every row of `v` applies, tests the network, and lies within its band; `expected` rows.
 fn assert_all_within(v: &ModelValidation, expected: usize) {
     let all: Vec<&Row> = v.rows().collect();
@@ -84,7 +69,7 @@ fn assert_all_within(v: &ModelValidation, expected: usize) {
     let bad: Vec<String> = all
         .iter()
         .filter(|r| !r.within_band() || r.tests != Tests::Network)
-        .map(|r| describe(r))
+        .map(|r| r.to_string())
         .collect();
     assert!(
         bad.is_empty(),
@@ -121,7 +106,7 @@ fn the_edcs_terminal_share_lies_in_lee_2008s_band_in_every_posture() {
     assert_all_within(&rows(std::slice::from_ref(&exp), &shipped("full")), 10);
     let trivial = rows(&[exp], &shipped("trivial"));
     for r in trivial.rows() {
-        assert_eq!(r.model_value, Some(0.0), "{}", describe(r));
+        assert_eq!(r.model_value, Some(0.0), "{}", r);
     }
 }
 

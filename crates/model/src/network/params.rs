@@ -42,6 +42,17 @@ pub struct BoneParams {
     pub head_radius: Option<f64>,
 }
 
+impl BoneParams {
+    /// `old` with these overrides applied (the fields given replace the bone's).
+    pub fn applied_to(&self, old: BoneDims) -> BoneDims {
+        BoneDims {
+            length: self.length.unwrap_or(old.length),
+            radius: self.radius.unwrap_or(old.radius),
+            head_radius: self.head_radius.or(old.head_radius),
+        }
+    }
+}
+
 /// Overrides of one pulley.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -157,16 +168,7 @@ impl Params {
             let Some(old) = out.skeleton.dims(*body).copied() else {
                 return unknown(format!("bones.{body}"), "bone");
             };
-            let mut new = old;
-            if let Some(v) = p.length {
-                new.length = v;
-            }
-            if let Some(v) = p.radius {
-                new.radius = v;
-            }
-            if let Some(v) = p.head_radius {
-                new.head_radius = Some(v);
-            }
+            let new = p.applied_to(old);
             if !(new.length.is_finite() && new.length > 0.0 && new.radius.is_finite()) {
                 // validate_skeleton below names the key; skip the morph of a broken bone.
                 *out.skeleton.dims_mut(*body).expect("a bone") = new;

@@ -179,16 +179,7 @@ impl Params {
                     "no bone of that name",
                 ));
             };
-            let mut new = old;
-            if let Some(v) = p.length {
-                new.length = v;
-            }
-            if let Some(v) = p.radius {
-                new.radius = v;
-            }
-            if let Some(v) = p.head_radius {
-                new.head_radius = Some(v);
-            }
+            let new = p.applied_to(old);
             if new.length.is_finite() && new.length > 0.0 && new.radius.is_finite() {
                 for q in out.pulleys.iter_mut().filter(|q| q.body == *body) {
                     q.center = morph_point(q.center, *body, &old, &new);

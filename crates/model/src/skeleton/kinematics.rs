@@ -76,6 +76,36 @@ impl SkeletonPose {
         [self.dims[3], 0.0, 0.0]
     }
 
+    /// The bone whose axis segment is nearest to `p` (mm, global), `p` in that bone's local
+    /// frame, and the angle (deg) of `p` from the sagittal plane seen from the nearest point
+    /// of the axis: around the shaft over a shaft, from the joint centre beyond an end. The
+    /// metacarpal's axis runs from `-length` to its head at 0, a phalanx's from its base at 0
+    /// to `length`.
+    pub fn nearest_bone(&self, p: &Point3<f64>) -> (Body, Point3<f64>, f64) {
+        let mut best: Option<(f64, Body, Point3<f64>, f64)> = None;
+        for (i, body) in Body::BONES.into_iter().enumerate() {
+            let q = self.pose(body).inverse_transform_point(p);
+            let len = self.dims[i];
+            let (lo, hi) = if body == Body::Metacarpal {
+                (-len, 0.0)
+            } else {
+                (0.0, len)
+            };
+            let foot = q.x.clamp(lo, hi);
+            let v = q - Point3::new(foot, 0.0, 0.0);
+            let angle = if lo < q.x && q.x < hi {
+                v.z.atan2(v.y).abs()
+            } else {
+                v.z.abs().atan2(v.x.hypot(v.y.max(0.0)))
+            };
+            if best.as_ref().is_none_or(|b| v.norm() < b.0) {
+                best = Some((v.norm(), body, q, angle.to_degrees()));
+            }
+        }
+        let (_, body, q, angle) = best.expect("four bones");
+        (body, q, angle)
+    }
+
     /// The four joints at this posture, in the order MCP flexion, MCP ab/adduction, PIP, DIP.
     pub fn joints(&self) -> Vec<JointFrame> {
         let axis_of = |body: Body| self.pose(body).rotation * -Vector3::z();

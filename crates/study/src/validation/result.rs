@@ -97,6 +97,26 @@ pub struct Row {
     pub tests: Tests,
 }
 
+impl std::fmt::Display for Row {
+    /// One line: experiment, quantity, posture, the model's value and unit, the band, the
+    /// cadaver's statement and the outcome.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} {} [{}]: model {:?} {}, band [{:?}, {:?}], cadaver {} ({})",
+            self.experiment,
+            self.quantity,
+            self.posture,
+            self.model_value,
+            self.unit,
+            self.band_lo,
+            self.band_hi,
+            self.cadaver_statement,
+            self.outcome.label()
+        )
+    }
+}
+
 impl Row {
     /// Whether the model's value lies within the band.
     pub fn within_band(&self) -> bool {

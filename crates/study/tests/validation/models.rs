@@ -158,23 +158,10 @@ fn one_and_two_threads_give_the_same_rows() {
 fn validation_of_the_full_model_is_within_every_band() {
     let exps = experiments();
     let v = run(&exps, &shipped("full"));
-    let describe = |r: &extensor_study::validation::Row| {
-        format!(
-            "{} {} [{}]: model {:?} {}, band [{:?}, {:?}] ({})",
-            r.experiment,
-            r.quantity,
-            r.posture,
-            r.model_value,
-            r.unit,
-            r.band_lo,
-            r.band_hi,
-            r.outcome.label()
-        )
-    };
     let outside: Vec<String> = v
         .rows()
         .filter(|r| r.outcome.applies() && !r.within_band() && r.tests == Tests::Network)
-        .map(describe)
+        .map(|r| r.to_string())
         .collect();
     assert!(
         outside.is_empty(),
@@ -185,7 +172,7 @@ fn validation_of_the_full_model_is_within_every_band() {
     let skeleton: Vec<String> = v
         .rows()
         .filter(|r| r.tests == Tests::Skeleton)
-        .map(describe)
+        .map(|r| r.to_string())
         .collect();
     assert_eq!(skeleton.len(), 4, "{}", skeleton.join("\n"));
     assert!(v.network_within());
