@@ -2,6 +2,42 @@
 //! over the bones: skeleton and postures, string networks, the equilibrium solver, scene
 //! files and read-outs.
 //!
+//! # Example
+//!
+//! Load the full model, put it at a posture under a muscle force, solve the equilibrium and
+//! read what it transmits:
+//!
+//! ```
+//! use extensor_model::network::{Loads, Model, assemble};
+//! use extensor_model::skeleton::Posture;
+//! use extensor_model::{SolverOptions, solve};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! # let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/models/full.json");
+//! // path: data/models/full.json (its skeleton is found from the file's own folder)
+//! let model = Model::load(&path)?;
+//! let posture = Posture { mcp: 0.0, pip: 0.0, dip: 0.0, abd: 0.0 };
+//! let loads: Loads = [("EDC".to_string(), 2.9)].into_iter().collect();
+//! let scene = assemble(&model, posture, &loads)?;
+//! let eq = solve(&scene, &SolverOptions::default())?;
+//!
+//! // Tension of every element (N), joint torques (N·mm, positive flexes) and the force the
+//! // fingertip would press on the world to balance them (N).
+//! let largest_n = eq.readout.tensions.iter().cloned().fold(0.0, f64::max);
+//! let torques = &eq.readout.joint_torques;
+//! println!("largest tension {largest_n:.3} N, torques {torques:?} N·mm");
+//! // The extensor alone extends all three joints.
+//! for joint in ["mcp_flexion", "pip_flexion", "dip_flexion"] {
+//!     assert!(torques[joint] < 0.0, "{joint}");
+//! }
+//! // The muscle pulls its node with the force it was given.
+//! assert!((eq.readout.muscle_forces[0].norm() - 2.9).abs() < 1e-9);
+//! if let Some(tip) = &eq.readout.fingertip {
+//!     println!("fingertip force {:?} N", tip.force);
+//! }
+//! # Ok(()) }
+//! ```
+//!
 //! # Units
 //!
 //! Millimetres, newtons, N/mm for stiffness, MPa (= N/mm²) for Young's moduli, N·mm for
