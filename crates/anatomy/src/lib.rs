@@ -34,7 +34,7 @@
 //!
 //! Every number's comment names where it comes from:
 //!
-//! - **\[D\]** the study's design as this project's contract states it: the skeleton's
+//! - **\[D\]** the study's design as docs/design.md restates it: the skeleton's
 //!   dimensions, the structure names, the identification's starting ranges (E 65-157 MPa,
 //!   cross-sections 0.3-1.8 mm² for bands and 0.01 mm² per fibre), the postures and loads;
 //! - **\[R§n\]** the 2017 simulator of the study's authors, as described in

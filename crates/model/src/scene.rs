@@ -1,6 +1,6 @@
 //! The `extensor-scene/1` document: one network flattened to global coordinates.
 //!
-//! See DESIGN.md, "Equilibrium: the energy". A scene is everything a solver needs: nodes,
+//! See docs/design.md, "The energy" and "Scene files". A scene is everything a solver needs: nodes,
 //! elements, obstacles, the (node, obstacle) contact pairs, muscle loads, and for the
 //! read-outs the joints and the fingertip. Extra keys are kept when a scene is read and
 //! written back, and ignored otherwise.

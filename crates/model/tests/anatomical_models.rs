@@ -34,7 +34,7 @@ const TRIVIAL: &str = concat!(
     "/../../data/models/trivial.json"
 );
 
-/// The study's postures (MCP, PIP, DIP), DESIGN.md "Experiments".
+/// The study's postures (MCP, PIP, DIP), docs/design.md "The study".
 const POSTURES: [(&str, [f64; 3]); 3] = [
     ("extension", [10.0, 10.0, 10.0]),
     ("mid-flexion", [45.0, 45.0, 10.0]),
@@ -48,7 +48,7 @@ const LATERAL_BANDS: [(&str, f64); 2] =
     [("ulnar_lateral_band", 1.0), ("radial_lateral_band", -1.0)];
 /// The restraints: guides, one long element from a band node to a far anchor
 /// (`data/models/README.md`, "Restraints"), whose E and A only set a lateral stiffness. (The
-/// transverse retinacular ligament was one until the anatomy revision of issue 33; it is now
+/// transverse retinacular ligament was one until the anatomy's revision against the cadaver experiments; it is now
 /// a ligament from the band to the flexor sheath, of the ligaments' material.)
 const RESTRAINTS: [&str; 3] = ["sagittal_band", "midline_restraint", "flexor_sheath"];
 
@@ -191,7 +191,7 @@ impl Solved {
 // The checks, each on one solved case.
 // ------------------------------------------------------------------------------------------
 
-/// Converged below DESIGN's 1e-6 N, and a minimum of the energy, not a saddle. The solves
+/// Converged below the design's 1e-6 N (docs/design.md, "The solver"), and a minimum of the energy, not a saddle. The solves
 /// here are Newton's (`SolverOptions::default()`), which tests the exact Hessian at the
 /// solution and says `stable: Some(true)` or `Some(false)`; `None` (what L-BFGS returns,
 /// which does not test it) is not a pass: a stability nobody checked is unknown.
@@ -589,7 +589,7 @@ fn both_models_load_with_the_study_structures_and_materials() {
             let flexor = ["fds", "fdp"].contains(&s.structure.as_str());
             if !(guide || fibre || flexor) {
                 // Bands, tendons, hood, ligaments: inside the identification's starting
-                // ranges, E 65-157 MPa and 0.3-1.8 mm^2 (DESIGN.md "Experiments").
+                // ranges, E 65-157 MPa and 0.3-1.8 mm^2 (docs/design.md "The study").
                 assert!((65.0..=157.1).contains(&s.youngs_modulus), "{}", s.name);
                 assert!((0.3..=1.8).contains(&s.area), "{}", s.name);
             }
@@ -597,12 +597,12 @@ fn both_models_load_with_the_study_structures_and_materials() {
     }
     // Five numbered fibres per bundle, all of one material: a bundle is one structure to the
     // identification, the Monte Carlo and the ANOVA, which perturb and read it as a whole.
-    // The study gave each fibre 0.01 mm^2 (DESIGN.md); the anatomy revision of issue 33 gave
+    // The study gave each fibre 0.01 mm^2 (docs/design.md "The study"); the anatomy's revision against the cadaver experiments gave
     // them the cross-sections that Garcia-Elias et al. 1991b's bundle-to-lateral-band
     // stiffness ratios ask for (crates/anatomy/src/models/full.rs), which the validation
     // checks against the paper (experiments/validation/garcia_elias1991_stiffness.json,
     // crates/study/tests/validation/models.rs). Whatever their size, a fibre is thinner than
-    // any band: DESIGN's bands start at 0.3 mm^2.
+    // any band: the study's bands start at 0.3 mm^2.
     for bundle in joining.iter().filter(|b| b.ends_with("_fibers")) {
         let strings: Vec<_> = full
             .file
@@ -937,8 +937,8 @@ fn random_postures_and_loads_converge() {
 /// the lumbrical alone pulls its lateral band proximally, and the medial tendon (the central
 /// slip) holds the medial band to P2: when the medial tendon carries force, the interosseous
 /// medial fibres of that side, which run from the lateral band distally into the medial
-/// band, carry it. (With the central slip 2.3 mm slacker than the rest since the anatomy
-/// revision of issue 33, it is not taut under every single muscle at 2.9 N, so the claim is
+/// band, carry it. (With the central slip 2.3 mm slacker than the rest since the anatomy's
+/// revision against the cadaver experiments, it is not taut under every single muscle at 2.9 N, so the claim is
 /// conditional.) "Carries force" is above 1e-3 N, a thousand times the solver's residual
 /// tolerance; each muscle meets the condition in at least one posture, so each claim is
 /// tested.

@@ -1,5 +1,5 @@
 //! The intrinsic tendons' paths over the MCP and along the proximal phalanx, in both
-//! anatomical models (`data/models/full.json`, `data/models/trivial.json`; issue 14).
+//! anatomical models (`data/models/full.json`, `data/models/trivial.json`; data/models/README.md, "Pulleys a and f").
 //!
 //! Before, nothing held the interossei and the lumbrical near the joint in the trivial model:
 //! they ran in a straight line from the palm to the PIP, with MCP moment arms of up to 39 mm,
@@ -36,7 +36,7 @@ const TRIVIAL: &str = concat!(
 );
 const MODELS: [(&str, &str); 2] = [(FULL, "full"), (TRIVIAL, "trivial")];
 
-/// The study's postures (MCP, PIP, DIP), DESIGN.md "Experiments".
+/// The study's postures (MCP, PIP, DIP), docs/design.md "The study".
 const POSTURES: [(&str, [f64; 3]); 3] = [
     ("extension", [10.0, 10.0, 10.0]),
     ("mid-flexion", [45.0, 45.0, 10.0]),
@@ -160,7 +160,7 @@ struct Reach {
     dorsal: f64,
 }
 
-/// A band's thickness, which the strings lack (mm): bands of 1.1-1.5 mm² (DESIGN.md's
+/// A band's thickness, which the strings lack (mm): bands of 1.1-1.5 mm² (the study's
 /// starting cross-sections) are about 1 mm thick.
 const BAND_THICKNESS: f64 = 1.0;
 
@@ -175,7 +175,7 @@ const BAND_THICKNESS: f64 = 1.0;
 /// - DIP: palmar, pulley e (A4, on P2), 6.5 + 2 = 8.5 mm. Dorsal, the DIP head, 4 mm.
 ///
 /// Plus `BAND_THICKNESS` dorsally. A muscle's line of action crossing the joint farther out
-/// would pass outside the finger (the issue: a 38 mm arm at the MCP).
+/// would pass outside the finger (the models before pulleys a and f had a 38 mm arm at the MCP).
 ///
 /// The reach bounds the torque per newton of whatever pulls on the distal bones along a line
 /// inside the finger. For a muscle whose tendon alone reaches them that is its moment arm.
@@ -557,7 +557,7 @@ fn tension_changes(scene: &Scene, eq: &Equilibrium, muscle: &str) -> HashMap<Str
 
 /// The restraints (elements to far anchors, `data/models/README.md`): none may take an
 /// intrinsic muscle's force along its path. The transverse retinacular ligament is not one
-/// since the anatomy revision of issue 33: it is a ligament from the lateral band to the
+/// since the anatomy's revision against the cadaver experiments: it is a ligament from the lateral band to the
 /// flexor sheath on P2's volar plate, and in flexion it takes part of the band's pull by
 /// design (it pulls the bands volarly over the PIP, Wheeless [SECONDARY]; taut in flexion,
 /// experiments/validation/colzani2016_retinacular_ligaments.json and

@@ -1,5 +1,5 @@
-//! One equilibrium per question (issue 33). In flexion the full and trivial models have more
-//! than one stable equilibrium (the EDC on either side of the MCP head's crest, a restraint
+//! One equilibrium per question (docs/design.md, "One equilibrium per question"). In flexion
+//! the full and trivial models have more than one stable equilibrium (the EDC on either side of the MCP head's crest, a restraint
 //! taut on one side or the other), and a warm start lands on the one nearest it: when the
 //! Monte Carlo started each set from the nominal solution and each muscle pattern from its
 //! parent, a set's or a pattern's answer depended on the path that led to it, and a cold

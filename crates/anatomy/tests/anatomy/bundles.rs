@@ -7,8 +7,8 @@
 //!
 //! A bundle's force is the sum of its fibres' forces, each fibre's the tension of its middle
 //! element, as the Monte Carlo reads it (`extensor_montecarlo::find_fibers`: the element
-//! nearest the fibre's middle by rest length, clear of the junctions). The 5 % is the
-//! requirement of issue 33 ("Tests that must exist"): a bundle that carried less in every
+//! nearest the fibre's middle by rest length, clear of the junctions). The 5 % is a
+//! requirement of the anatomy's revision: a bundle that carried less in every
 //! posture would leave the study's ANOVA comparing bundles that transmit nothing (before the
 //! anatomy revision, 0.01 mm² fibres carried at most 0.51 N together).
 
@@ -21,7 +21,7 @@ use extensor_montecarlo::study::find_fibers;
 use crate::common::repo;
 use crate::evidence::shipped;
 
-/// The least share of one muscle's load a bundle carries in its best posture (issue 33).
+/// The least share of one muscle's load a bundle carries in its best posture.
 const SHARE: f64 = 0.05;
 
 #[test]

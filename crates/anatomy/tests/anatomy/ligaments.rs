@@ -7,7 +7,7 @@
 //! of experiments/validation/colzani2016_retinacular_ligaments.json reads that as the
 //! ligament carrying at least 1 % of the muscles' pull in flexion. The same source says they
 //! keep the bands from shifting dorsally as the PIP extends: so in extension a ligament is
-//! not slack by any source (the first wording), but its job there is to check a
+//! not slack by any source (as the test was first worded), but its job there is to check a
 //! shift, not to hold the bands down against the extensors' pull. What is tested beyond the
 //! file is that the ligament is much less taut in extension than in flexion: its largest
 //! tension in extension below a third of that in flexion. The third is our choice, a clear

@@ -282,7 +282,7 @@ fn a_string_over_a_sphere_is_a_saddle_until_restrained() {
     // Any plane through the two ends of a string wrapped on a ball cuts the ball (the chord
     // passes through it); tilted away from the centre, the plane cuts a smaller circle, so the
     // string is shorter there: the symmetric wrap is a saddle, a band that slides off a
-    // joint head (DESIGN.md, "lateral stability"). On a cylinder the same slide changes
+    // joint head (docs/design.md, "Lateral stability"). On a cylinder the same slide changes
     // nothing (neutral), and two side restraints make the ball stable.
     let (r, f) = (5.0, 2.9);
     let cyl = Shape::Cylinder {
@@ -326,7 +326,7 @@ fn a_string_over_a_sphere_is_a_saddle_until_restrained() {
     assert_eq!(restrained.minimum.stable, Some(true));
 }
 
-/// The penalty counts only between a cylinder's ends (DESIGN.md), so the energy jumps where
+/// The penalty counts only between a cylinder's ends (docs/design.md, "The energy"), so the energy jumps where
 /// a node crosses an end face, and a string pulled across that edge may have no equilibrium
 /// (a flexor slipping off the end of a pulley in an ab/adducted finger was such a case).
 /// When a solve stops there, the error names the node with the largest residual and says
