@@ -366,9 +366,9 @@ impl SceneSolver {
 /// relaxed tenfold after every accepted step is soon too small, the next step fails and the
 /// shift grows tenfold again, each failure a factorisation and a line search; relaxed by 0.3
 /// the 66 cold solves of scripts/cold-solves.sh factorised 4.23 million block rows instead of
-/// 5.09 (13,908 factorisations instead of 16,778, 3,486 Newton iterations instead of 3,717),
-/// and the 456-node scene took 30 iterations instead of 33 and 11.2-12.1 ms instead of
-/// 13.0-14.3 (runs alternated). Only cold solves: a warm one starts near its equilibrium.
+/// 5.09 (13,908 factorisations instead of 16,778, 3,486 Newton iterations instead of 3,717;
+/// docs/speed.md, "The solver's settings"). Only cold solves: a warm one starts near its
+/// equilibrium.
 /// Relaxed by 0.3 there too, the whole study factorised 7 % fewer rows, but the swarm's loose
 /// solves (to 1e-3 N) ended nearer their tolerance: in the identify crate's test of the cut
 /// evaluations, the cut and uncut swarms' best costs came 7.7e-6 apart instead of 2.4e-7.

@@ -184,8 +184,9 @@ pub struct Scene {
 /// are not [`Scene::KEYS`] (kept to be written back), in one pass over the text. The
 /// scene's fields are read as its derived `Deserialize` reads them (the same types, the same
 /// defaults for `joints`, `fingertip` and `solution`, the same errors for a missing or
-/// repeated key), so only where the other keys go differs: a scan of the text for them after
-/// the typed parse took 0.4 of the 1.7 ms that reading a 456-node scene took.
+/// repeated key), so only where the other keys go differs: a second scan of the text for
+/// them took about a quarter of a scene's reading time (docs/speed.md, "Reading and writing
+/// scenes").
 struct SceneDocument {
     scene: Scene,
     extra: serde_json::Map<String, serde_json::Value>,

@@ -13,12 +13,10 @@
 //! instead of 775 and 6.6 times the block products of a full factorisation.
 //!
 //! Each node's neighbours are a small sorted vector and the nodes wait in a bucket per
-//! degree. With a B-tree per node and a binary heap, as first written, ordering the
-//! 456-node scene took 0.16-0.24 ms of its 6 ms solve (a process's first), 0.10-0.15 ms with
-//! the small sets and 0.055-0.067 ms with the buckets too; a solver's whole set-up (the
-//! `set-up` group of the criterion benchmark: system, ordering, symbolic analysis) 210
-//! against 130-151 us there, 378 against 213-229 us for the full model. The order is the
-//! same, tie for tie (the test below keeps the first version as its oracle).
+//! degree: a B-tree per node and a binary heap, as first written, made the ordering about
+//! three times slower and a solver's set-up about 1.6 times (docs/speed.md, "The node
+//! ordering"). The order is the same, tie for tie (the test below keeps the first version as
+//! its oracle).
 
 use std::collections::{BTreeSet, VecDeque};
 

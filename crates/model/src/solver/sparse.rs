@@ -16,8 +16,8 @@
 //! network is chains, so its factor is tiny (about 900 off-diagonal blocks for the full model)
 //! and a scalar simplicial factorisation spends its time on per-column bookkeeping and on
 //! square roots in dependent chains, not arithmetic. On whole nodes with nalgebra's
-//! fixed-size arithmetic the same work takes 0.027 ms instead of 0.091 ms (full model, one
-//! factorisation), and a solve 0.009 ms instead of 0.020 ms; that matters because the
+//! fixed-size arithmetic a factorisation takes about a third of the time and a triangular
+//! solve about half (docs/speed.md, "The node ordering"); that matters because the
 //! active-set Newton refactorises several times per iteration. The tests below check it
 //! against a dense Cholesky.
 
