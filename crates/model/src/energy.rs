@@ -7,7 +7,8 @@
 //! ```
 //!
 //! The load term is evaluated relative to a reference configuration in a form without
-//! cancellation, so that energy differences of 1e-12 N·mm are resolved (docs/design.md, "The energy").
+//! cancellation, so that energy differences of 1e-12 N·mm are resolved (docs/design.md,
+//! "The energy").
 
 use nalgebra::{Matrix3, Point3, Vector3};
 

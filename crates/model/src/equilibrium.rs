@@ -397,8 +397,8 @@ const END_FACE_BAND: f64 = 0.01;
 /// The node with the largest residual force at `x` (free positions), and a hint if a node
 /// with a residual above the tolerance lies on the end face of a finite cylinder (within
 /// `END_FACE_BAND` of it, radially inside): the penalty counts only between a cylinder's ends
-/// (docs/design.md, "The energy"), so the energy jumps there, and a string pulled across the edge has no
-/// equilibrium.
+/// (docs/design.md, "The energy"), so the energy jumps there, and a string pulled across
+/// the edge has no equilibrium.
 fn diagnose(
     scene: &Scene,
     system: &System,

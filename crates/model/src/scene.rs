@@ -1,9 +1,9 @@
 //! The `extensor-scene/1` document: one network flattened to global coordinates.
 //!
-//! See docs/design.md, "The energy" and "Scene files". A scene is everything a solver needs: nodes,
-//! elements, obstacles, the (node, obstacle) contact pairs, muscle loads, and for the
-//! read-outs the joints and the fingertip. Extra keys are kept when a scene is read and
-//! written back, and ignored otherwise.
+//! See docs/design.md, "The energy" and "Scene files". A scene is everything a solver
+//! needs: nodes, elements, obstacles, the (node, obstacle) contact pairs, muscle loads, and
+//! for the read-outs the joints and the fingertip. Extra keys are kept when a scene is read
+//! and written back, and ignored otherwise.
 
 use std::collections::BTreeMap;
 use std::path::Path;

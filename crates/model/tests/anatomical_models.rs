@@ -47,9 +47,10 @@ const MEDIAL_CHAIN: [&str; 3] = ["edc_tendon", "extensor_medial_band", "medial_t
 const LATERAL_BANDS: [(&str, f64); 2] =
     [("ulnar_lateral_band", 1.0), ("radial_lateral_band", -1.0)];
 /// The restraints: guides, one long element from a band node to a far anchor
-/// (`data/models/README.md`, "Restraints"), whose E and A only set a lateral stiffness. (The
-/// transverse retinacular ligament was one until the anatomy's revision against the cadaver experiments; it is now
-/// a ligament from the band to the flexor sheath, of the ligaments' material.)
+/// (`data/models/README.md`, "Restraints"), whose E and A only set a lateral stiffness.
+/// (The transverse retinacular ligament was one until the anatomy's revision against the
+/// cadaver experiments; it is now a ligament from the band to the flexor sheath, of the
+/// ligaments' material.)
 const RESTRAINTS: [&str; 3] = ["sagittal_band", "midline_restraint", "flexor_sheath"];
 
 fn load(path: &str) -> Model {
@@ -191,10 +192,11 @@ impl Solved {
 // The checks, each on one solved case.
 // ------------------------------------------------------------------------------------------
 
-/// Converged below the design's 1e-6 N (docs/design.md, "The solver"), and a minimum of the energy, not a saddle. The solves
-/// here are Newton's (`SolverOptions::default()`), which tests the exact Hessian at the
-/// solution and says `stable: Some(true)` or `Some(false)`; `None` (what L-BFGS returns,
-/// which does not test it) is not a pass: a stability nobody checked is unknown.
+/// Converged below the design's 1e-6 N (docs/design.md, "The solver"), and a minimum of the
+/// energy, not a saddle. The solves here are Newton's (`SolverOptions::default()`), which
+/// tests the exact Hessian at the solution and says `stable: Some(true)` or `Some(false)`;
+/// `None` (what L-BFGS returns, which does not test it) is not a pass: a stability nobody
+/// checked is unknown.
 fn check_converged(s: &Solved) {
     check_stable_minimum(&s.eq.minimum, &s.label);
 }
@@ -595,14 +597,15 @@ fn both_models_load_with_the_study_structures_and_materials() {
             }
         }
     }
-    // Five numbered fibres per bundle, all of one material: a bundle is one structure to the
-    // identification, the Monte Carlo and the ANOVA, which perturb and read it as a whole.
-    // The study gave each fibre 0.01 mm^2 (docs/design.md "The study"); the anatomy's revision against the cadaver experiments gave
-    // them the cross-sections that Garcia-Elias et al. 1991b's bundle-to-lateral-band
-    // stiffness ratios ask for (crates/anatomy/src/models/full.rs), which the validation
-    // checks against the paper (experiments/validation/garcia_elias1991_stiffness.json,
-    // crates/study/tests/validation/models.rs). Whatever their size, a fibre is thinner than
-    // any band: the study's bands start at 0.3 mm^2.
+    // Five numbered fibres per bundle, all of one material: a bundle is one structure to
+    // the identification, the Monte Carlo and the ANOVA, which perturb and read it as a
+    // whole. The study gave each fibre 0.01 mm^2 (docs/design.md "The study"); the
+    // anatomy's revision against the cadaver experiments gave them the cross-sections that
+    // Garcia-Elias et al. 1991b's bundle-to-lateral-band stiffness ratios ask for
+    // (crates/anatomy/src/models/full.rs), which the validation checks against the paper
+    // (experiments/validation/garcia_elias1991_stiffness.json,
+    // crates/study/tests/validation/models.rs). Whatever their size, a fibre is thinner
+    // than any band: the study's bands start at 0.3 mm^2.
     for bundle in joining.iter().filter(|b| b.ends_with("_fibers")) {
         let strings: Vec<_> = full
             .file
@@ -929,19 +932,19 @@ fn random_postures_and_loads_converge() {
 }
 
 /// Each extensor alone in the full model, in the three postures: every check, and which
-/// layer of fibres carries the muscle's pull between the bands. A fibre is stretched when the
-/// band at one of its ends is pulled proximally and the band at the other is held distally.
-/// The EDC alone pulls the medial band proximally, and the terminal tendon holds the lateral
-/// bands to P3: when the terminal tendon carries force, the extensor lateral fibres, which
-/// run from the medial band distally into the lateral bands, carry it. An interosseous or
-/// the lumbrical alone pulls its lateral band proximally, and the medial tendon (the central
-/// slip) holds the medial band to P2: when the medial tendon carries force, the interosseous
-/// medial fibres of that side, which run from the lateral band distally into the medial
-/// band, carry it. (With the central slip 2.3 mm slacker than the rest since the anatomy's
-/// revision against the cadaver experiments, it is not taut under every single muscle at 2.9 N, so the claim is
-/// conditional.) "Carries force" is above 1e-3 N, a thousand times the solver's residual
-/// tolerance; each muscle meets the condition in at least one posture, so each claim is
-/// tested.
+/// layer of fibres carries the muscle's pull between the bands. A fibre is stretched when
+/// the band at one of its ends is pulled proximally and the band at the other is held
+/// distally. The EDC alone pulls the medial band proximally, and the terminal tendon holds
+/// the lateral bands to P3: when the terminal tendon carries force, the extensor lateral
+/// fibres, which run from the medial band distally into the lateral bands, carry it. An
+/// interosseous or the lumbrical alone pulls its lateral band proximally, and the medial
+/// tendon (the central slip) holds the medial band to P2: when the medial tendon carries
+/// force, the interosseous medial fibres of that side, which run from the lateral band
+/// distally into the medial band, carry it. (With the central slip 2.3 mm slacker than the
+/// rest since the anatomy's revision against the cadaver experiments, it is not taut under
+/// every single muscle at 2.9 N, so the claim is conditional.) "Carries force" is above
+/// 1e-3 N, a thousand times the solver's residual tolerance; each muscle meets the
+/// condition in at least one posture, so each claim is tested.
 #[test]
 fn each_extensor_alone_in_the_full_model() {
     let model = load(FULL);

@@ -463,7 +463,8 @@ fn corrupted_scene_texts_are_refused() {
     );
 }
 
-/// The hostile inputs the loaders were first tested with, one by one: each is refused, quickly and without a panic.
+/// The hostile inputs the loaders were first tested with, one by one: each is refused,
+/// quickly and without a panic.
 #[test]
 fn the_issue_inputs_are_refused_quickly() {
     let record = Mutex::new(Record::default());

@@ -1,5 +1,6 @@
 //! The intrinsic tendons' paths over the MCP and along the proximal phalanx, in both
-//! anatomical models (`data/models/full.json`, `data/models/trivial.json`; data/models/README.md, "Pulleys a and f").
+//! anatomical models (`data/models/full.json`, `data/models/trivial.json`;
+//! data/models/README.md, "Pulleys a and f").
 //!
 //! Before, nothing held the interossei and the lumbrical near the joint in the trivial model:
 //! they ran in a straight line from the palm to the PIP, with MCP moment arms of up to 39 mm,
@@ -175,7 +176,8 @@ const BAND_THICKNESS: f64 = 1.0;
 /// - DIP: palmar, pulley e (A4, on P2), 6.5 + 2 = 8.5 mm. Dorsal, the DIP head, 4 mm.
 ///
 /// Plus `BAND_THICKNESS` dorsally. A muscle's line of action crossing the joint farther out
-/// would pass outside the finger (the models before pulleys a and f had a 38 mm arm at the MCP).
+/// would pass outside the finger (the models before pulleys a and f had a 38 mm arm at the
+/// MCP).
 ///
 /// The reach bounds the torque per newton of whatever pulls on the distal bones along a line
 /// inside the finger. For a muscle whose tendon alone reaches them that is its moment arm.
@@ -557,9 +559,10 @@ fn tension_changes(scene: &Scene, eq: &Equilibrium, muscle: &str) -> HashMap<Str
 
 /// The restraints (elements to far anchors, `data/models/README.md`): none may take an
 /// intrinsic muscle's force along its path. The transverse retinacular ligament is not one
-/// since the anatomy's revision against the cadaver experiments: it is a ligament from the lateral band to the
-/// flexor sheath on P2's volar plate, and in flexion it takes part of the band's pull by
-/// design (it pulls the bands volarly over the PIP, Wheeless [SECONDARY]; taut in flexion,
+/// since the anatomy's revision against the cadaver experiments: it is a ligament from the
+/// lateral band to the flexor sheath on P2's volar plate, and in flexion it takes part of
+/// the band's pull by design (it pulls the bands volarly over the PIP, Wheeless
+/// [SECONDARY]; taut in flexion,
 /// experiments/validation/colzani2016_retinacular_ligaments.json and
 /// crates/anatomy/tests/anatomy/ligaments.rs), like the triangular ligament, which was
 /// never in this list.

@@ -6,14 +6,14 @@
 //! so one solver's sparse analysis serves every set.
 //!
 //! Each (set, posture, load) is one question with one answer, the rule of
-//! [`extensor_model::equilibrium`]: the equilibrium reached from the set's own drape (a cold
-//! solve). It does not depend on the other sets, their order or the threads. In flexion the
-//! full model has more than one equilibrium and a warm start from the nominal solution
-//! carried over to the set's bones (the rule before one equilibrium per question) found another one than the
-//! set's drape in a tenth of the solves (the EDC on the other side of the MCP head's crest).
-//! That carried solution is the fallback: a set whose drape does not solve is solved from it
-//! before it counts as a failure (the case's `start` says so), and a failure is recorded
-//! with its scene.
+//! [`extensor_model::equilibrium`]: the equilibrium reached from the set's own drape (a
+//! cold solve). It does not depend on the other sets, their order or the threads. In
+//! flexion the full model has more than one equilibrium and a warm start from the nominal
+//! solution carried over to the set's bones (the rule before one equilibrium per question)
+//! found another one than the set's drape in a tenth of the solves (the EDC on the other
+//! side of the MCP head's crest). That carried solution is the fallback: a set whose drape
+//! does not solve is solved from it before it counts as a failure (the case's `start` says
+//! so), and a failure is recorded with its scene.
 //!
 //! # The force of a fibre
 //!

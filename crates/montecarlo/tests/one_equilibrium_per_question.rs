@@ -1,17 +1,18 @@
-//! One equilibrium per question (docs/design.md, "One equilibrium per question"). In flexion
-//! the full and trivial models have more than one stable equilibrium (the EDC on either side of the MCP head's crest, a restraint
-//! taut on one side or the other), and a warm start lands on the one nearest it: when the
-//! Monte Carlo started each set from the nominal solution and each muscle pattern from its
-//! parent, a set's or a pattern's answer depended on the path that led to it, and a cold
-//! solve of the same scene could find another. The rule (extensor_model::equilibrium): a
-//! question's equilibrium is the one reached from its own drape. These tests pin it on a
-//! reduced Monte Carlo (4 sets, extension and flexion, both loads) and on the feasible
-//! sets' patterns (both models in flexion, and a perturbed set): whether the questions come
-//! cold, after either neighbour (one solver solving them in order, forward or reverse, or
-//! given the neighbour's equilibrium as the fallback), in a shuffled order or on one or two
-//! threads, each gets the same equilibrium, that of a plain cold solve of its scene, while
-//! plain warm solves from the same neighbours land on another in some of them (so the
-//! tests would see the path come back).
+//! One equilibrium per question (docs/design.md, "One equilibrium per question"). In
+//! flexion the full and trivial models have more than one stable equilibrium (the EDC on
+//! either side of the MCP head's crest, a restraint taut on one side or the other), and a
+//! warm start lands on the one nearest it: when the Monte Carlo started each set from the
+//! nominal solution and each muscle pattern from its parent, a set's or a pattern's answer
+//! depended on the path that led to it, and a cold solve of the same scene could find
+//! another. The rule (extensor_model::equilibrium): a question's equilibrium is the one
+//! reached from its own drape. These tests pin it on a reduced Monte Carlo (4 sets,
+//! extension and flexion, both loads) and on the feasible sets' patterns (both models in
+//! flexion, and a perturbed set): whether the questions come cold, after either neighbour
+//! (one solver solving them in order, forward or reverse, or given the neighbour's
+//! equilibrium as the fallback), in a shuffled order or on one or two threads, each gets
+//! the same equilibrium, that of a plain cold solve of its scene, while plain warm solves
+//! from the same neighbours land on another in some of them (so the tests would see the
+//! path come back).
 //!
 //! "The same" is to the solver's tolerance: a residual below 1e-6 N per node leaves a force
 //! off by 1e-6 N times the local compliance ratio. Over the study's Monte Carlo, feasible-set

@@ -1,7 +1,7 @@
 //! The trivial model is the full model without the structures that join a lateral band to
-//! the medial band (the study's "trivial": no hood, no intercrossing fibres), and nothing else
-//! differs: the test lists what it lacks, by name, and checks that every other node, string
-//! and muscle, and every setting, is the full model's, value for value and in order.
+//! the medial band (the study's "trivial": no hood, no intercrossing fibres), and nothing
+//! else differs: the test lists what it lacks, by name, and checks that every other node,
+//! string and muscle, and every setting, is the full model's, value for value and in order.
 
 use std::collections::BTreeSet;
 

@@ -44,7 +44,8 @@ pub struct ModelNode {
 pub struct ModelString {
     /// Unique name.
     pub name: String,
-    /// Anatomical structure, e.g. `radial_lateral_band` (docs/design.md, "The network", lists the names).
+    /// Anatomical structure, e.g. `radial_lateral_band` (docs/design.md, "The network",
+    /// lists the names).
     pub structure: String,
     /// Fibre number within a bundle.
     #[serde(default, skip_serializing_if = "Option::is_none")]

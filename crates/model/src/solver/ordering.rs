@@ -15,8 +15,8 @@
 //! Each node's neighbours are a small sorted vector and the nodes wait in a bucket per
 //! degree: a B-tree per node and a binary heap, as first written, made the ordering about
 //! three times slower and a solver's set-up about 1.6 times (docs/speed.md, "The node
-//! ordering"). The order is the same, tie for tie (the test below keeps the first version as
-//! its oracle).
+//! ordering"). The order is the same, tie for tie (the test below keeps the first version
+//! as its oracle).
 
 use std::collections::{BTreeSet, VecDeque};
 

@@ -280,10 +280,10 @@ fn warm_start_from_a_nearby_equilibrium_converges_faster() {
 #[test]
 fn a_string_over_a_sphere_is_a_saddle_until_restrained() {
     // Any plane through the two ends of a string wrapped on a ball cuts the ball (the chord
-    // passes through it); tilted away from the centre, the plane cuts a smaller circle, so the
-    // string is shorter there: the symmetric wrap is a saddle, a band that slides off a
-    // joint head (docs/design.md, "Lateral stability"). On a cylinder the same slide changes
-    // nothing (neutral), and two side restraints make the ball stable.
+    // passes through it); tilted away from the centre, the plane cuts a smaller circle, so
+    // the string is shorter there: the symmetric wrap is a saddle, a band that slides off a
+    // joint head (docs/design.md, "Lateral stability"). On a cylinder the same slide
+    // changes nothing (neutral), and two side restraints make the ball stable.
     let (r, f) = (5.0, 2.9);
     let cyl = Shape::Cylinder {
         start: [0.0, 0.0, -10.0],
@@ -326,12 +326,13 @@ fn a_string_over_a_sphere_is_a_saddle_until_restrained() {
     assert_eq!(restrained.minimum.stable, Some(true));
 }
 
-/// The penalty counts only between a cylinder's ends (docs/design.md, "The energy"), so the energy jumps where
-/// a node crosses an end face, and a string pulled across that edge may have no equilibrium
-/// (a flexor slipping off the end of a pulley in an ab/adducted finger was such a case).
-/// When a solve stops there, the error names the node with the largest residual and says
-/// that a node is caught on the end face of which obstacle. Here the solve is stopped at its
-/// start (no iterations allowed), with a node 0.005 mm inside a rod's end face.
+/// The penalty counts only between a cylinder's ends (docs/design.md, "The energy"), so the
+/// energy jumps where a node crosses an end face, and a string pulled across that edge may
+/// have no equilibrium (a flexor slipping off the end of a pulley in an ab/adducted finger
+/// was such a case). When a solve stops there, the error names the node with the largest
+/// residual and says that a node is caught on the end face of which obstacle. Here the
+/// solve is stopped at its start (no iterations allowed), with a node 0.005 mm inside a
+/// rod's end face.
 #[test]
 fn a_node_caught_on_a_cylinder_end_face_is_named() {
     let mut b = Builder::new(1000.0);

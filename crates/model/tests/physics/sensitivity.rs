@@ -480,11 +480,11 @@ const STEP_CUTS: usize = 4;
 /// The derivative is that of the smooth piece of the energy the equilibrium lies on (an
 /// element taut or slack, a contact pressing or not: the module docs); a difference whose
 /// re-solves land on another piece measures something else. In the full model in flexion
-/// (since the anatomy's revision against the cadaver experiments) a node of the ulnar interosseous tendon lies
-/// against pulley a without pressing on it, and a 1e-3 mm change of the terminal tendon's
-/// rest length makes it press: the difference then mixes two pieces (3e-4 off the
-/// derivative). So a step is cut by 4 until both re-solves have the equilibrium's own active
-/// set, at most `STEP_CUTS` times.
+/// (since the anatomy's revision against the cadaver experiments) a node of the ulnar
+/// interosseous tendon lies against pulley a without pressing on it, and a 1e-3 mm change
+/// of the terminal tendon's rest length makes it press: the difference then mixes two
+/// pieces (3e-4 off the derivative). So a step is cut by 4 until both re-solves have the
+/// equilibrium's own active set, at most `STEP_CUTS` times.
 #[test]
 fn model_level_kinds_match_finite_differences_on_both_models() {
     let parameters = [
