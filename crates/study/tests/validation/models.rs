@@ -1,8 +1,7 @@
 //! The shipped experiments (experiments/validation/) on the shipped models: every file
 //! parses, every quantity of every file gets its rows on the full and the trivial model
-//! with every solve converged, the numbers do not depend on the number of threads, and (once
-//! the anatomy revision of issue 33 lands) every quantity of the full model lies within its
-//! band. The published numbers these tests use are those of the files, each with its
+//! with every solve converged, the numbers do not depend on the number of threads, and every
+//! quantity of the full model that tests the network lies within its band. The published numbers these tests use are those of the files, each with its
 //! citation and where it was read.
 
 use std::path::PathBuf;
