@@ -21,31 +21,16 @@ use crate::energy::System;
 use crate::equilibrium::SceneSolver;
 use crate::error::ModelError;
 use crate::network::{Loads, Model, assemble};
-use crate::skeleton::Posture;
+use crate::skeleton::{Joint, Posture};
 use crate::solver::SolverOptions;
-
-/// The joints a posture moves, with how to perturb it.
-pub const JOINTS: [&str; 4] = ["mcp_flexion", "mcp_abduction", "pip_flexion", "dip_flexion"];
-
-fn perturbed(p: Posture, joint: &str, delta_deg: f64) -> Posture {
-    let mut q = p;
-    match joint {
-        "mcp_flexion" => q.mcp += delta_deg,
-        "mcp_abduction" => q.abd += delta_deg,
-        "pip_flexion" => q.pip += delta_deg,
-        "dip_flexion" => q.dip += delta_deg,
-        _ => unreachable!("joint names come from JOINTS"),
-    }
-    q
-}
 
 /// One muscle's moment arm about one joint at one posture (mm; positive flexes).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MomentArm {
     /// Muscle name.
     pub muscle: String,
-    /// Joint name (one of [`JOINTS`]).
-    pub joint: String,
+    /// The joint.
+    pub joint: Joint,
     /// Posture.
     pub posture: Posture,
     /// Joint torque over muscle force at equilibrium (mm).
@@ -64,7 +49,7 @@ pub fn moment_arms(
     posture: Posture,
     muscle: &str,
     force: f64,
-    joints: &[&str],
+    joints: &[Joint],
     step_deg: f64,
     opts: &SolverOptions,
 ) -> Result<Vec<MomentArm>, ModelError> {
@@ -87,7 +72,11 @@ pub fn moment_arms(
     for &joint in joints {
         let h = step_deg.to_radians();
         let mut sample = |delta: f64| -> Result<(f64, f64), ModelError> {
-            let s = assemble(model, perturbed(posture, joint, delta), &loads)?;
+            let s = assemble(
+                model,
+                joint.with_angle(posture, joint.angle(&posture) + delta),
+                &loads,
+            )?;
             let e = solver.solve(&s, Some(&eq.positions), opts)?;
             Ok(state(&e.positions, solver.system()))
         };
@@ -95,12 +84,12 @@ pub fn moment_arms(
         let (d_minus, e_minus) = sample(-step_deg)?;
         out.push(MomentArm {
             muscle: muscle.to_string(),
-            joint: joint.to_string(),
+            joint,
             posture,
             by_torque_mm: eq
                 .readout
                 .joint_torques
-                .get(joint)
+                .get(joint.name())
                 .copied()
                 .unwrap_or(f64::NAN)
                 / force,

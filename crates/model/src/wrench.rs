@@ -68,7 +68,7 @@ pub fn sagittal_frame(scene: &Scene) -> Option<(Vector3<f64>, Vector3<f64>)> {
     let j = scene
         .joints
         .iter()
-        .find(|j| j.name == "mcp_flexion")
+        .find(|j| j.name == crate::skeleton::Joint::McpFlexion.name())
         .or(scene.joints.first())?;
     let n = Vector3::from(j.axis).normalize();
     let ey = (Vector3::y() - n * n.dot(&Vector3::y())).normalize();

@@ -635,7 +635,7 @@ fn the_moment_arm_points_that_did_not_converge_converge() {
                 posture,
                 muscle,
                 FORCE,
-                &["mcp_flexion", "pip_flexion", "dip_flexion"],
+                &extensor_model::skeleton::Joint::FLEXION,
                 0.5,
                 &SolverOptions::default(),
             )

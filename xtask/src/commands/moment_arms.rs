@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::Args;
 use extensor_model::SolverOptions;
 use extensor_model::moment_arm::{MomentArm, moment_arms};
-use extensor_model::skeleton::Posture;
+use extensor_model::skeleton::Joint;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
@@ -47,21 +47,11 @@ pub struct MomentArmArgs {
 }
 
 /// The swept joints and their ranges (deg).
-const SWEEPS: [(&str, f64); 3] = [
-    ("mcp_flexion", 90.0),
-    ("pip_flexion", 90.0),
-    ("dip_flexion", 80.0),
+const SWEEPS: [(Joint, f64); 3] = [
+    (Joint::McpFlexion, 90.0),
+    (Joint::PipFlexion, 90.0),
+    (Joint::DipFlexion, 80.0),
 ];
-
-fn with_angle(base: Posture, joint: &str, deg: f64) -> Posture {
-    let mut p = base;
-    match joint {
-        "mcp_flexion" => p.mcp = deg,
-        "pip_flexion" => p.pip = deg,
-        _ => p.dip = deg,
-    }
-    p
-}
 
 /// Runs the command.
 pub fn run(a: MomentArmArgs) -> CmdResult {
@@ -92,8 +82,8 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
     let results: Vec<Result<MomentArm, String>> = tasks
         .par_iter()
         .map(|(m, joint, deg)| {
-            let posture = with_angle(base, joint, *deg);
-            moment_arms(&model, posture, m, a.force, &[joint], a.h, &opts)
+            let posture = joint.with_angle(base, *deg);
+            moment_arms(&model, posture, m, a.force, &[*joint], a.h, &opts)
                 .map(|mut v| v.remove(0))
                 .map_err(|e| format!("{m} at {joint} = {deg} deg: {e}"))
         })
@@ -111,16 +101,12 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
     if rows.is_empty() {
         return Err(format!("no equilibrium found; first failure: {}", failed[0]).into());
     }
-    let angle = |r: &MomentArm| match r.joint.as_str() {
-        "mcp_flexion" => r.posture.mcp,
-        "pip_flexion" => r.posture.pip,
-        _ => r.posture.dip,
-    };
+    let angle = |r: &MomentArm| r.joint.angle(&r.posture);
     std::fs::create_dir_all(&a.out)?;
     let table = Table::of(&rows)
         .str("model", |_| model.file.name.clone())
         .str("muscle", |r| r.muscle.clone())
-        .str("joint", |r| r.joint.clone())
+        .str("joint", |r| r.joint.to_string())
         .f64("angle_deg", angle)
         .f64("mcp_deg", |r| r.posture.mcp)
         .f64("pip_deg", |r| r.posture.pip)

@@ -1,6 +1,6 @@
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
-use super::{Body, Posture, SkeletonSpec};
+use super::{Body, Joint, Posture, SkeletonSpec};
 
 /// The pose of one body: local frame to global frame.
 pub type Pose = Isometry3<f64>;
@@ -112,25 +112,25 @@ impl SkeletonPose {
         let origin = |body: Body| self.pose(body) * Point3::origin();
         vec![
             JointFrame {
-                name: "mcp_flexion",
+                name: Joint::McpFlexion.name(),
                 center: origin(Body::Proximal),
                 axis: axis_of(Body::Proximal),
                 distal_bodies: vec![Body::Proximal, Body::Middle, Body::Distal],
             },
             JointFrame {
-                name: "mcp_abduction",
+                name: Joint::McpAbduction.name(),
                 center: origin(Body::Proximal),
                 axis: Vector3::y(),
                 distal_bodies: vec![Body::Proximal, Body::Middle, Body::Distal],
             },
             JointFrame {
-                name: "pip_flexion",
+                name: Joint::PipFlexion.name(),
                 center: origin(Body::Middle),
                 axis: axis_of(Body::Middle),
                 distal_bodies: vec![Body::Middle, Body::Distal],
             },
             JointFrame {
-                name: "dip_flexion",
+                name: Joint::DipFlexion.name(),
                 center: origin(Body::Distal),
                 axis: axis_of(Body::Distal),
                 distal_bodies: vec![Body::Distal],

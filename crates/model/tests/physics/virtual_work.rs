@@ -51,7 +51,7 @@ fn torque_is_the_derivative_of_the_equilibrium_energy() {
         tolerance: 1e-8,
         ..Default::default()
     };
-    let joints = ["mcp_flexion", "pip_flexion", "dip_flexion"];
+    let joints = extensor_model::skeleton::Joint::FLEXION;
     let (mut checked, mut by_excursion) = (0, 0);
     for name in ["full", "trivial"] {
         let model = Model::load(&dir.join(format!("{name}.json"))).unwrap();

@@ -35,8 +35,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use extensor_model::json::parse_json;
-use extensor_model::moment_arm::JOINTS;
 use extensor_model::scene::MAX_FORCE;
+use extensor_model::skeleton::Joint;
 use extensor_model::skeleton::Posture;
 use serde::{Deserialize, Serialize};
 
@@ -956,12 +956,9 @@ impl Experiment {
             }
         }
         if let Some(j) = &q.joint
-            && !JOINTS.contains(&j.as_str())
+            && let Err(m) = j.parse::<Joint>()
         {
-            return err(
-                "joint",
-                format!("{j:?} is not a joint; use one of {}", JOINTS.join(", ")),
-            );
+            return err("joint", m);
         }
         match q.kind {
             Kind::Geometry if q.reference_node.is_some() == q.reference_joint.is_some() => {

@@ -260,7 +260,7 @@ fn run_task(model: &Model, task: &Task, options: &RunOptions) -> TaskResult {
             posture_of(a.angles),
             &a.muscle,
             a.force,
-            &[a.joint.as_str()],
+            &[a.joint.parse().map_err(|e: String| e)?],
             options.excursion_step_deg,
             &options.solver,
         )
