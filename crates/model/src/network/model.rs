@@ -316,8 +316,39 @@ impl Model {
 
     /// Checks names, numbers and connectivity; errors name the string or node at fault.
     pub fn validate(&self) -> Result<(), ModelError> {
+        self.check_header()?;
+        let nodes = self.check_nodes()?;
+        let obstacle_names: HashSet<String> = self
+            .skeleton
+            .local_obstacles()
+            .into_iter()
+            .map(|(n, _, _)| n)
+            .collect();
+        let mut string_names = HashSet::new();
+        let mut used: HashSet<&str> = HashSet::new();
+        let mut adjacency: HashMap<&str, Vec<&str>> = HashMap::new();
+        for s in &self.file.strings {
+            let loc = format!("string {:?}", s.name);
+            if !string_names.insert(s.name.as_str()) {
+                return self.bad(loc, "is defined twice".into());
+            }
+            self.check_path(s, &loc, &nodes, &mut used, &mut adjacency)?;
+            self.check_string_numbers(s, &loc, &obstacle_names)?;
+        }
+        self.check_every_node_used(&used)?;
+        self.check_muscles(&nodes, &adjacency)?;
+        self.check_fixed_nodes()
+    }
+
+    /// An error of this model's file at `loc`.
+    fn bad<T>(&self, loc: String, msg: String) -> Result<T, ModelError> {
+        Err(ModelError::invalid(&self.source, loc, msg))
+    }
+
+    /// The schema, the file-wide numbers and the sizes.
+    fn check_header(&self) -> Result<(), ModelError> {
         let f = &self.file;
-        let bad = |loc: String, msg: String| Err(ModelError::invalid(&self.source, loc, msg));
+        let bad = |loc: String, msg: String| self.bad(loc, msg);
         if f.schema != ModelFile::SCHEMA {
             return bad(
                 "schema".into(),
@@ -351,8 +382,14 @@ impl Model {
                 );
             }
         }
+        Ok(())
+    }
+
+    /// Every node's position, and no name twice; the nodes by name.
+    fn check_nodes(&self) -> Result<HashMap<&str, &ModelNode>, ModelError> {
+        let bad = |loc: String, msg: String| self.bad(loc, msg);
         let mut nodes: HashMap<&str, &ModelNode> = HashMap::new();
-        for n in &f.nodes {
+        for n in &self.file.nodes {
             if n.local.iter().any(|v| !v.is_finite()) {
                 return bad(
                     format!("node {:?}", n.name),
@@ -375,99 +412,115 @@ impl Model {
                 return bad(format!("node {:?}", n.name), "is defined twice".into());
             }
         }
-        let obstacle_names: HashSet<String> = self
-            .skeleton
-            .local_obstacles()
-            .into_iter()
-            .map(|(n, _, _)| n)
-            .collect();
-        let mut string_names = HashSet::new();
-        let mut used: HashSet<&str> = HashSet::new();
-        let mut adjacency: HashMap<&str, Vec<&str>> = HashMap::new();
-        for s in &f.strings {
-            let loc = format!("string {:?}", s.name);
-            if !string_names.insert(s.name.as_str()) {
-                return bad(loc, "is defined twice".into());
+        Ok(nodes)
+    }
+
+    /// A string's path: known nodes, none following itself; records the nodes it uses and
+    /// the neighbours along it.
+    fn check_path<'a>(
+        &self,
+        s: &'a ModelString,
+        loc: &str,
+        nodes: &HashMap<&str, &ModelNode>,
+        used: &mut HashSet<&'a str>,
+        adjacency: &mut HashMap<&'a str, Vec<&'a str>>,
+    ) -> Result<(), ModelError> {
+        let bad = |loc: String, msg: String| self.bad(loc, msg);
+        if s.path.len() < 2 {
+            return bad(loc.to_string(), "path must name at least two nodes".into());
+        }
+        for (k, name) in s.path.iter().enumerate() {
+            if !nodes.contains_key(name.as_str()) {
+                return bad(
+                    format!("{loc}, path[{k}]"),
+                    format!("unknown node {name:?}"),
+                );
             }
-            if s.path.len() < 2 {
-                return bad(loc, "path must name at least two nodes".into());
+            if k > 0 && s.path[k - 1] == *name {
+                return bad(
+                    format!("{loc}, path[{k}]"),
+                    format!("node {name:?} follows itself"),
+                );
             }
-            for (k, name) in s.path.iter().enumerate() {
-                if !nodes.contains_key(name.as_str()) {
+            used.insert(name.as_str());
+            if k > 0 {
+                adjacency
+                    .entry(s.path[k - 1].as_str())
+                    .or_default()
+                    .push(name.as_str());
+                adjacency
+                    .entry(name.as_str())
+                    .or_default()
+                    .push(s.path[k - 1].as_str());
+            }
+        }
+        Ok(())
+    }
+
+    /// A string's material, rest length, element length and obstacles.
+    fn check_string_numbers(
+        &self,
+        s: &ModelString,
+        loc: &str,
+        obstacle_names: &HashSet<String>,
+    ) -> Result<(), ModelError> {
+        let bad = |loc: String, msg: String| self.bad(loc, msg);
+        for (key, v, max) in [
+            ("youngs_modulus", s.youngs_modulus, MAX_YOUNGS_MODULUS),
+            ("area", s.area, MAX_AREA),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                return bad(
+                    format!("{loc}, {key}"),
+                    format!("must be finite, > 0 and <= {max}, is {v}"),
+                );
+            }
+        }
+        match (s.rest_length, s.pre_strain) {
+            (Some(l), None) if check_length(l).is_err() => {
+                return bad(format!("{loc}, rest_length"), check_length(l).unwrap_err());
+            }
+            (None, Some(e)) if !(e.is_finite() && e > -0.9 && e < 10.0) => {
+                return bad(
+                    format!("{loc}, pre_strain"),
+                    format!("must be finite, > -0.9 and < 10, is {e}"),
+                );
+            }
+            (Some(_), Some(_)) | (None, None) => {
+                return bad(
+                    loc.to_string(),
+                    "needs exactly one of rest_length and pre_strain".into(),
+                );
+            }
+            _ => {}
+        }
+        if let Some(l) = s.element_length
+            && let Err(m) = check_length(l)
+        {
+            return bad(format!("{loc}, element_length"), m);
+        }
+        if let Some(obs) = &s.obstacles {
+            for o in obs {
+                if !obstacle_names.contains(o) {
+                    let mut known: Vec<_> = obstacle_names.iter().cloned().collect();
+                    known.sort();
                     return bad(
-                        format!("{loc}, path[{k}]"),
-                        format!("unknown node {name:?}"),
+                        format!("{loc}, obstacles"),
+                        format!(
+                            "unknown obstacle {o:?} (the skeleton has {})",
+                            known.join(", ")
+                        ),
                     );
-                }
-                if k > 0 && s.path[k - 1] == *name {
-                    return bad(
-                        format!("{loc}, path[{k}]"),
-                        format!("node {name:?} follows itself"),
-                    );
-                }
-                used.insert(name.as_str());
-                if k > 0 {
-                    adjacency
-                        .entry(s.path[k - 1].as_str())
-                        .or_default()
-                        .push(name.as_str());
-                    adjacency
-                        .entry(name.as_str())
-                        .or_default()
-                        .push(s.path[k - 1].as_str());
-                }
-            }
-            for (key, v, max) in [
-                ("youngs_modulus", s.youngs_modulus, MAX_YOUNGS_MODULUS),
-                ("area", s.area, MAX_AREA),
-            ] {
-                if !(v.is_finite() && v > 0.0 && v <= max) {
-                    return bad(
-                        format!("{loc}, {key}"),
-                        format!("must be finite, > 0 and <= {max}, is {v}"),
-                    );
-                }
-            }
-            match (s.rest_length, s.pre_strain) {
-                (Some(l), None) if check_length(l).is_err() => {
-                    return bad(format!("{loc}, rest_length"), check_length(l).unwrap_err());
-                }
-                (None, Some(e)) if !(e.is_finite() && e > -0.9 && e < 10.0) => {
-                    return bad(
-                        format!("{loc}, pre_strain"),
-                        format!("must be finite, > -0.9 and < 10, is {e}"),
-                    );
-                }
-                (Some(_), Some(_)) | (None, None) => {
-                    return bad(
-                        loc,
-                        "needs exactly one of rest_length and pre_strain".into(),
-                    );
-                }
-                _ => {}
-            }
-            if let Some(l) = s.element_length
-                && let Err(m) = check_length(l)
-            {
-                return bad(format!("{loc}, element_length"), m);
-            }
-            if let Some(obs) = &s.obstacles {
-                for o in obs {
-                    if !obstacle_names.contains(o) {
-                        let mut known: Vec<_> = obstacle_names.iter().cloned().collect();
-                        known.sort();
-                        return bad(
-                            format!("{loc}, obstacles"),
-                            format!(
-                                "unknown obstacle {o:?} (the skeleton has {})",
-                                known.join(", ")
-                            ),
-                        );
-                    }
                 }
             }
         }
-        for n in &f.nodes {
+        Ok(())
+    }
+
+    /// Every node is on a string.
+    fn check_every_node_used(&self, used: &HashSet<&str>) -> Result<(), ModelError> {
+        let bad = |loc: String, msg: String| self.bad(loc, msg);
+        for n in &self.file.nodes {
             if !used.contains(n.name.as_str()) {
                 return bad(
                     format!("node {:?}", n.name),
@@ -479,8 +532,19 @@ impl Model {
                 );
             }
         }
+        Ok(())
+    }
+
+    /// Every muscle: a unique name, a free node, a finite origin, and a path through the
+    /// strings to a fixed attachment.
+    fn check_muscles(
+        &self,
+        nodes: &HashMap<&str, &ModelNode>,
+        adjacency: &HashMap<&str, Vec<&str>>,
+    ) -> Result<(), ModelError> {
+        let bad = |loc: String, msg: String| self.bad(loc, msg);
         let mut muscle_names = HashSet::new();
-        for m in &f.muscles {
+        for m in &self.file.muscles {
             let loc = format!("muscle {:?}", m.name);
             if !muscle_names.insert(m.name.as_str()) {
                 return bad(loc, "is defined twice".into());
@@ -528,7 +592,7 @@ impl Model {
                 );
             }
         }
-        self.check_fixed_nodes()
+        Ok(())
     }
 
     /// No fixed node may lie inside a bone, head or pulley at the reference posture: an
