@@ -6,6 +6,7 @@
 mod commands;
 mod figures;
 mod paths;
+mod plot;
 mod progress;
 mod provenance;
 mod stage;

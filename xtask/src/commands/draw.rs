@@ -425,7 +425,7 @@ pub fn run(a: DrawArgs) -> CmdResult {
     ];
     let positions: Vec<[f64; 3]> = eq.positions.iter().map(|p| [p.x, p.y, p.z]).collect();
     let pic = build_picture(&scene, &positions, &eq.readout.tensions, title);
-    crate::figures::style::fonts()?;
+    crate::plot::text::fonts()?;
     let layout = render::Layout::new(&pic, a.width);
 
     let dir = a

@@ -12,7 +12,12 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::style::{self, Figure, LegendItem, Mark};
+use crate::plot::{
+    legend::{self, LegendItem, Mark},
+    numbers,
+    output::{self, Figure},
+    palette, panels, text,
+};
 
 /// One feasible set: one model, posture and load.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,7 +61,6 @@ pub struct FeasibleFigure {
 
 const PANEL_W: u32 = 580;
 const PANEL_H: u32 = 480;
-const P3_GREY: RGBColor = RGBColor(150, 150, 150);
 
 struct Plot<'a> {
     fig: &'a FeasibleFigure,
@@ -80,7 +84,7 @@ fn finite(p: &[f64; 2]) -> bool {
     p[0].is_finite() && p[1].is_finite()
 }
 
-/// Draws a feasible-set figure to `STEM.svg` and `STEM.png` (see [`style::render`]).
+/// Draws a feasible-set figure to `STEM.svg` and `STEM.png` (see [`output::render`]).
 ///
 /// A grid of panels, one row per posture and one column per model, all with the same axis
 /// ranges. In each panel, for each load: the hull filled translucent (light for the first
@@ -108,7 +112,7 @@ pub fn draw(stem: &Path, fig: &FeasibleFigure) -> Result<(), Box<dyn Error>> {
         .collect();
     if loads.is_empty() {
         for s in &fig.sets {
-            if s.load_n.is_finite() && !loads.iter().any(|l| style::same_load(*l, s.load_n)) {
+            if s.load_n.is_finite() && !loads.iter().any(|l| numbers::same_load(*l, s.load_n)) {
                 loads.push(s.load_n);
             }
         }
@@ -118,23 +122,23 @@ pub fn draw(stem: &Path, fig: &FeasibleFigure) -> Result<(), Box<dyn Error>> {
     for m in &models {
         for (i, l) in loads.iter().enumerate() {
             legend.push(LegendItem::new(
-                Mark::Area(style::load_shade(style::model_color(m), i, loads.len())),
-                format!("{m}, {}", style::load_label(*l)),
+                Mark::Area(palette::load_shade(palette::model_color(m), i, loads.len())),
+                format!("{m}, {}", numbers::load_label(*l)),
             ));
         }
     }
     legend.push(LegendItem::new(
-        Mark::Dot(style::NOTE_GREY),
+        Mark::Dot(palette::NOTE_GREY),
         "muscle patterns (each muscle off or at the load)",
     ));
     legend.push(LegendItem::new(
-        Mark::Ring(style::NOTE_GREY),
+        Mark::Ring(palette::NOTE_GREY),
         "full loading (all four muscles)",
     ));
     legend.push(LegendItem::new(Mark::Cross(BLACK), "origin"));
     if !fig.orientation.is_empty() {
         legend.push(LegendItem::new(
-            Mark::Line(P3_GREY, 7),
+            Mark::Line(palette::BONE_LINE, 7),
             "P3: distal phalanx axis",
         ));
     }
@@ -142,8 +146,9 @@ pub fn draw(stem: &Path, fig: &FeasibleFigure) -> Result<(), Box<dyn Error>> {
     let rows = postures.len().max(1);
     let width = (cols as u32 * PANEL_W)
         .max(1000)
-        .max(style::title_width(&fig.title));
-    let height = style::TITLE_HEIGHT + style::legend_height(&legend, width) + rows as u32 * PANEL_H;
+        .max(panels::title_width(&fig.title));
+    let height =
+        panels::TITLE_HEIGHT + legend::legend_height(&legend, width) + rows as u32 * PANEL_H;
     let plot = Plot {
         fig,
         postures,
@@ -151,7 +156,7 @@ pub fn draw(stem: &Path, fig: &FeasibleFigure) -> Result<(), Box<dyn Error>> {
         loads,
         legend,
     };
-    style::render(stem, (width, height), &plot)
+    output::render(stem, (width, height), &plot)
 }
 
 impl Figure for Plot<'_> {
@@ -159,20 +164,20 @@ impl Figure for Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let body = style::draw_title(root, &self.fig.title)?;
-        let body = style::draw_legend_strip(&body, &self.legend)?;
+        let body = panels::draw_title(root, &self.fig.title)?;
+        let body = legend::draw_legend_strip(&body, &self.legend)?;
         let cols = self.models.len().max(1);
         let rows = self.postures.len().max(1);
-        let areas = body.split_evenly((rows, cols));
+        let areas = panels::grid(&body, rows, cols);
         if self.postures.is_empty() || self.models.is_empty() {
-            style::draw_note(&body, "no feasible sets")?;
+            panels::draw_note(&body, "no feasible sets")?;
             return Ok(());
         }
         let (w, h) = areas[0].dim_in_pixel();
         let plot_px = (
-            w.saturating_sub(2 * style::MARGIN + style::Y_LABEL_AREA)
+            w.saturating_sub(2 * panels::MARGIN + panels::Y_LABEL_AREA)
                 .max(1),
-            h.saturating_sub(style::CAPTION_HEIGHT + 2 * style::MARGIN + style::X_LABEL_AREA)
+            h.saturating_sub(panels::CAPTION_HEIGHT + 2 * panels::MARGIN + panels::X_LABEL_AREA)
                 .max(1),
         );
         let (xr, yr, p3_len) = self.ranges(plot_px);
@@ -189,7 +194,7 @@ impl Plot<'_> {
     fn shown(&self, s: &FeasibleSet) -> bool {
         self.postures.contains(&s.posture)
             && self.models.contains(&s.model)
-            && self.loads.iter().any(|l| style::same_load(*l, s.load_n))
+            && self.loads.iter().any(|l| numbers::same_load(*l, s.load_n))
     }
 
     /// The x and y ranges shared by every panel, and the length of the P3 segment (N).
@@ -209,9 +214,9 @@ impl Plot<'_> {
             .filter(finite)
             .chain(std::iter::once([0.0, 0.0]))
             .collect();
-        let pad = |(lo, hi): (f64, f64)| style::padded(Some((lo, hi)), (0.0, 1.0), 0.08, 1.0);
-        let mut xr = pad(style::finite_extent(pts.iter().map(|p| p[0])).unwrap_or((0.0, 1.0)));
-        let mut yr = pad(style::finite_extent(pts.iter().map(|p| p[1])).unwrap_or((0.0, 1.0)));
+        let pad = |(lo, hi): (f64, f64)| panels::padded(Some((lo, hi)), (0.0, 1.0), 0.08, 1.0);
+        let mut xr = pad(panels::finite_extent(pts.iter().map(|p| p[0])).unwrap_or((0.0, 1.0)));
+        let mut yr = pad(panels::finite_extent(pts.iter().map(|p| p[1])).unwrap_or((0.0, 1.0)));
         let len = (xr.1 - xr.0).min(yr.1 - yr.0) / 3.0;
         if self.fig.orientation.is_empty() {
             return (xr, yr, len);
@@ -250,26 +255,22 @@ impl Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let area = style::draw_caption(area, &format!("{posture}: {model} model"))?;
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
+        let area = panels::draw_caption(
+            area,
+            &format!("{posture}: {model} model"),
+            panels::Scale::ONE,
+        )?;
+        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .build_cartesian_2d(xlo..xhi, ylo..yhi)?;
-        chart
-            .configure_mesh()
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .x_desc(self.fig.x_label.as_str())
             .y_desc(self.fig.y_label.as_str())
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .x_labels(8)
             .y_labels(8)
-            .x_label_formatter(&|v| style::tick_label(*v, xhi - xlo))
-            .y_label_formatter(&|v| style::tick_label(*v, yhi - ylo))
+            .x_label_formatter(&|v| numbers::tick_label(*v, xhi - xlo))
+            .y_label_formatter(&|v| numbers::tick_label(*v, yhi - ylo))
             .draw()?;
-        let zero = style::REFERENCE_GREY.mix(0.7).stroke_width(1);
+        let zero = palette::REFERENCE_GREY.mix(0.7).stroke_width(1);
         if xlo < 0.0 && xhi > 0.0 {
             chart.draw_series(std::iter::once(PathElement::new(
                 vec![(0.0, ylo), (0.0, yhi)],
@@ -293,20 +294,20 @@ impl Plot<'_> {
             .filter_map(|s| {
                 self.loads
                     .iter()
-                    .position(|l| style::same_load(*l, s.load_n))
+                    .position(|l| numbers::same_load(*l, s.load_n))
                     .map(|i| (i, s))
             })
             .collect();
         if sets.is_empty() {
-            style::draw_chart_note(chart.plotting_area(), "no data")?;
+            panels::draw_chart_note(chart.plotting_area(), "no data")?;
         }
         let nl = self.loads.len();
-        let base = style::model_color(model);
+        let base = palette::model_color(model);
         // Fills first (largest load underneath), then outlines, then points on top.
         let mut by_load = sets.clone();
         by_load.sort_by_key(|(i, _)| std::cmp::Reverse(*i));
         for (i, s) in &by_load {
-            let c = style::load_shade(base, *i, nl);
+            let c = palette::load_shade(base, *i, nl);
             let hull: Vec<(f64, f64)> = s
                 .hull
                 .iter()
@@ -321,7 +322,7 @@ impl Plot<'_> {
             }
         }
         for (i, s) in &by_load {
-            let c = style::load_shade(base, *i, nl);
+            let c = palette::load_shade(base, *i, nl);
             let mut hull: Vec<(f64, f64)> = s
                 .hull
                 .iter()
@@ -334,7 +335,7 @@ impl Plot<'_> {
             }
         }
         for (i, s) in &by_load {
-            let c = style::load_shade(base, *i, nl);
+            let c = palette::load_shade(base, *i, nl);
             chart.draw_series(
                 s.points
                     .iter()
@@ -346,7 +347,7 @@ impl Plot<'_> {
                 chart.draw_series(std::iter::once(
                     EmptyElement::at(p)
                         + Circle::new((0, 0), 9, WHITE.stroke_width(4))
-                        + Circle::new((0, 0), 9, style::darken(c, 0.2).stroke_width(2)),
+                        + Circle::new((0, 0), 9, palette::darken(c, 0.2).stroke_width(2)),
                 ))?;
             }
         }
@@ -375,8 +376,8 @@ where
         return Ok(());
     }
     let at = (u[0] / n * len * 1.16, u[1] / n * len * 1.16);
-    let ink = style::darken(P3_GREY, 0.4);
-    let style = style::bold(style::LEGEND_SIZE)
+    let ink = palette::darken(palette::BONE_LINE, 0.4);
+    let style = text::bold(text::LEGEND_SIZE)
         .color(&ink)
         .pos(Pos::new(HPos::Center, VPos::Center));
     chart.draw_series(std::iter::once(
@@ -402,7 +403,7 @@ where
     let (ux, uy) = (u[0] / n, u[1] / n);
     chart.draw_series(std::iter::once(PathElement::new(
         vec![(0.0, 0.0), (ux * len, uy * len)],
-        P3_GREY.mix(0.8).stroke_width(8),
+        palette::BONE_LINE.mix(0.8).stroke_width(8),
     )))?;
     Ok(())
 }

@@ -10,7 +10,12 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::style::{self, Figure, LegendItem, Mark};
+use crate::plot::{
+    legend::{self, LegendItem, Mark},
+    numbers,
+    output::{self, Figure},
+    palette, panels, text,
+};
 
 /// One fibre's force over the parameter sets, in one posture under one load.
 #[derive(Clone, Debug, PartialEq)]
@@ -116,7 +121,7 @@ impl Layout {
                 .map(|f| f.load_n)
                 .chain(fig.bundle_means.iter().map(|b| b.load_n))
             {
-                if l.is_finite() && !loads.iter().any(|x| style::same_load(*x, l)) {
+                if l.is_finite() && !loads.iter().any(|x| numbers::same_load(*x, l)) {
                     loads.push(l);
                 }
             }
@@ -160,14 +165,14 @@ impl Layout {
             .iter()
             .map(|b| {
                 LegendItem::new(
-                    Mark::Whisker(style::bundle_color(b)),
-                    style::structure_label(b),
+                    Mark::Whisker(palette::bundle_color(b)),
+                    text::structure_label(b),
                 )
             })
             .collect();
-        let grey = RGBColor(110, 110, 110);
+        let grey = palette::REFERENCE_GREY;
         for (i, l) in loads.iter().enumerate() {
-            let c = style::load_shade(grey, i, loads.len());
+            let c = palette::load_shade(grey, i, loads.len());
             let mark = if i % 2 == 0 {
                 Mark::Dot(c)
             } else {
@@ -181,7 +186,7 @@ impl Layout {
             };
             legend.push(LegendItem::new(
                 mark,
-                format!("{} per muscle{shade}", style::load_label(*l)),
+                format!("{} per muscle{shade}", numbers::load_label(*l)),
             ));
         }
         legend.push(LegendItem::new(
@@ -199,7 +204,7 @@ impl Layout {
     }
 
     fn load_index(&self, load: f64) -> Option<usize> {
-        self.loads.iter().position(|l| style::same_load(*l, load))
+        self.loads.iter().position(|l| numbers::same_load(*l, load))
     }
 
     fn load_dx(&self, li: usize) -> f64 {
@@ -212,7 +217,7 @@ struct Plot<'a> {
     layout: Layout,
 }
 
-/// Draws the fibre-force figure to `STEM.svg` and `STEM.png` (see [`style::render`]),
+/// Draws the fibre-force figure to `STEM.svg` and `STEM.png` (see [`output::render`]),
 /// 1600 px wide.
 ///
 /// One panel per posture: along x the fibres grouped by bundle, each fibre's median force (N)
@@ -226,8 +231,8 @@ pub fn draw(stem: &Path, fig: &FiberFigure) -> Result<(), Box<dyn Error>> {
     let panels = layout.postures.len() + 1;
     let rows = panels.div_ceil(COLS);
     let height =
-        style::TITLE_HEIGHT + style::legend_height(&layout.legend, WIDTH) + rows as u32 * PANEL_H;
-    style::render(stem, (WIDTH, height), &Plot { fig, layout })
+        panels::TITLE_HEIGHT + legend::legend_height(&layout.legend, WIDTH) + rows as u32 * PANEL_H;
+    output::render(stem, (WIDTH, height), &Plot { fig, layout })
 }
 
 fn two_lines(label: &str) -> (String, String) {
@@ -255,8 +260,8 @@ fn whisker<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let c = style::load_shade(base, li, nl);
-    let edge = style::darken(base, 0.25);
+    let c = palette::load_shade(base, li, nl);
+    let edge = palette::darken(base, 0.25);
     if p05.is_finite() && p95.is_finite() {
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(x, p05), (x, p95)],
@@ -292,11 +297,11 @@ impl Figure for Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let body = style::draw_title(root, &self.fig.title)?;
-        let body = style::draw_legend_strip(&body, &self.layout.legend)?;
+        let body = panels::draw_title(root, &self.fig.title)?;
+        let body = legend::draw_legend_strip(&body, &self.layout.legend)?;
         let panels = self.layout.postures.len() + 1;
         let rows = panels.div_ceil(COLS);
-        let areas = body.split_evenly((rows, COLS));
+        let areas = panels::grid(&body, rows, COLS);
         // The posture panels share one force range.
         let y_range = self.fiber_range();
         for (p, area) in self.layout.postures.iter().zip(areas.iter()) {
@@ -309,7 +314,7 @@ impl Figure for Plot<'_> {
 
 impl Plot<'_> {
     fn fiber_range(&self) -> (f64, f64) {
-        let ext = style::finite_extent(
+        let ext = panels::finite_extent(
             self.fig
                 .fibers
                 .iter()
@@ -336,24 +341,21 @@ impl Plot<'_> {
         DB::ErrorType: 'static,
     {
         let l = &self.layout;
-        let area = style::draw_caption(area, &format!("fibre forces: {posture}"))?;
+        let area = panels::draw_caption(
+            area,
+            &format!("fibre forces: {posture}"),
+            panels::Scale::ONE,
+        )?;
         let xmax = l.slots.last().map_or(1.0, |s| s.2);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
+        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .x_label_area_size(80)
-            .y_label_area_size(style::Y_LABEL_AREA)
             .build_cartesian_2d(-0.7..xmax + 0.7, ylo..yhi)?;
-        chart
-            .configure_mesh()
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .disable_x_mesh()
             .x_labels(0)
             .y_desc("fibre force (N)")
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .y_labels(8)
-            .y_label_formatter(&|v| style::tick_label(*v, yhi - ylo))
+            .y_label_formatter(&|v| numbers::tick_label(*v, yhi - ylo))
             .draw()?;
         let fibers: Vec<&FiberStat> = self
             .fig
@@ -362,7 +364,7 @@ impl Plot<'_> {
             .filter(|f| f.posture == posture)
             .collect();
         if fibers.is_empty() {
-            style::draw_chart_note(chart.plotting_area(), "no fibre forces")?;
+            panels::draw_chart_note(chart.plotting_area(), "no fibre forces")?;
         }
         // Bundle separators and labels under the axis.
         for w in l.groups.windows(2) {
@@ -371,20 +373,20 @@ impl Plot<'_> {
                 vec![(x, ylo), (x, yhi)],
                 6,
                 4,
-                style::REFERENCE_GREY.mix(0.6).stroke_width(1),
+                palette::REFERENCE_GREY.mix(0.6).stroke_width(1),
             )))?;
         }
-        let tick = style::text(style::TICK_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
+        let tick = text::text(text::TICK_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
         for &(bi, n, x) in &l.slots {
-            let col = style::darken(style::bundle_color(&l.bundles[bi]), 0.15);
+            let col = palette::darken(palette::bundle_color(&l.bundles[bi]), 0.15);
             chart.draw_series(std::iter::once(
                 EmptyElement::at((x, ylo)) + Text::new(n.to_string(), (0, 6), tick.color(&col)),
             ))?;
         }
-        let group_style = style::text(style::LEGEND_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
+        let group_style = text::text(text::LEGEND_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
         for &(bi, x0, x1) in &l.groups {
-            let col = style::darken(style::bundle_color(&l.bundles[bi]), 0.15);
-            let (a, b) = two_lines(&style::structure_label(&l.bundles[bi]));
+            let col = palette::darken(palette::bundle_color(&l.bundles[bi]), 0.15);
+            let (a, b) = two_lines(&text::structure_label(&l.bundles[bi]));
             let gs = group_style.color(&col);
             chart.draw_series(std::iter::once(
                 EmptyElement::at((0.5 * (x0 + x1), ylo))
@@ -407,7 +409,7 @@ impl Plot<'_> {
                 &mut chart,
                 x + l.load_dx(li),
                 (f.p05_n, f.median_n, f.p95_n),
-                style::bundle_color(&l.bundles[bi]),
+                palette::bundle_color(&l.bundles[bi]),
                 li,
                 l.loads.len(),
             )?;
@@ -423,12 +425,13 @@ impl Plot<'_> {
         DB::ErrorType: 'static,
     {
         let l = &self.layout;
-        let area = style::draw_caption(
+        let area = panels::draw_caption(
             area,
             "bundle mean force (median over sets, 5th\u{2013}95th percentile)",
+            panels::Scale::ONE,
         )?;
         let np = l.postures.len().max(1);
-        let ext = style::finite_extent(
+        let ext = panels::finite_extent(
             self.fig
                 .bundle_means
                 .iter()
@@ -443,25 +446,18 @@ impl Plot<'_> {
             if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
             hi + 0.06 * span,
         );
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
+        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .x_label_area_size(80)
-            .y_label_area_size(style::Y_LABEL_AREA)
             .build_cartesian_2d(-0.5..np as f64 - 0.5, ylo..yhi)?;
-        chart
-            .configure_mesh()
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .disable_x_mesh()
             .x_labels(0)
             .y_desc("mean fibre force of the bundle (N)")
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .y_labels(8)
-            .y_label_formatter(&|v| style::tick_label(*v, yhi - ylo))
+            .y_label_formatter(&|v| numbers::tick_label(*v, yhi - ylo))
             .draw()?;
         let posture_style =
-            style::text(style::CAPTION_SIZE - 2).pos(Pos::new(HPos::Center, VPos::Top));
+            text::text(text::CAPTION_SIZE - 2).pos(Pos::new(HPos::Center, VPos::Top));
         for (pi, p) in l.postures.iter().enumerate() {
             chart.draw_series(std::iter::once(
                 EmptyElement::at((pi as f64, ylo))
@@ -474,11 +470,11 @@ impl Plot<'_> {
                 vec![(x, ylo), (x, yhi)],
                 6,
                 4,
-                style::REFERENCE_GREY.mix(0.6).stroke_width(1),
+                palette::REFERENCE_GREY.mix(0.6).stroke_width(1),
             )))?;
         }
         if self.fig.bundle_means.is_empty() {
-            style::draw_chart_note(chart.plotting_area(), "no bundle means")?;
+            panels::draw_chart_note(chart.plotting_area(), "no bundle means")?;
             return Ok(());
         }
         // The bundles drawn: those with data, in the layout's order.
@@ -505,7 +501,7 @@ impl Plot<'_> {
                 &mut chart,
                 x,
                 (b.p05_n, b.mean_n, b.p95_n),
-                style::bundle_color(&b.bundle),
+                palette::bundle_color(&b.bundle),
                 li,
                 l.loads.len(),
             )?;

@@ -8,7 +8,11 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::style::{self, Figure, LegendItem, Mark};
+use crate::plot::{
+    legend::{self, LegendItem, Mark},
+    output::{self, Figure},
+    palette, panels,
+};
 
 /// One group of solves: its name, the Newton iterations of each converged solve, the final
 /// residual force of each converged solve (N), and how many solves failed to converge.
@@ -34,16 +38,12 @@ const BINS_PER_DECADE: f64 = 4.0;
 /// Bins per decade of the iteration histogram.
 const ITER_BINS_PER_DECADE: f64 = 8.0;
 
-fn group_color(i: usize) -> RGBColor {
-    style::PALETTE[i % style::PALETTE.len()]
-}
-
 struct Plot<'a> {
     f: &'a RobustnessFigure,
     legend: Vec<LegendItem>,
 }
 
-/// Draws the robustness figure to `STEM.svg` and `STEM.png` (see [`style::render`]).
+/// Draws the robustness figure to `STEM.svg` and `STEM.png` (see [`output::render`]).
 ///
 /// Two panels: the histogram of log10 of the Newton iterations, and the histogram of log10 of the final
 /// residual force with the convergence tolerance marked; each group's bars side by side in
@@ -66,15 +66,15 @@ pub fn draw(stem: &Path, f: &RobustnessFigure) -> Result<(), Box<dyn Error>> {
                     " ({skipped} residuals <= 0 or not finite, not shown)"
                 ));
             }
-            LegendItem::new(Mark::Bar(group_color(i)), label)
+            LegendItem::new(Mark::Bar(palette::group_color(i)), label)
         })
         .collect();
     legend.push(LegendItem::new(
         Mark::Dashed(BLACK),
         format!("convergence tolerance {TOLERANCE_N:.0e} N"),
     ));
-    let height = style::TITLE_HEIGHT + style::legend_height(&legend, WIDTH) + PANEL_H;
-    style::render(stem, (WIDTH, height), &Plot { f, legend })
+    let height = panels::TITLE_HEIGHT + legend::legend_height(&legend, WIDTH) + PANEL_H;
+    output::render(stem, (WIDTH, height), &Plot { f, legend })
 }
 
 impl Figure for Plot<'_> {
@@ -82,11 +82,11 @@ impl Figure for Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let body = style::draw_title(root, &self.f.title)?;
-        let body = style::draw_legend_strip(&body, &self.legend)?;
-        let panels = body.split_evenly((1, 2));
-        self.iterations(&panels[0])?;
-        self.residuals(&panels[1])?;
+        let body = panels::draw_title(root, &self.f.title)?;
+        let body = legend::draw_legend_strip(&body, &self.legend)?;
+        let areas = panels::grid(&body, 1, 2);
+        self.iterations(&areas[0])?;
+        self.residuals(&areas[1])?;
         Ok(())
     }
 }
@@ -109,7 +109,7 @@ where
     let g = counts.len().max(1) as f64;
     let inner = 0.9 * w;
     for (gi, c) in counts.iter().enumerate() {
-        let col = group_color(gi);
+        let col = palette::group_color(gi);
         chart.draw_series(c.iter().enumerate().filter(|(_, n)| **n > 0).map(|(j, n)| {
             let x0 = edge0 + j as f64 * w + 0.05 * w + gi as f64 * inner / g;
             Rectangle::new([(x0, 0.0), (x0 + inner / g, *n as f64)], col.filled())
@@ -151,7 +151,11 @@ impl Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let area = style::draw_caption(area, "Newton iterations of the converged solves")?;
+        let area = panels::draw_caption(
+            area,
+            "Newton iterations of the converged solves",
+            panels::Scale::ONE,
+        )?;
         // On a log axis, so that the tail (a few solves of hundreds of iterations) shows
         // beside the thousands of 10-50; a solve of 0 iterations (already converged) counts
         // as 1.
@@ -161,27 +165,19 @@ impl Plot<'_> {
             .iter()
             .map(|g| g.1.iter().map(|&v| f64::from(v.max(1)).log10()).collect())
             .collect();
-        let ext = style::finite_extent(logs.iter().flatten().copied());
+        let ext = panels::finite_extent(logs.iter().flatten().copied());
         let empty = ext.is_none();
         let (lo, hi) = ext.unwrap_or((0.0, 2.0));
         let w = 1.0 / ITER_BINS_PER_DECADE;
         let (edge0, nbins, counts) = log_histogram(&logs, lo, hi, w);
         let edge1 = edge0 + nbins as f64 * w;
         let (xlo, xhi) = (edge0.min(lo.floor()) - 0.1, edge1.max(hi.ceil()) + 0.1);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
+        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .build_cartesian_2d(xlo..xhi, 0.0..max_count(&counts) * 1.08)?;
-        chart
-            .configure_mesh()
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .disable_x_mesh()
             .x_desc("Newton iterations (log scale)")
             .y_desc("solves")
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .x_labels(12)
             .y_labels(8)
             .x_label_formatter(&|v| {
@@ -200,7 +196,7 @@ impl Plot<'_> {
             })
             .draw()?;
         if empty {
-            style::draw_chart_note(chart.plotting_area(), "no converged solve")?;
+            panels::draw_chart_note(chart.plotting_area(), "no converged solve")?;
             return Ok(());
         }
         bars(&mut chart, &counts, edge0, w)
@@ -213,7 +209,11 @@ impl Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let area = style::draw_caption(area, "final residual force of the converged solves")?;
+        let area = panels::draw_caption(
+            area,
+            "final residual force of the converged solves",
+            panels::Scale::ONE,
+        )?;
         let logs: Vec<Vec<f64>> = self
             .f
             .groups
@@ -225,7 +225,7 @@ impl Plot<'_> {
                     .collect()
             })
             .collect();
-        let ext = style::finite_extent(logs.iter().flatten().copied());
+        let ext = panels::finite_extent(logs.iter().flatten().copied());
         let tol = TOLERANCE_N.log10();
         let (lo, hi) = ext.unwrap_or((tol - 4.0, tol));
         let w = 1.0 / BINS_PER_DECADE;
@@ -233,20 +233,12 @@ impl Plot<'_> {
         let edge1 = edge0 + nbins as f64 * w;
         let (xlo, xhi) = (edge0.min(tol) - 0.25, edge1.max(tol) + 0.25);
         let span = xhi - xlo;
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
+        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .build_cartesian_2d(xlo..xhi, 0.0..max_count(&counts) * 1.08)?;
-        chart
-            .configure_mesh()
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .disable_x_mesh()
             .x_desc("largest residual force (N, log scale)")
             .y_desc("solves")
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .x_labels(12)
             .y_labels(8)
             .x_label_formatter(&|v| {
@@ -274,7 +266,7 @@ impl Plot<'_> {
             BLACK.stroke_width(2),
         )))?;
         if ext.is_none() {
-            style::draw_chart_note(chart.plotting_area(), "no residual to show")?;
+            panels::draw_chart_note(chart.plotting_area(), "no residual to show")?;
             return Ok(());
         }
         bars(&mut chart, &counts, edge0, w)

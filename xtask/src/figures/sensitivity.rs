@@ -8,7 +8,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::style::{self, Figure};
+use crate::plot::{
+    numbers,
+    output::{self, Figure},
+    palette, panels, text,
+};
 
 /// What the heat map shows.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,8 +35,6 @@ pub const CAP_PERCENTILE: f64 = 98.0;
 const ROW_LABEL_SIZE: u32 = 16;
 const COL_LABEL_SIZE: u32 = 15;
 const CELL_TEXT_SIZE: u32 = 13;
-const SUBTITLE_LINE_H: u32 = 24;
-const SUBTITLE_H: u32 = 2 * SUBTITLE_LINE_H + 4;
 const BAR_W: i32 = 26;
 const BAR_AREA: u32 = 190;
 const PAD: u32 = 16;
@@ -92,7 +94,7 @@ fn subtitle(l: &Layout) -> [String; 2] {
         format!(
             "colours clipped at \u{b1}{} ({}th percentile of |value|; largest |value| {}); grey: undefined (NaN)",
             cell_number(l.cap, l.cap),
-            style::trim_number(CAP_PERCENTILE, 1),
+            numbers::trim_number(CAP_PERCENTILE, 1),
             cell_number(l.max, l.cap),
         )
     } else {
@@ -125,13 +127,13 @@ impl Layout {
         let row_w = h
             .outputs
             .iter()
-            .map(|s| style::text_size(s, &style::text(ROW_LABEL_SIZE)).0)
+            .map(|s| text::text_size(s, &text::text(ROW_LABEL_SIZE)).0)
             .max()
             .unwrap_or(0);
         let col_h = h
             .parameters
             .iter()
-            .map(|s| style::text_size(s, &style::text(COL_LABEL_SIZE)).0)
+            .map(|s| text::text_size(s, &text::text(COL_LABEL_SIZE)).0)
             .max()
             .unwrap_or(0);
         let cell = if nr == 0 || nc == 0 {
@@ -140,10 +142,10 @@ impl Layout {
             (1300 / nc).min(700 / nr).clamp(24, 64)
         };
         let left = row_w + 2 * PAD;
-        let top = style::TITLE_HEIGHT + SUBTITLE_H + PAD;
+        let top = panels::heading_height(2, panels::Scale::ONE) + PAD;
         let (grid_w, grid_h) = (nc * cell, nr * cell);
         let bar_h = grid_h.max(280);
-        let title_w = style::text_size(&h.title, &style::bold(style::TITLE_SIZE)).0;
+        let title_w = text::text_size(&h.title, &text::bold(text::TITLE_SIZE)).0;
         let mut width = (left + grid_w + BAR_AREA + PAD).max(title_w + 60).max(900);
         let (cap, max) = color_cap(&h.values);
         // Below the bar: the undefined swatch (16 + 18 px).
@@ -160,7 +162,7 @@ impl Layout {
             max,
         };
         for line in subtitle(&l) {
-            width = width.max(style::text_size(&line, &style::text(style::LEGEND_SIZE)).0 + 60);
+            width = width.max(text::text_size(&line, &text::text(text::LEGEND_SIZE)).0 + 60);
         }
         l.size.0 = width;
         l
@@ -172,7 +174,7 @@ struct Plot<'a> {
     l: Layout,
 }
 
-/// Draws the heat map to `STEM.svg` and `STEM.png` (see [`style::render`]); the size follows
+/// Draws the heat map to `STEM.svg` and `STEM.png` (see [`output::render`]); the size follows
 /// the number of rows and columns.
 ///
 /// One cell per (output, parameter), coloured on a diverging scale (blue negative, white zero,
@@ -181,14 +183,14 @@ struct Plot<'a> {
 /// enough carry their value. Column labels are rotated; a colour bar shows the scale.
 pub fn draw(stem: &Path, h: &Heatmap) -> Result<(), Box<dyn Error>> {
     let l = Layout::of(h);
-    style::render(stem, l.size, &Plot { h, l })
+    output::render(stem, l.size, &Plot { h, l })
 }
 
 /// A cell's value: two decimals (none from 100 on) when the scale reaches 0.2, else three
 /// significant digits; `n/a` for NaN.
 fn cell_number(v: f64, cap: f64) -> String {
     if cap < 0.2 {
-        return style::short_number(v);
+        return numbers::short_number(v);
     }
     if !v.is_finite() {
         return "n/a".into();
@@ -227,31 +229,36 @@ impl Figure for Plot<'_> {
         DB::ErrorType: 'static,
     {
         let (h, l) = (self.h, &self.l);
-        style::draw_title(root, &h.title)?;
-        let (width, _) = root.dim_in_pixel();
         if h.outputs.is_empty() || h.parameters.is_empty() {
-            style::draw_note(root, "no sensitivities")?;
+            panels::draw_title(root, &h.title)?;
+            panels::draw_note(root, "no sensitivities")?;
             return Ok(());
         }
+        panels::draw_heading(root, &h.title, &subtitle(l), panels::Scale::ONE)?;
+        self.cells(root)?;
+        self.labels(root)?;
         let clipped = l.cap < l.max;
-        let note = style::text(style::LEGEND_SIZE)
-            .color(&style::NOTE_GREY)
-            .pos(Pos::new(HPos::Center, VPos::Center));
-        for (i, line) in subtitle(l).iter().enumerate() {
-            root.draw_text(
-                line,
-                &note,
-                (
-                    width as i32 / 2,
-                    style::TITLE_HEIGHT as i32
-                        + (SUBTITLE_LINE_H * i as u32 + SUBTITLE_LINE_H / 2) as i32,
-                ),
-            )?;
-        }
+        self.color_bar(
+            root,
+            l.left as i32 + l.grid_w as i32 + 40,
+            l.top as i32,
+            clipped,
+        )
+    }
+}
+
+impl Plot<'_> {
+    /// The coloured cells, with their values where they are large enough, the lines between
+    /// them and the frame around them.
+    fn cells<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (h, l) = (self.h, &self.l);
         let c = l.cell as i32;
         let (gx, gy) = (l.left as i32, l.top as i32);
         let annotate = l.cell >= 40;
-        let cell_text = style::text(CELL_TEXT_SIZE).pos(Pos::new(HPos::Center, VPos::Center));
+        let cell_text = text::text(CELL_TEXT_SIZE).pos(Pos::new(HPos::Center, VPos::Center));
         for (r, _) in h.outputs.iter().enumerate() {
             for (k, _) in h.parameters.iter().enumerate() {
                 let v = h
@@ -264,7 +271,7 @@ impl Figure for Plot<'_> {
                 let fill = if v.is_finite() {
                     diverging(v / l.cap)
                 } else {
-                    style::UNDEFINED_GREY
+                    palette::UNDEFINED_GREY
                 };
                 rect(root, (x0, y0), (x0 + c, y0 + c), fill.filled())?;
                 if annotate {
@@ -299,13 +306,27 @@ impl Figure for Plot<'_> {
             root,
             (gx, gy),
             (gx + l.grid_w as i32, gy + l.grid_h as i32),
-            style::REFERENCE_GREY.stroke_width(1),
+            palette::REFERENCE_GREY.stroke_width(1),
         )?;
-        let row_style = style::text(ROW_LABEL_SIZE).pos(Pos::new(HPos::Right, VPos::Center));
+        Ok(())
+    }
+
+    /// The output names left of the rows and the parameter names under the columns.
+    fn labels<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (h, l) = (self.h, &self.l);
+        let c = l.cell as i32;
+        let (gx, gy) = (l.left as i32, l.top as i32);
+        let row_style = text::text(ROW_LABEL_SIZE).pos(Pos::new(HPos::Right, VPos::Center));
         for (r, name) in h.outputs.iter().enumerate() {
             root.draw_text(name, &row_style, (gx - 8, gy + r as i32 * c + c / 2))?;
         }
-        let col_style = style::text(COL_LABEL_SIZE)
+        let col_style = text::text(COL_LABEL_SIZE)
             .transform(FontTransform::Rotate270)
             .pos(Pos::new(HPos::Right, VPos::Center));
         for (k, name) in h.parameters.iter().enumerate() {
@@ -315,11 +336,9 @@ impl Figure for Plot<'_> {
                 (gx + k as i32 * c + c / 2, gy + l.grid_h as i32 + 8),
             )?;
         }
-        self.color_bar(root, gx + l.grid_w as i32 + 40, gy, clipped)
+        Ok(())
     }
-}
 
-impl Plot<'_> {
     fn color_bar<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
@@ -346,9 +365,9 @@ impl Plot<'_> {
             root,
             (x, y),
             (x + BAR_W, y + bh),
-            style::REFERENCE_GREY.stroke_width(1),
+            palette::REFERENCE_GREY.stroke_width(1),
         )?;
-        let tick_style = style::text(style::TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center));
+        let tick_style = text::text(text::TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center));
         for (i, t) in [1.0, 0.5, 0.0, -0.5, -1.0].iter().enumerate() {
             let py = y + ((1.0 - t) / 2.0 * bh as f64).round() as i32;
             root.draw(&PathElement::new(
@@ -363,7 +382,7 @@ impl Plot<'_> {
             };
             root.draw_text(&label, &tick_style, (x + BAR_W + 9, py))?;
         }
-        let desc = style::text(style::LABEL_SIZE)
+        let desc = text::text(text::LABEL_SIZE)
             .transform(FontTransform::Rotate90)
             .pos(Pos::new(HPos::Center, VPos::Center));
         root.draw_text("elasticity", &desc, (x + BAR_W + 95, y + bh / 2))?;
@@ -373,11 +392,11 @@ impl Plot<'_> {
             root,
             (x, sy),
             (x + BAR_W, sy + 18),
-            style::UNDEFINED_GREY.filled(),
+            palette::UNDEFINED_GREY.filled(),
         )?;
         root.draw_text(
             "undefined",
-            &style::text(style::TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center)),
+            &text::text(text::TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center)),
             (x + BAR_W + 9, sy + 9),
         )?;
         Ok(())

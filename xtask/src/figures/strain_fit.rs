@@ -8,7 +8,12 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::style::{self, Figure, LegendItem, Mark};
+use crate::plot::{
+    legend::{self, LegendItem, Mark},
+    numbers,
+    output::{self, Figure},
+    palette, panels, text,
+};
 
 /// One measured strain and the model's prediction of it.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,8 +49,6 @@ pub struct StrainFit {
 const PANEL_W: u32 = 440;
 const PANEL_H: u32 = 450;
 const COLS_MAX: usize = 4;
-const SWARM: RGBColor = RGBColor(31, 119, 180);
-const REFINE: RGBColor = RGBColor(230, 100, 0);
 
 struct Plot<'a> {
     fit: &'a StrainFit,
@@ -65,23 +68,19 @@ fn first_appearance<'a>(names: impl Iterator<Item = &'a String>) -> Vec<String> 
     out
 }
 
-fn condition_color(i: usize) -> RGBColor {
-    style::PALETTE[i % style::PALETTE.len()]
-}
-
 /// The marker of condition `i`: colours cycle through the palette, and each cycle has its
 /// own shape (filled circle, filled square, open circle), so that up to 30 conditions stay
 /// distinct (the study's: 10 per posture, in posture order).
 fn condition_mark(i: usize) -> Mark {
-    let col = condition_color(i);
-    match (i / style::PALETTE.len()) % 3 {
+    let col = palette::group_color(i);
+    match (i / palette::PALETTE.len()) % 3 {
         0 => Mark::Dot(col),
         1 => Mark::Square(col),
         _ => Mark::Ring(col),
     }
 }
 
-/// Draws the fit figure to `STEM.svg` and `STEM.png` (see [`style::render`]).
+/// Draws the fit figure to `STEM.svg` and `STEM.png` (see [`output::render`]).
 ///
 /// One scatter panel per structure (in order of first appearance): x the measured, y the
 /// predicted strain, both in percent over the same range, the identity line dashed, +-1 SD of
@@ -97,14 +96,14 @@ pub fn draw(stem: &Path, fit: &StrainFit) -> Result<(), Box<dyn Error>> {
     let rows = panels.div_ceil(cols);
     let width = (cols as u32 * PANEL_W)
         .max(900)
-        .max(style::title_width(&fit.title));
+        .max(panels::title_width(&fit.title));
     let mut legend: Vec<LegendItem> = conditions
         .iter()
         .enumerate()
         .map(|(i, c)| LegendItem::new(condition_mark(i), c.clone()))
         .collect();
     legend.push(LegendItem::new(
-        Mark::Dashed(style::REFERENCE_GREY),
+        Mark::Dashed(palette::REFERENCE_GREY),
         "predicted = measured",
     ));
     if fit
@@ -113,11 +112,12 @@ pub fn draw(stem: &Path, fit: &StrainFit) -> Result<(), Box<dyn Error>> {
         .any(|p| p.sd.is_some_and(|s| s.is_finite()))
     {
         legend.push(LegendItem::new(
-            Mark::Line(style::NOTE_GREY, 2),
+            Mark::Line(palette::NOTE_GREY, 2),
             "measured \u{b1} 1 SD",
         ));
     }
-    let height = style::TITLE_HEIGHT + rows as u32 * PANEL_H + style::legend_height(&legend, width);
+    let height =
+        panels::TITLE_HEIGHT + rows as u32 * PANEL_H + legend::legend_height(&legend, width);
     let plot = Plot {
         fit,
         structures,
@@ -125,7 +125,7 @@ pub fn draw(stem: &Path, fit: &StrainFit) -> Result<(), Box<dyn Error>> {
         cols,
         legend,
     };
-    style::render(stem, (width, height), &plot)
+    output::render(stem, (width, height), &plot)
 }
 
 impl Figure for Plot<'_> {
@@ -133,14 +133,14 @@ impl Figure for Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let body = style::draw_title(root, &self.fit.title)?;
+        let body = panels::draw_title(root, &self.fit.title)?;
         let (_, h) = body.dim_in_pixel();
-        let legend_h = style::legend_height(&self.legend, body.dim_in_pixel().0);
+        let legend_h = legend::legend_height(&self.legend, body.dim_in_pixel().0);
         let (grid, legend) = body.split_vertically(h.saturating_sub(legend_h));
-        style::draw_legend_strip(&legend, &self.legend)?;
+        legend::draw_legend_strip(&legend, &self.legend)?;
         let panels = self.structures.len() + 1;
         let rows = panels.div_ceil(self.cols);
-        let areas = grid.split_evenly((rows, self.cols));
+        let areas = panels::grid(&grid, rows, self.cols);
         for (s, area) in self.structures.iter().zip(areas.iter()) {
             self.scatter(area, s)?;
         }
@@ -179,14 +179,14 @@ impl Plot<'_> {
             format!(
                 "{}  (RMSE {} %)",
                 structure,
-                style::short_number(100.0 * rmse)
+                numbers::short_number(100.0 * rmse)
             )
         } else {
             structure.to_string()
         };
-        let area = style::draw_caption(area, &caption)?;
+        let area = panels::draw_caption(area, &caption, panels::Scale::ONE)?;
         let sd = |p: &FitPoint| p.sd.filter(|s| s.is_finite()).map_or(0.0, f64::abs);
-        let extent = style::finite_extent(pts.iter().flat_map(|p| {
+        let extent = panels::finite_extent(pts.iter().flat_map(|p| {
             [p.measured - sd(p), p.measured + sd(p), p.predicted].map(|v| 100.0 * v)
         }));
         // Strains are >= 0: start at 0 unless something is negative.
@@ -194,33 +194,25 @@ impl Plot<'_> {
             Some((lo, hi)) => (lo.min(0.0), hi),
             None => (0.0, 3.0),
         };
-        let (lo, hi) = style::padded(Some((lo, hi)), (0.0, 3.0), 0.06, 0.1);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(lo..hi, lo..hi)?;
-        chart
-            .configure_mesh()
+        let (lo, hi) = panels::padded(Some((lo, hi)), (0.0, 3.0), 0.06, 0.1);
+        let mut chart =
+            panels::chart_builder(&area, panels::Scale::ONE).build_cartesian_2d(lo..hi, lo..hi)?;
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .x_desc("measured strain (%)")
             .y_desc("predicted strain (%)")
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .x_labels(6)
             .y_labels(6)
-            .x_label_formatter(&|v| style::tick_label(*v, hi - lo))
-            .y_label_formatter(&|v| style::tick_label(*v, hi - lo))
+            .x_label_formatter(&|v| numbers::tick_label(*v, hi - lo))
+            .y_label_formatter(&|v| numbers::tick_label(*v, hi - lo))
             .draw()?;
         chart.draw_series(std::iter::once(DashedPathElement::new(
             vec![(lo, lo), (hi, hi)],
             8,
             5,
-            style::REFERENCE_GREY.stroke_width(2),
+            palette::REFERENCE_GREY.stroke_width(2),
         )))?;
         if pts.is_empty() {
-            style::draw_chart_note(chart.plotting_area(), "no data")?;
+            panels::draw_chart_note(chart.plotting_area(), "no data")?;
             return Ok(());
         }
         for p in &pts {
@@ -229,7 +221,7 @@ impl Plot<'_> {
                 .iter()
                 .position(|c| *c == p.condition)
                 .unwrap_or(0);
-            let col = condition_color(ci);
+            let col = palette::group_color(ci);
             let (x, y) = (100.0 * p.measured, 100.0 * p.predicted);
             let s = 100.0 * sd(p);
             if s > 0.0 {
@@ -267,7 +259,7 @@ impl Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let area = style::draw_caption(area, "cost per iteration")?;
+        let area = panels::draw_caption(area, "cost per iteration", panels::Scale::ONE)?;
         // Both histories start with the cost before their first iteration (x = 0 for the
         // swarm's initial particles); the refinement starts from the swarm's last point.
         let ns = self.fit.swarm_best_cost.len();
@@ -289,7 +281,7 @@ impl Plot<'_> {
             .filter(|(_, c)| c.is_finite() && *c > 0.0)
             .collect();
         let n = (ns.saturating_sub(1) + nr.saturating_sub(1)).max(1) as f64;
-        let (ylo, yhi) = match style::finite_extent(swarm.iter().chain(&refine).map(|p| p.1)) {
+        let (ylo, yhi) = match panels::finite_extent(swarm.iter().chain(&refine).map(|p| p.1)) {
             Some((lo, hi)) => {
                 let (lo, hi) = (lo.log10(), hi.log10());
                 let pad = (0.08 * (hi - lo)).max(0.15);
@@ -297,19 +289,11 @@ impl Plot<'_> {
             }
             None => (1e-3, 1.0),
         };
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
+        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .build_cartesian_2d(-0.5..n + 0.5, (ylo..yhi).log_scale())?;
-        chart
-            .configure_mesh()
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .x_desc("iteration (swarm, then refinement)")
             .y_desc("cost (RMSE of the strains)")
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .x_labels(8)
             .y_labels(6)
             .x_label_formatter(&|v| {
@@ -322,18 +306,18 @@ impl Plot<'_> {
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .draw()?;
         if swarm.is_empty() && refine.is_empty() {
-            style::draw_chart_note(chart.plotting_area(), "no cost recorded")?;
+            panels::draw_chart_note(chart.plotting_area(), "no cost recorded")?;
             return Ok(());
         }
         for (pts, col, label) in [
             (
                 &swarm,
-                SWARM,
+                palette::SWARM,
                 format!("swarm best ({} iterations)", ns.saturating_sub(1)),
             ),
             (
                 &refine,
-                REFINE,
+                palette::REFINE,
                 // Its solves start from its previous ones; the RMSE in the title is the
                 // identified point re-solved from the nominal solutions, which differs by
                 // the solver tolerance's path dependence (~1e-7 in strain).
@@ -357,16 +341,16 @@ impl Plot<'_> {
                 vec![*a, *b],
                 4,
                 4,
-                REFINE.stroke_width(2),
+                palette::REFINE.stroke_width(2),
             )))?;
         }
         chart
             // The costs fall from the upper left to the lower right.
             .configure_series_labels()
             .position(SeriesLabelPosition::LowerLeft)
-            .label_font(style::text(style::LEGEND_SIZE))
+            .label_font(text::text(text::LEGEND_SIZE))
             .background_style(WHITE.mix(0.9))
-            .border_style(style::GRID_GREY)
+            .border_style(palette::GRID_GREY)
             .draw()?;
         Ok(())
     }

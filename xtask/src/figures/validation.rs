@@ -10,7 +10,12 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 
-use super::style::{self, Figure, LegendItem, Mark};
+use crate::plot::{
+    legend::{self, LegendItem, Mark},
+    numbers,
+    output::{self, Figure},
+    palette, panels, text,
+};
 
 /// One model's value on a line.
 #[derive(Clone, Debug, PartialEq)]
@@ -59,9 +64,8 @@ pub struct ValidationFigure {
 
 const COLUMN_W: u32 = 900;
 const LINE_H: u32 = 22;
-const CHART_EXTRA: u32 = style::X_LABEL_AREA + 2 * style::MARGIN + 8;
+const CHART_EXTRA: u32 = panels::X_LABEL_AREA + 2 * panels::MARGIN + 8;
 const LABEL_MAX_W: u32 = 440;
-const BAND: RGBColor = RGBColor(150, 150, 150);
 
 /// The lines of `panel` grouped by unit, in order of first appearance.
 fn unit_groups(panel: &Panel) -> Vec<(String, Vec<&Line>)> {
@@ -80,7 +84,7 @@ fn panel_height(panel: &Panel) -> u32 {
         .iter()
         .map(|(_, lines)| lines.len() as u32 * LINE_H + CHART_EXTRA)
         .sum();
-    style::CAPTION_HEIGHT + charts.max(80) + 10
+    panels::CAPTION_HEIGHT + charts.max(80) + 10
 }
 
 /// The panels of each of the two columns (greedily, the shorter column next).
@@ -97,8 +101,11 @@ fn columns(fig: &ValidationFigure) -> [Vec<usize>; 2] {
 
 fn legend(fig: &ValidationFigure) -> Vec<LegendItem> {
     let mut items = vec![
-        LegendItem::new(Mark::Line(BAND, 4), "cadaver acceptance band"),
-        LegendItem::new(Mark::Square(RGBColor(0, 0, 0)), "cadaver mean"),
+        LegendItem::new(
+            Mark::Line(palette::MEASURED_BAND, 4),
+            "cadaver acceptance band",
+        ),
+        LegendItem::new(Mark::Square(palette::MEASURED_MEAN), "cadaver mean"),
     ];
     let mut models: Vec<&str> = Vec::new();
     for l in fig.panels.iter().flat_map(|p| &p.lines) {
@@ -109,7 +116,7 @@ fn legend(fig: &ValidationFigure) -> Vec<LegendItem> {
         }
     }
     for (i, m) in models.iter().enumerate() {
-        let c = style::model_color(m);
+        let c = palette::model_color(m);
         items.push(LegendItem::new(
             if i == 0 { Mark::Dot(c) } else { Mark::Ring(c) },
             format!("{m} model"),
@@ -118,9 +125,9 @@ fn legend(fig: &ValidationFigure) -> Vec<LegendItem> {
     items
 }
 
-/// Draws the figure to `STEM.svg` and `STEM.png` (see [`style::render`]).
+/// Draws the figure to `STEM.svg` and `STEM.png` (see [`output::render`]).
 pub fn draw(stem: &Path, fig: &ValidationFigure) -> Result<(), Box<dyn Error>> {
-    let width = (2 * COLUMN_W).max(style::title_width(&fig.title));
+    let width = (2 * COLUMN_W).max(panels::title_width(&fig.title));
     let cols = columns(fig);
     let col_h = cols
         .iter()
@@ -129,8 +136,8 @@ pub fn draw(stem: &Path, fig: &ValidationFigure) -> Result<(), Box<dyn Error>> {
         .unwrap_or(0)
         .max(240);
     let items = legend(fig);
-    let height = style::TITLE_HEIGHT + style::legend_height(&items, width) + col_h;
-    style::render(stem, (width, height), &Plot { fig, cols, items })
+    let height = panels::TITLE_HEIGHT + legend::legend_height(&items, width) + col_h;
+    output::render(stem, (width, height), &Plot { fig, cols, items })
 }
 
 struct Plot<'a> {
@@ -144,40 +151,21 @@ impl Figure for Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let body = style::draw_title(root, &self.fig.title)?;
-        let body = style::draw_legend_strip(&body, &self.items)?;
+        let body = panels::draw_title(root, &self.fig.title)?;
+        let body = legend::draw_legend_strip(&body, &self.items)?;
         if self.fig.panels.is_empty() {
-            return style::draw_note(&body, "no experiment");
+            return panels::draw_note(&body, "no experiment");
         }
         let (w, _) = body.dim_in_pixel();
         let (left, right) = body.split_horizontally(w / 2);
         for (col, area) in self.cols.iter().zip([left, right]) {
-            let mut rest = area;
-            for &i in col {
-                let p = &self.fig.panels[i];
-                let (this, below) = rest.split_vertically(panel_height(p));
-                draw_panel(&this, p)?;
-                rest = below;
+            let heights = col.iter().map(|&i| panel_height(&self.fig.panels[i]));
+            for (&i, this) in col.iter().zip(panels::column(&area, heights)) {
+                draw_panel(&this, &self.fig.panels[i])?;
             }
         }
         Ok(())
     }
-}
-
-/// `s`, cut with an ellipsis to fit `max` px in `style`.
-fn fit(s: &str, max: u32, st: &TextStyle) -> String {
-    if style::text_size(s, st).0 <= max {
-        return s.to_string();
-    }
-    let mut chars: Vec<char> = s.chars().collect();
-    while !chars.is_empty() {
-        chars.pop();
-        let t: String = chars.iter().collect::<String>() + "\u{2026}";
-        if style::text_size(&t, st).0 <= max {
-            return t;
-        }
-    }
-    String::new()
 }
 
 fn draw_panel<DB: DrawingBackend>(
@@ -188,11 +176,11 @@ where
     DB::ErrorType: 'static,
 {
     let (w, _) = area.dim_in_pixel();
-    let caption = fit(&panel.caption, w - 20, &style::text(style::CAPTION_SIZE));
-    let mut rest = style::draw_caption(area, &caption)?;
+    let caption = text::fit(&panel.caption, w - 20, &text::text(text::CAPTION_SIZE));
+    let mut rest = panels::draw_caption(area, &caption, panels::Scale::ONE)?;
     let groups = unit_groups(panel);
     if groups.is_empty() {
-        return style::draw_note(&rest, "no quantity");
+        return panels::draw_note(&rest, "no quantity");
     }
     for (unit, lines) in groups {
         let h = lines.len() as u32 * LINE_H + CHART_EXTRA;
@@ -211,7 +199,7 @@ fn draw_chart<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let tick = style::text(style::TICK_SIZE);
+    let tick = text::text(text::TICK_SIZE);
     let labels: Vec<String> = lines
         .iter()
         .map(|l| {
@@ -228,12 +216,12 @@ where
             } else {
                 format!("{} (n/a: {})", l.label, na.join(", "))
             };
-            fit(&s, LABEL_MAX_W, &tick)
+            text::fit(&s, LABEL_MAX_W, &tick)
         })
         .collect();
     let label_w = labels
         .iter()
-        .map(|s| style::text_size(s, &tick).0)
+        .map(|s| text::text_size(s, &tick).0)
         .max()
         .unwrap_or(0)
         + 16;
@@ -245,13 +233,11 @@ where
     });
     // A chart whose values all coincide (a band [1, 1] and its value) spans a tenth of their
     // size about them.
-    let extent = style::finite_extent(finite);
+    let extent = panels::finite_extent(finite);
     let size = extent.map_or(1.0, |(a, b)| a.abs().max(b.abs()).max(1e-3));
-    let (lo, hi) = style::padded(extent, (0.0, 1.0), 0.06, 0.1 * size);
+    let (lo, hi) = panels::padded(extent, (0.0, 1.0), 0.06, 0.1 * size);
     let n = lines.len() as i32;
-    let mut chart = ChartBuilder::on(area)
-        .margin(style::MARGIN)
-        .x_label_area_size(style::X_LABEL_AREA)
+    let mut chart = panels::chart_builder(area, panels::Scale::ONE)
         .y_label_area_size(label_w)
         .build_cartesian_2d(lo..hi, (0..n).into_segmented())?;
     // Line i from the top: segment n - 1 - i.
@@ -260,48 +246,47 @@ where
         SegmentValue::CenterOf(k) if *k >= 0 && *k < n => labels[(n - 1 - k) as usize].clone(),
         _ => String::new(),
     };
-    chart
-        .configure_mesh()
+    panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
         .x_desc(if unit == "1" {
             "value (dimensionless)".to_string()
         } else {
             format!("value ({unit})")
         })
-        .label_style(tick.clone())
-        .axis_desc_style(style::text(style::LABEL_SIZE))
-        .bold_line_style(style::GRID_GREY)
-        .light_line_style(WHITE)
         .x_labels(8)
         .y_labels(lines.len().max(1))
-        .x_label_formatter(&|v| style::tick_label(*v, hi - lo))
+        .x_label_formatter(&|v| numbers::tick_label(*v, hi - lo))
         .y_label_formatter(&label_of)
         .draw()?;
     if lo < 0.0 && hi > 0.0 {
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(0.0, SegmentValue::Exact(0)), (0.0, SegmentValue::Last)],
-            style::REFERENCE_GREY.stroke_width(1),
+            palette::REFERENCE_GREY.stroke_width(1),
         )))?;
     }
     for (i, l) in lines.iter().enumerate() {
         let (a, b) = (l.band.0.unwrap_or(lo), l.band.1.unwrap_or(hi));
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(a, y_of(i)), (b, y_of(i))],
-            BAND.stroke_width(4),
+            palette::MEASURED_BAND.stroke_width(4),
         )))?;
         for end in [l.band.0, l.band.1].into_iter().flatten() {
             chart.draw_series(std::iter::once(
                 EmptyElement::at((end, y_of(i)))
-                    + PathElement::new(vec![(0, -7), (0, 7)], BAND.stroke_width(2)),
+                    + PathElement::new(
+                        vec![(0, -7), (0, 7)],
+                        palette::MEASURED_BAND.stroke_width(2),
+                    ),
             ))?;
         }
         if let Some(m) = l.cadaver_mean {
             chart.draw_series(std::iter::once(
-                EmptyElement::at((m, y_of(i))) + Rectangle::new([(-4, -4), (4, 4)], BLACK.filled()),
+                EmptyElement::at((m, y_of(i)))
+                    + Rectangle::new([(-4, -4), (4, 4)], palette::MEASURED_MEAN.filled()),
             ))?;
         }
         for (k, mark) in l.models.iter().enumerate() {
             let Some(v) = mark.value else { continue };
-            let c = style::model_color(&mark.model);
+            let c = palette::model_color(&mark.model);
             if k == 0 {
                 chart.draw_series(std::iter::once(
                     EmptyElement::at((v, y_of(i)))
