@@ -14,26 +14,31 @@
 //! Fixed nodes far outside the finger (anchors that some models use to hold strings
 //! sideways) are left out of a view's extent, and their strings are cut at the frame.
 //!
+//! Colours, fonts and the panel layout are the drawing layer's ([`crate::plot`]), scaled with
+//! the width.
+//!
 //! Files: `{out}/{model}_{posture}.svg` and `.png` (out defaults to results/draw/), both drawn
-//! before either is written, then written through a temporary file and a rename.
+//! before either is written (see [`crate::plot::output::render`]).
 
 mod geometry;
 mod render;
-mod style;
+mod tension;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
 use extensor_model::geometry::Shape;
 use extensor_model::network::assemble;
 use extensor_model::{Scene, SolverOptions, solve};
-use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
 
 use self::geometry::{Bounds, P2, View, cylinder_outline, sphere_outline};
 use super::CmdResult;
 use super::scene::{NetworkArgs, load_model, parse_loads, resolve_posture};
 use crate::paths;
+use crate::plot::numbers::format_force;
+use crate::plot::palette::legend_rank;
+use crate::plot::{output, text};
 
 /// Arguments of `cargo xtask draw`.
 #[derive(Args)]
@@ -204,7 +209,7 @@ pub fn build_picture(
 
     // Structures, in legend order.
     let mut names: Vec<String> = scene.elements.iter().map(|e| e.structure.clone()).collect();
-    names.sort_by_key(|n| style::legend_rank(n));
+    names.sort_by_key(|n| legend_rank(n));
     names.dedup();
     let mut structures: Vec<StructureInfo> = names
         .iter()
@@ -351,25 +356,6 @@ fn file_tag(text: &str) -> String {
         .collect()
 }
 
-/// Draws the PNG into a temporary file in the folder of `path` and returns its name.
-fn draw_png(path: &Path, pic: &Picture, layout: &render::Layout) -> Result<PathBuf, String> {
-    // The extension must stay .png: the encoder picks the format from it.
-    let tmp = extensor_model::files::temporary_for(path, ".png")
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let result = (|| {
-        let root = BitMapBackend::new(&tmp, layout.size).into_drawing_area();
-        render::render(&root, pic, layout)?;
-        root.present().map_err(|e| e.to_string())
-    })();
-    match result {
-        Ok(()) => Ok(tmp),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(format!("{}: {e}", path.display()))
-        }
-    }
-}
-
 /// Runs the command.
 pub fn run(a: DrawArgs) -> CmdResult {
     if !(400..=10_000).contains(&a.width) {
@@ -387,7 +373,7 @@ pub fn run(a: DrawArgs) -> CmdResult {
         .loads
         .iter()
         .filter(|l| l.force > 0.0)
-        .map(|l| format!("{} {}", l.muscle, style::format_force(l.force)))
+        .map(|l| format!("{} {}", l.muscle, format_force(l.force)))
         .collect();
     if active.is_empty() {
         active.push("none".into());
@@ -420,12 +406,12 @@ pub fn run(a: DrawArgs) -> CmdResult {
             scene.nodes.len(),
             scene.nodes.iter().filter(|n| n.fixed).count(),
             scene.elements.len(),
-            style::format_force(max_tension)
+            format_force(max_tension)
         ),
     ];
     let positions: Vec<[f64; 3]> = eq.positions.iter().map(|p| [p.x, p.y, p.z]).collect();
     let pic = build_picture(&scene, &positions, &eq.readout.tensions, title);
-    crate::plot::text::fonts()?;
+    text::fonts()?;
     let layout = render::Layout::new(&pic, a.width);
 
     let dir = a
@@ -437,29 +423,13 @@ pub fn run(a: DrawArgs) -> CmdResult {
         None => format!("{}_{}", file_tag(&model_name), file_tag(&a.network.posture)),
     };
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let drawing = render::Drawing {
+        pic: &pic,
+        lay: &layout,
+    };
+    output::render(&dir.join(&stem), layout.size, &drawing)?;
     let svg_path = dir.join(format!("{stem}.svg"));
     let png_path = dir.join(format!("{stem}.png"));
-
-    // Both pictures are drawn before either file appears: the SVG into memory, the PNG into
-    // a temporary file beside its final name. Then the SVG is written atomically and the
-    // PNG renamed into place, so a failure leaves no half-written picture.
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, layout.size).into_drawing_area();
-        render::render(&root, &pic, &layout)
-            .and_then(|()| root.present().map_err(|e| e.to_string()))
-            .map_err(|e| format!("{}: {e}", svg_path.display()))?;
-    }
-    let png_tmp = draw_png(&png_path, &pic, &layout)?;
-    let written = extensor_model::files::write_atomically(&svg_path, svg.as_bytes())
-        .map_err(|e| e.to_string())
-        .and_then(|()| {
-            std::fs::rename(&png_tmp, &png_path).map_err(|e| format!("{}: {e}", png_path.display()))
-        });
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&png_tmp);
-        return Err(e.into());
-    }
     eprintln!(
         "{model_name} at {}: {} iterations, max residual {:.2e} N; wrote {} and {} ({}x{} px)",
         a.network.posture,

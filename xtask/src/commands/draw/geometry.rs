@@ -1,7 +1,8 @@
-//! The pure geometry of the pictures: view projections, obstacle outlines, bounds, clipping.
+//! The pure geometry of the pictures: view projections, obstacle outlines, bounds, clipping;
+//! points are in a view's picture plane (mm).
 
-/// A point in a view's picture plane (mm): horizontal, vertical.
-pub type P2 = (f64, f64);
+pub use crate::plot::hull::P2;
+use crate::plot::hull::convex_hull;
 
 /// One of the two views of the picture.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,41 +118,6 @@ pub fn circle_3d(center: [f64; 3], axis: [f64; 3], r: f64, n: usize) -> Vec<[f64
             ]
         })
         .collect()
-}
-
-/// Convex hull of 2-D points (Andrew's monotone chain), counter-clockwise, without
-/// repeating the first point and without collinear points.
-pub fn convex_hull(points: &[P2]) -> Vec<P2> {
-    let mut pts: Vec<P2> = points
-        .iter()
-        .copied()
-        .filter(|p| p.0.is_finite() && p.1.is_finite())
-        .collect();
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
-    let turn = |o: P2, a: P2, b: P2| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
-    let mut hull: Vec<P2> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &P2>> = if pass == 0 {
-            Box::new(pts.iter())
-        } else {
-            Box::new(pts.iter().rev())
-        };
-        for &p in iter {
-            while hull.len() >= start + 2
-                && turn(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
-            {
-                hull.pop();
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    hull
 }
 
 /// Outline of a cylinder of radius `r` from `start` to `end` in a view: the convex hull of
@@ -431,21 +397,6 @@ mod tests {
                 (lo.min(across(p)), hi.max(across(p)))
             });
         assert!((hi - lo - 2.0 * r).abs() < 1e-9, "{}", hi - lo);
-    }
-
-    #[test]
-    fn hull_drops_interior_and_collinear_points() {
-        let pts = [
-            (0.0, 0.0),
-            (2.0, 0.0),
-            (1.0, 0.0),
-            (2.0, 2.0),
-            (0.0, 2.0),
-            (1.0, 1.0),
-        ];
-        let hull = convex_hull(&pts);
-        assert_eq!(hull.len(), 4);
-        assert!(!hull.contains(&(1.0, 1.0)) && !hull.contains(&(1.0, 0.0)));
     }
 
     #[test]
