@@ -24,7 +24,7 @@ mod geometry;
 mod render;
 mod tension;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
@@ -197,8 +197,8 @@ fn obstacle_label(name: &str) -> Option<String> {
     name.strip_prefix("pulley_").map(str::to_string)
 }
 
-/// Lays a scene out in both views with every node at `pos` and element tensions
-/// `tensions` (an equilibrium's).
+/// Lays a scene out in both views with every node at `pos` (mm) and element tensions
+/// `tensions` (N; an equilibrium's).
 pub fn build_picture(
     scene: &Scene,
     pos: &[[f64; 3]],
@@ -206,8 +206,32 @@ pub fn build_picture(
     title: Vec<String>,
 ) -> Picture {
     let max_tension = tensions.iter().copied().fold(0.0_f64, f64::max);
+    let (structures, element_structure) = structures_of(scene, tensions);
+    // Some models hold strings sideways with fixed anchors hundreds of mm away; they would
+    // shrink the finger to a dot. A fixed node farther than NEAR_MM (in 3-D) outside the box
+    // of the bones and free nodes is such an anchor: it is neither marked nor counted in a
+    // view's extent, and its strings are cut at the frame.
+    let far = far_anchors(scene, pos);
+    let panels = View::ALL
+        .iter()
+        .map(|&view| build_panel(view, scene, pos, tensions, &element_structure, &far))
+        .collect();
+    Picture {
+        title,
+        panels,
+        structures,
+        max_tension,
+        loads: scene
+            .loads
+            .iter()
+            .map(|l| (l.muscle.clone(), l.force, l.origin))
+            .collect(),
+    }
+}
 
-    // Structures, in legend order.
+/// The structures of a scene in legend order, with their element counts and largest
+/// tensions (N), and the index of each element's structure in that list.
+fn structures_of(scene: &Scene, tensions: &[f64]) -> (Vec<StructureInfo>, Vec<usize>) {
     let mut names: Vec<String> = scene.elements.iter().map(|e| e.structure.clone()).collect();
     names.sort_by_key(|n| legend_rank(n));
     names.dedup();
@@ -229,117 +253,100 @@ pub fn build_picture(
         structures[s].elements += 1;
         structures[s].max_tension = structures[s].max_tension.max(tensions[i]);
     }
+    (structures, element_structure)
+}
 
-    // Some models hold strings sideways with fixed anchors hundreds of mm away; they would
-    // shrink the finger to a dot. A fixed node farther than NEAR_MM (in 3-D) outside the box
-    // of the bones and free nodes is such an anchor: it is neither marked nor counted in a
-    // view's extent, and its strings are cut at the frame.
-    let far = far_anchors(scene, pos);
-    let off_view = far.iter().filter(|&&f| f).count();
-    let panels = View::ALL
+/// An obstacle's outline in `view` and the global point (mm) its label goes at.
+fn obstacle_outline(view: View, shape: &Shape) -> (Vec<P2>, [f64; 3]) {
+    match shape {
+        Shape::Sphere { center, radius } => (sphere_outline(view, *center, *radius), *center),
+        Shape::Cylinder { start, end, radius } => (
+            cylinder_outline(view, *start, *end, *radius),
+            [
+                0.5 * (start[0] + end[0]),
+                0.5 * (start[1] + end[1]),
+                0.5 * (start[2] + end[2]),
+            ],
+        ),
+    }
+}
+
+/// One view of the scene: bones and elements sorted far to near, the fixed nodes that are not
+/// far anchors (`far`), the muscles, the bone labels and the extent.
+fn build_panel(
+    view: View,
+    scene: &Scene,
+    pos: &[[f64; 3]],
+    tensions: &[f64],
+    element_structure: &[usize],
+    far: &[bool],
+) -> Panel {
+    // (depth, drawn-after-bones-at-equal-depth, item)
+    let mut items: Vec<(f64, u8, Item)> = Vec::new();
+    let mut bounds = Bounds::empty();
+    let mut labels = Vec::new();
+    for o in &scene.obstacles {
+        let (outline, center) = obstacle_outline(view, &o.shape);
+        outline.iter().for_each(|&p| bounds.include(p));
+        if let Some(l) = obstacle_label(&o.name) {
+            labels.push((l, view.project(center)));
+        }
+        let pulley = o.name.starts_with("pulley");
+        items.push((view.depth(center), 0, Item::Bone { outline, pulley }));
+    }
+    // Every free node, and the fixed nodes that are not far anchors.
+    for (i, p) in pos.iter().enumerate() {
+        if !far[i] {
+            bounds.include(view.project(*p));
+        }
+    }
+    for (i, e) in scene.elements.iter().enumerate() {
+        let (pa, pb) = (pos[e.a], pos[e.b]);
+        let depth = 0.5 * (view.depth(pa) + view.depth(pb));
+        let segment = Item::Segment {
+            a: view.project(pa),
+            b: view.project(pb),
+            structure: element_structure[i],
+            tension: tensions[i],
+        };
+        items.push((depth, 1, segment));
+    }
+    items.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let fixed = scene
+        .nodes
         .iter()
-        .map(|&view| {
-            // (depth, drawn-after-bones-at-equal-depth, item)
-            let mut items: Vec<(f64, u8, Item)> = Vec::new();
-            let mut bounds = Bounds::empty();
-            let mut labels = Vec::new();
-            for o in &scene.obstacles {
-                let (outline, center) = match &o.shape {
-                    Shape::Sphere { center, radius } => {
-                        (sphere_outline(view, *center, *radius), *center)
-                    }
-                    Shape::Cylinder { start, end, radius } => (
-                        cylinder_outline(view, *start, *end, *radius),
-                        [
-                            0.5 * (start[0] + end[0]),
-                            0.5 * (start[1] + end[1]),
-                            0.5 * (start[2] + end[2]),
-                        ],
-                    ),
-                };
-                outline.iter().for_each(|&p| bounds.include(p));
-                if let Some(l) = obstacle_label(&o.name) {
-                    labels.push((l, view.project(center)));
-                }
-                items.push((
-                    view.depth(center),
-                    0,
-                    Item::Bone {
-                        outline,
-                        pulley: o.name.starts_with("pulley"),
-                    },
-                ));
-            }
-            // Every free node, and the fixed nodes that are not far anchors.
-            for (i, p) in pos.iter().enumerate() {
-                if !far[i] {
-                    bounds.include(view.project(*p));
-                }
-            }
-            for (i, e) in scene.elements.iter().enumerate() {
-                let (pa, pb) = (pos[e.a], pos[e.b]);
-                let depth = 0.5 * (view.depth(pa) + view.depth(pb));
-                items.push((
-                    depth,
-                    1,
-                    Item::Segment {
-                        a: view.project(pa),
-                        b: view.project(pb),
-                        structure: element_structure[i],
-                        tension: tensions[i],
-                    },
-                ));
-            }
-            items.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-            let fixed = scene
-                .nodes
-                .iter()
-                .zip(pos)
-                .zip(&far)
-                .filter(|((n, _), far)| n.fixed && !**far)
-                .map(|((_, p), _)| view.project(*p))
-                .collect();
-            let muscles = scene
-                .loads
-                .iter()
-                .map(|l| MuscleMark {
-                    name: l.muscle.clone(),
-                    force: l.force,
-                    node: view.project(pos[l.node]),
-                    origin: view.project(l.origin),
-                })
-                .collect();
-            Panel {
-                view,
-                items: items.into_iter().map(|(_, _, it)| it).collect(),
-                fixed,
-                muscles,
-                labels,
-                off_view,
-                bounds: if bounds.is_empty() {
-                    Bounds {
-                        x0: -10.0,
-                        x1: 10.0,
-                        y0: -10.0,
-                        y1: 10.0,
-                    }
-                } else {
-                    bounds.padded(6.0).with_min_height(30.0)
-                },
-            }
+        .zip(pos)
+        .zip(far)
+        .filter(|((n, _), far)| n.fixed && !**far)
+        .map(|((_, p), _)| view.project(*p))
+        .collect();
+    let muscles = scene
+        .loads
+        .iter()
+        .map(|l| MuscleMark {
+            name: l.muscle.clone(),
+            force: l.force,
+            node: view.project(pos[l.node]),
+            origin: view.project(l.origin),
         })
         .collect();
-
-    Picture {
-        title,
-        panels,
-        structures,
-        max_tension,
-        loads: scene
-            .loads
-            .iter()
-            .map(|l| (l.muscle.clone(), l.force, l.origin))
-            .collect(),
+    Panel {
+        view,
+        items: items.into_iter().map(|(_, _, it)| it).collect(),
+        fixed,
+        muscles,
+        labels,
+        off_view: far.iter().filter(|&&f| f).count(),
+        bounds: if bounds.is_empty() {
+            Bounds {
+                x0: -10.0,
+                x1: 10.0,
+                y0: -10.0,
+                y1: 10.0,
+            }
+        } else {
+            bounds.padded(6.0).with_min_height(30.0)
+        },
     }
 }
 
@@ -356,19 +363,9 @@ fn file_tag(text: &str) -> String {
         .collect()
 }
 
-/// Runs the command.
-pub fn run(a: DrawArgs) -> CmdResult {
-    if !(400..=10_000).contains(&a.width) {
-        return Err(format!("--width {}: must be 400 to 10000 px", a.width).into());
-    }
-    let model = load_model(&a.network.model, a.network.params.as_ref())?;
-    let posture = resolve_posture(&a.network.posture)?;
-    let loads = parse_loads(&model, a.network.load, a.network.muscles.as_deref())?;
-    let scene = assemble(&model, posture, &loads)?;
-    let opts = SolverOptions::default();
-    let eq = solve(&scene, &opts).map_err(|e| format!("{}: {e}", model.source))?;
-
-    let model_name = model.file.name.clone();
+/// The title line of the loads: the active muscles with their forces, how many are idle, and
+/// the parameter file if one was given.
+fn loads_line(scene: &Scene, params: Option<&Path>) -> String {
     let mut active: Vec<String> = scene
         .loads
         .iter()
@@ -383,9 +380,26 @@ pub fn run(a: DrawArgs) -> CmdResult {
     if idle > 0 && active[0] != "none" {
         loads_line.push_str(&format!(" (the other {idle} muscles 0 N)"));
     }
-    if let Some(p) = &a.network.params {
+    if let Some(p) = params {
         loads_line.push_str(&format!("; parameters: {}", p.display()));
     }
+    loads_line
+}
+
+/// Runs the command.
+pub fn run(a: DrawArgs) -> CmdResult {
+    if !(400..=10_000).contains(&a.width) {
+        return Err(format!("--width {}: must be 400 to 10000 px", a.width).into());
+    }
+    let model = load_model(&a.network.model, a.network.params.as_ref())?;
+    let posture = resolve_posture(&a.network.posture)?;
+    let loads = parse_loads(&model, a.network.load, a.network.muscles.as_deref())?;
+    let scene = assemble(&model, posture, &loads)?;
+    let opts = SolverOptions::default();
+    let eq = solve(&scene, &opts).map_err(|e| format!("{}: {e}", model.source))?;
+
+    let model_name = model.file.name.clone();
+    let loads_line = loads_line(&scene, a.network.params.as_deref());
     let max_tension = eq.readout.tensions.iter().copied().fold(0.0_f64, f64::max);
     let title = vec![
         format!(

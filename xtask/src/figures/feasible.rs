@@ -243,6 +243,22 @@ impl Plot<'_> {
         (grow(xr, pw), grow(yr, ph), len)
     }
 
+    /// The sets of a panel, each with the index of its load.
+    fn sets_of(&self, posture: &str, model: &str) -> Vec<(usize, &FeasibleSet)> {
+        self.fig
+            .sets
+            .iter()
+            .filter(|s| s.posture == posture && s.model == model)
+            .filter_map(|s| {
+                self.loads
+                    .iter()
+                    .position(|l| numbers::same_load(*l, s.load_n))
+                    .map(|i| (i, s))
+            })
+            .collect()
+    }
+
+    /// One posture and model: its caption, axes, the zero lines, P3, the sets and the origin.
     fn panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
@@ -270,87 +286,22 @@ impl Plot<'_> {
             .x_label_formatter(&|v| numbers::tick_label(*v, xhi - xlo))
             .y_label_formatter(&|v| numbers::tick_label(*v, yhi - ylo))
             .draw()?;
-        let zero = palette::REFERENCE_GREY.mix(0.7).stroke_width(1);
-        if xlo < 0.0 && xhi > 0.0 {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(0.0, ylo), (0.0, yhi)],
-                zero,
-            )))?;
-        }
-        if ylo < 0.0 && yhi > 0.0 {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(xlo, 0.0), (xhi, 0.0)],
-                zero,
-            )))?;
-        }
+        draw_zero_axes(&mut chart, (xlo, xhi), (ylo, yhi))?;
         if let Some((_, u)) = self.fig.orientation.iter().find(|(p, _)| p == posture) {
             draw_p3(&mut chart, *u, p3_len)?;
         }
-        let sets: Vec<(usize, &FeasibleSet)> = self
-            .fig
-            .sets
-            .iter()
-            .filter(|s| s.posture == posture && s.model == model)
-            .filter_map(|s| {
-                self.loads
-                    .iter()
-                    .position(|l| numbers::same_load(*l, s.load_n))
-                    .map(|i| (i, s))
-            })
-            .collect();
+        let mut sets = self.sets_of(posture, model);
         if sets.is_empty() {
             panels::draw_chart_note(chart.plotting_area(), "no data")?;
         }
-        let nl = self.loads.len();
-        let base = palette::model_color(model);
-        // Fills first (largest load underneath), then outlines, then points on top.
-        let mut by_load = sets.clone();
-        by_load.sort_by_key(|(i, _)| std::cmp::Reverse(*i));
-        for (i, s) in &by_load {
-            let c = palette::load_shade(base, *i, nl);
-            let hull: Vec<(f64, f64)> = s
-                .hull
-                .iter()
-                .filter(|p| finite(p))
-                .map(|p| (p[0], p[1]))
-                .collect();
-            if hull.len() >= 3 {
-                chart.draw_series(std::iter::once(Polygon::new(
-                    hull.clone(),
-                    c.mix(0.22).filled(),
-                )))?;
-            }
-        }
-        for (i, s) in &by_load {
-            let c = palette::load_shade(base, *i, nl);
-            let mut hull: Vec<(f64, f64)> = s
-                .hull
-                .iter()
-                .filter(|p| finite(p))
-                .map(|p| (p[0], p[1]))
-                .collect();
-            if hull.len() >= 2 {
-                hull.push(hull[0]);
-                chart.draw_series(std::iter::once(PathElement::new(hull, c.stroke_width(2))))?;
-            }
-        }
-        for (i, s) in &by_load {
-            let c = palette::load_shade(base, *i, nl);
-            chart.draw_series(
-                s.points
-                    .iter()
-                    .filter(|p| finite(p))
-                    .map(|p| Circle::new((p[0], p[1]), 4, c.filled())),
-            )?;
-            if finite(&s.full_loading) {
-                let p = (s.full_loading[0], s.full_loading[1]);
-                chart.draw_series(std::iter::once(
-                    EmptyElement::at(p)
-                        + Circle::new((0, 0), 9, WHITE.stroke_width(4))
-                        + Circle::new((0, 0), 9, palette::darken(c, 0.2).stroke_width(2)),
-                ))?;
-            }
-        }
+        // Largest load first, so that its fill lies underneath.
+        sets.sort_by_key(|(i, _)| std::cmp::Reverse(*i));
+        draw_sets(
+            &mut chart,
+            &sets,
+            palette::model_color(model),
+            self.loads.len(),
+        )?;
         chart.draw_series(std::iter::once(Cross::new(
             (0.0, 0.0),
             7,
@@ -363,8 +314,91 @@ impl Plot<'_> {
     }
 }
 
+/// A chart of forces (N) on both axes.
+type ForceChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Thin grey lines along x = 0 and y = 0 where they are in range.
+fn draw_zero_axes<DB: DrawingBackend>(
+    chart: &mut ForceChart<'_, DB>,
+    (xlo, xhi): (f64, f64),
+    (ylo, yhi): (f64, f64),
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let zero = palette::REFERENCE_GREY.mix(0.7).stroke_width(1);
+    if xlo < 0.0 && xhi > 0.0 {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, ylo), (0.0, yhi)],
+            zero,
+        )))?;
+    }
+    if ylo < 0.0 && yhi > 0.0 {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(xlo, 0.0), (xhi, 0.0)],
+            zero,
+        )))?;
+    }
+    Ok(())
+}
+
+/// The finite vertices of a set's hull.
+fn hull_points(s: &FeasibleSet) -> Vec<(f64, f64)> {
+    s.hull
+        .iter()
+        .filter(|p| finite(p))
+        .map(|p| (p[0], p[1]))
+        .collect()
+}
+
+/// The sets (with their load indices, of `nl` loads) in shades of `base`: the fills first,
+/// then the outlines, then the patterns' points and the full-loading rings on top.
+fn draw_sets<DB: DrawingBackend>(
+    chart: &mut ForceChart<'_, DB>,
+    sets: &[(usize, &FeasibleSet)],
+    base: RGBColor,
+    nl: usize,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    for (i, s) in sets {
+        let hull = hull_points(s);
+        if hull.len() >= 3 {
+            let c = palette::load_shade(base, *i, nl);
+            chart.draw_series(std::iter::once(Polygon::new(hull, c.mix(0.22).filled())))?;
+        }
+    }
+    for (i, s) in sets {
+        let mut hull = hull_points(s);
+        if hull.len() >= 2 {
+            let c = palette::load_shade(base, *i, nl);
+            hull.push(hull[0]);
+            chart.draw_series(std::iter::once(PathElement::new(hull, c.stroke_width(2))))?;
+        }
+    }
+    for (i, s) in sets {
+        let c = palette::load_shade(base, *i, nl);
+        chart.draw_series(
+            s.points
+                .iter()
+                .filter(|p| finite(p))
+                .map(|p| Circle::new((p[0], p[1]), 4, c.filled())),
+        )?;
+        if finite(&s.full_loading) {
+            let p = (s.full_loading[0], s.full_loading[1]);
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(p)
+                    + Circle::new((0, 0), 9, WHITE.stroke_width(4))
+                    + Circle::new((0, 0), 9, palette::darken(c, 0.2).stroke_width(2)),
+            ))?;
+        }
+    }
+    Ok(())
+}
+
 fn draw_p3_label<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    chart: &mut ForceChart<'_, DB>,
     u: [f64; 2],
     len: f64,
 ) -> Result<(), Box<dyn Error>>
@@ -389,7 +423,7 @@ where
 }
 
 fn draw_p3<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    chart: &mut ForceChart<'_, DB>,
     u: [f64; 2],
     len: f64,
 ) -> Result<(), Box<dyn Error>>

@@ -81,15 +81,18 @@ const LOAD_OFFSET: f64 = 0.3;
 /// Extra x gap between two bundles (x units).
 const BUNDLE_GAP: f64 = 1.0;
 
+/// A fibre's place on the x axis: (bundle index, fibre number, x).
+type Slot = (usize, u32, f64);
+/// A bundle's stretch of the x axis: (bundle index, first x, last x).
+type Group = (usize, f64, f64);
+
 /// The x layout: one slot per (bundle, fibre number), bundles separated by a gap.
 struct Layout {
     postures: Vec<String>,
     loads: Vec<f64>,
     bundles: Vec<String>,
-    /// (bundle index, fibre number, x).
-    slots: Vec<(usize, u32, f64)>,
-    /// (bundle index, first x, last x).
-    groups: Vec<(usize, f64, f64)>,
+    slots: Vec<Slot>,
+    groups: Vec<Group>,
     legend: Vec<LegendItem>,
 }
 
@@ -138,61 +141,8 @@ impl Layout {
                 bundles.push(s.clone());
             }
         }
-        let mut slots = Vec::new();
-        let mut groups = Vec::new();
-        let mut x = 0.0;
-        for (bi, b) in bundles.iter().enumerate() {
-            let mut numbers: Vec<u32> = fig
-                .fibers
-                .iter()
-                .filter(|f| &f.structure == b)
-                .map(|f| f.fiber)
-                .collect();
-            numbers.sort_unstable();
-            numbers.dedup();
-            if numbers.is_empty() {
-                continue;
-            }
-            let first = x;
-            for n in numbers {
-                slots.push((bi, n, x));
-                x += 1.0;
-            }
-            groups.push((bi, first, x - 1.0));
-            x += BUNDLE_GAP;
-        }
-        let mut legend: Vec<LegendItem> = bundles
-            .iter()
-            .map(|b| {
-                LegendItem::new(
-                    Mark::Whisker(palette::bundle_color(b)),
-                    text::structure_label(b),
-                )
-            })
-            .collect();
-        let grey = palette::REFERENCE_GREY;
-        for (i, l) in loads.iter().enumerate() {
-            let c = palette::load_shade(grey, i, loads.len());
-            let mark = if i % 2 == 0 {
-                Mark::Dot(c)
-            } else {
-                Mark::Square(c)
-            };
-            let shade = match (i, loads.len()) {
-                (_, 1) => "",
-                (0, _) => " (light)",
-                (i, n) if i + 1 == n => " (dark)",
-                _ => "",
-            };
-            legend.push(LegendItem::new(
-                mark,
-                format!("{} per muscle{shade}", numbers::load_label(*l)),
-            ));
-        }
-        legend.push(LegendItem::new(
-            Mark::None,
-            "marker: median over parameter sets; bar: 5th\u{2013}95th percentile",
-        ));
+        let (slots, groups) = x_slots(fig, &bundles);
+        let legend = legend_items(&bundles, &loads);
         Self {
             postures,
             loads,
@@ -210,6 +160,73 @@ impl Layout {
     fn load_dx(&self, li: usize) -> f64 {
         (li as f64 - (self.loads.len() as f64 - 1.0) / 2.0) * LOAD_OFFSET
     }
+}
+
+/// The x slot of each (bundle index, fibre number) of the data, one unit apart, bundles
+/// [`BUNDLE_GAP`] apart, and each bundle's first and last x.
+fn x_slots(fig: &FiberFigure, bundles: &[String]) -> (Vec<Slot>, Vec<Group>) {
+    let mut slots = Vec::new();
+    let mut groups = Vec::new();
+    let mut x = 0.0;
+    for (bi, b) in bundles.iter().enumerate() {
+        let mut numbers: Vec<u32> = fig
+            .fibers
+            .iter()
+            .filter(|f| &f.structure == b)
+            .map(|f| f.fiber)
+            .collect();
+        numbers.sort_unstable();
+        numbers.dedup();
+        if numbers.is_empty() {
+            continue;
+        }
+        let first = x;
+        for n in numbers {
+            slots.push((bi, n, x));
+            x += 1.0;
+        }
+        groups.push((bi, first, x - 1.0));
+        x += BUNDLE_GAP;
+    }
+    (slots, groups)
+}
+
+/// The legend: a whisker per bundle in its colour, a marker per load, and what marker and
+/// bar mean.
+fn legend_items(bundles: &[String], loads: &[f64]) -> Vec<LegendItem> {
+    let mut legend: Vec<LegendItem> = bundles
+        .iter()
+        .map(|b| {
+            LegendItem::new(
+                Mark::Whisker(palette::bundle_color(b)),
+                text::structure_label(b),
+            )
+        })
+        .collect();
+    let grey = palette::REFERENCE_GREY;
+    for (i, l) in loads.iter().enumerate() {
+        let c = palette::load_shade(grey, i, loads.len());
+        let mark = if i % 2 == 0 {
+            Mark::Dot(c)
+        } else {
+            Mark::Square(c)
+        };
+        let shade = match (i, loads.len()) {
+            (_, 1) => "",
+            (0, _) => " (light)",
+            (i, n) if i + 1 == n => " (dark)",
+            _ => "",
+        };
+        legend.push(LegendItem::new(
+            mark,
+            format!("{} per muscle{shade}", numbers::load_label(*l)),
+        ));
+    }
+    legend.push(LegendItem::new(
+        Mark::None,
+        "marker: median over parameter sets; bar: 5th\u{2013}95th percentile",
+    ));
+    legend
 }
 
 struct Plot<'a> {
@@ -244,13 +261,48 @@ fn two_lines(label: &str) -> (String, String) {
     (words[..k].join(" "), words[k..].join(" "))
 }
 
+/// A chart of forces (N) over fibre or posture slots.
+type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A force axis range (N) from 0 (or below, for a negative value) to above the largest of
+/// the finite `values`; 0 to `empty_hi` without values.
+fn force_range(values: impl IntoIterator<Item = f64>, empty_hi: f64) -> (f64, f64) {
+    let (lo, hi) = match panels::finite_extent(values) {
+        Some((lo, hi)) => (lo.min(0.0), hi.max(0.0)),
+        None => (0.0, empty_hi),
+    };
+    let span = (hi - lo).max(1e-3);
+    (
+        if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
+        hi + 0.06 * span,
+    )
+}
+
+/// A dashed vertical line at `x` across the force range, between two groups.
+fn separator<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    x: f64,
+    (ylo, yhi): (f64, f64),
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    chart.draw_series(std::iter::once(DashedPathElement::new(
+        vec![(x, ylo), (x, yhi)],
+        6,
+        4,
+        palette::REFERENCE_GREY.mix(0.6).stroke_width(1),
+    )))?;
+    Ok(())
+}
+
 /// Draws a median marker with its percentile bar at x, in load `li`'s shade of `base`.
 fn whisker<DB: DrawingBackend>(
-    chart: &mut ChartContext<
-        '_,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut Chart<'_, DB>,
     x: f64,
     (p05, median, p95): (f64, f64, f64),
     base: RGBColor,
@@ -313,21 +365,14 @@ impl Figure for Plot<'_> {
 }
 
 impl Plot<'_> {
+    /// The force range (N) shared by the posture panels.
     fn fiber_range(&self) -> (f64, f64) {
-        let ext = panels::finite_extent(
+        force_range(
             self.fig
                 .fibers
                 .iter()
                 .flat_map(|f| [f.p05_n, f.median_n, f.p95_n]),
-        );
-        let (lo, hi) = match ext {
-            Some((lo, hi)) => (lo.min(0.0), hi.max(0.0)),
-            None => (0.0, 0.6),
-        };
-        let span = (hi - lo).max(1e-3);
-        (
-            if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
-            hi + 0.06 * span,
+            0.6,
         )
     }
 
@@ -366,34 +411,7 @@ impl Plot<'_> {
         if fibers.is_empty() {
             panels::draw_chart_note(chart.plotting_area(), "no fibre forces")?;
         }
-        // Bundle separators and labels under the axis.
-        for w in l.groups.windows(2) {
-            let x = 0.5 * (w[0].2 + w[1].1);
-            chart.draw_series(std::iter::once(DashedPathElement::new(
-                vec![(x, ylo), (x, yhi)],
-                6,
-                4,
-                palette::REFERENCE_GREY.mix(0.6).stroke_width(1),
-            )))?;
-        }
-        let tick = text::text(text::TICK_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
-        for &(bi, n, x) in &l.slots {
-            let col = palette::darken(palette::bundle_color(&l.bundles[bi]), 0.15);
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((x, ylo)) + Text::new(n.to_string(), (0, 6), tick.color(&col)),
-            ))?;
-        }
-        let group_style = text::text(text::LEGEND_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
-        for &(bi, x0, x1) in &l.groups {
-            let col = palette::darken(palette::bundle_color(&l.bundles[bi]), 0.15);
-            let (a, b) = two_lines(&text::structure_label(&l.bundles[bi]));
-            let gs = group_style.color(&col);
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((0.5 * (x0 + x1), ylo))
-                    + Text::new(a, (0, 28), gs.clone())
-                    + Text::new(b, (0, 48), gs.clone()),
-            ))?;
-        }
+        self.bundle_axis(&mut chart, (ylo, yhi))?;
         for f in fibers {
             let Some(li) = l.load_index(f.load_n) else {
                 continue;
@@ -417,6 +435,42 @@ impl Plot<'_> {
         Ok(())
     }
 
+    /// Under the x axis: each fibre's number and each bundle's name, in the bundle's colour;
+    /// dashed lines between the bundles.
+    fn bundle_axis<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        (ylo, yhi): (f64, f64),
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let l = &self.layout;
+        for w in l.groups.windows(2) {
+            let x = 0.5 * (w[0].2 + w[1].1);
+            separator(chart, x, (ylo, yhi))?;
+        }
+        let tick = text::text(text::TICK_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
+        for &(bi, n, x) in &l.slots {
+            let col = palette::darken(palette::bundle_color(&l.bundles[bi]), 0.15);
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((x, ylo)) + Text::new(n.to_string(), (0, 6), tick.color(&col)),
+            ))?;
+        }
+        let group_style = text::text(text::LEGEND_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
+        for &(bi, x0, x1) in &l.groups {
+            let col = palette::darken(palette::bundle_color(&l.bundles[bi]), 0.15);
+            let (a, b) = two_lines(&text::structure_label(&l.bundles[bi]));
+            let gs = group_style.color(&col);
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((0.5 * (x0 + x1), ylo))
+                    + Text::new(a, (0, 28), gs.clone())
+                    + Text::new(b, (0, 48), gs.clone()),
+            ))?;
+        }
+        Ok(())
+    }
+
     fn means_panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
@@ -431,20 +485,12 @@ impl Plot<'_> {
             panels::Scale::ONE,
         )?;
         let np = l.postures.len().max(1);
-        let ext = panels::finite_extent(
+        let (ylo, yhi) = force_range(
             self.fig
                 .bundle_means
                 .iter()
                 .flat_map(|b| [b.p05_n, b.mean_n, b.p95_n]),
-        );
-        let (lo, hi) = match ext {
-            Some((lo, hi)) => (lo.min(0.0), hi.max(0.0)),
-            None => (0.0, 0.5),
-        };
-        let span = (hi - lo).max(1e-3);
-        let (ylo, yhi) = (
-            if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
-            hi + 0.06 * span,
+            0.5,
         );
         let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .x_label_area_size(80)
@@ -466,12 +512,7 @@ impl Plot<'_> {
         }
         for pi in 1..np {
             let x = pi as f64 - 0.5;
-            chart.draw_series(std::iter::once(DashedPathElement::new(
-                vec![(x, ylo), (x, yhi)],
-                6,
-                4,
-                palette::REFERENCE_GREY.mix(0.6).stroke_width(1),
-            )))?;
+            separator(&mut chart, x, (ylo, yhi))?;
         }
         if self.fig.bundle_means.is_empty() {
             panels::draw_chart_note(chart.plotting_area(), "no bundle means")?;

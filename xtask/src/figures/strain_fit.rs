@@ -8,6 +8,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
+use crate::plot::hull::P2;
 use crate::plot::{
     legend::{self, LegendItem, Mark},
     numbers,
@@ -166,26 +167,8 @@ impl Plot<'_> {
                 p.structure == structure && p.measured.is_finite() && p.predicted.is_finite()
             })
             .collect();
-        let rmse = if pts.is_empty() {
-            f64::NAN
-        } else {
-            (pts.iter()
-                .map(|p| (p.predicted - p.measured).powi(2))
-                .sum::<f64>()
-                / pts.len() as f64)
-                .sqrt()
-        };
-        let caption = if rmse.is_finite() {
-            format!(
-                "{}  (RMSE {} %)",
-                structure,
-                numbers::short_number(100.0 * rmse)
-            )
-        } else {
-            structure.to_string()
-        };
+        let caption = scatter_caption(structure, &pts);
         let area = panels::draw_caption(area, &caption, panels::Scale::ONE)?;
-        let sd = |p: &FitPoint| p.sd.filter(|s| s.is_finite()).map_or(0.0, f64::abs);
         let extent = panels::finite_extent(pts.iter().flat_map(|p| {
             [p.measured - sd(p), p.measured + sd(p), p.predicted].map(|v| 100.0 * v)
         }));
@@ -221,50 +204,18 @@ impl Plot<'_> {
                 .iter()
                 .position(|c| *c == p.condition)
                 .unwrap_or(0);
-            let col = palette::group_color(ci);
-            let (x, y) = (100.0 * p.measured, 100.0 * p.predicted);
-            let s = 100.0 * sd(p);
-            if s > 0.0 {
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(x - s, y), (x + s, y)],
-                    col.stroke_width(2),
-                )))?;
-                for xe in [x - s, x + s] {
-                    chart.draw_series(std::iter::once(
-                        EmptyElement::at((xe, y))
-                            + PathElement::new(vec![(0, -5), (0, 5)], col.stroke_width(2)),
-                    ))?;
-                }
-            }
-            match condition_mark(ci) {
-                Mark::Square(_) => chart.draw_series(std::iter::once(
-                    EmptyElement::at((x, y))
-                        + Rectangle::new([(-5, -5), (5, 5)], col.filled())
-                        + Rectangle::new([(-5, -5), (5, 5)], WHITE.stroke_width(1)),
-                ))?,
-                Mark::Ring(_) => chart.draw_series(std::iter::once(
-                    EmptyElement::at((x, y)) + Circle::new((0, 0), 6, col.stroke_width(2)),
-                ))?,
-                _ => chart.draw_series(std::iter::once(
-                    EmptyElement::at((x, y))
-                        + Circle::new((0, 0), 6, col.filled())
-                        + Circle::new((0, 0), 6, WHITE.stroke_width(1)),
-                ))?,
-            };
+            draw_point(&mut chart, p, ci)?;
         }
         Ok(())
     }
 
-    fn cost<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), Box<dyn Error>>
-    where
-        DB::ErrorType: 'static,
-    {
-        let area = panels::draw_caption(area, "cost per iteration", panels::Scale::ONE)?;
+    /// The cost histories to draw, (iteration, cost): the swarm's, then the refinement's
+    /// continuing its x axis; costs that are not finite and positive are left out.
+    fn cost_points(&self) -> (Vec<P2>, Vec<P2>) {
         // Both histories start with the cost before their first iteration (x = 0 for the
         // swarm's initial particles); the refinement starts from the swarm's last point.
         let ns = self.fit.swarm_best_cost.len();
-        let nr = self.fit.refine_cost.len();
-        let swarm: Vec<(f64, f64)> = self
+        let swarm: Vec<P2> = self
             .fit
             .swarm_best_cost
             .iter()
@@ -272,7 +223,7 @@ impl Plot<'_> {
             .map(|(i, c)| (i as f64, *c))
             .filter(|(_, c)| c.is_finite() && *c > 0.0)
             .collect();
-        let refine: Vec<(f64, f64)> = self
+        let refine: Vec<P2> = self
             .fit
             .refine_cost
             .iter()
@@ -280,15 +231,19 @@ impl Plot<'_> {
             .map(|(i, c)| ((ns.saturating_sub(1) + i) as f64, *c))
             .filter(|(_, c)| c.is_finite() && *c > 0.0)
             .collect();
+        (swarm, refine)
+    }
+
+    fn cost<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let area = panels::draw_caption(area, "cost per iteration", panels::Scale::ONE)?;
+        let ns = self.fit.swarm_best_cost.len();
+        let nr = self.fit.refine_cost.len();
+        let (swarm, refine) = self.cost_points();
         let n = (ns.saturating_sub(1) + nr.saturating_sub(1)).max(1) as f64;
-        let (ylo, yhi) = match panels::finite_extent(swarm.iter().chain(&refine).map(|p| p.1)) {
-            Some((lo, hi)) => {
-                let (lo, hi) = (lo.log10(), hi.log10());
-                let pad = (0.08 * (hi - lo)).max(0.15);
-                (10f64.powf(lo - pad), 10f64.powf(hi + pad))
-            }
-            None => (1e-3, 1.0),
-        };
+        let (ylo, yhi) = log_range(swarm.iter().chain(&refine).map(|p| p.1));
         let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .build_cartesian_2d(-0.5..n + 0.5, (ylo..yhi).log_scale())?;
         panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
@@ -353,5 +308,91 @@ impl Plot<'_> {
             .border_style(palette::GRID_GREY)
             .draw()?;
         Ok(())
+    }
+}
+
+/// A scatter panel's caption: the structure and the RMSE (percent strain) of its `pts`.
+fn scatter_caption(structure: &str, pts: &[&FitPoint]) -> String {
+    if pts.is_empty() {
+        return structure.to_string();
+    }
+    let mse = pts
+        .iter()
+        .map(|p| (p.predicted - p.measured).powi(2))
+        .sum::<f64>()
+        / pts.len() as f64;
+    let rmse = mse.sqrt();
+    if rmse.is_finite() {
+        format!(
+            "{}  (RMSE {} %)",
+            structure,
+            numbers::short_number(100.0 * rmse)
+        )
+    } else {
+        structure.to_string()
+    }
+}
+
+/// The standard deviation of a point's measurement, 0 where unknown.
+fn sd(p: &FitPoint) -> f64 {
+    p.sd.filter(|s| s.is_finite()).map_or(0.0, f64::abs)
+}
+
+/// One point of condition `ci` in percent strain, its mark with its +-1 SD bar.
+fn draw_point<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    p: &FitPoint,
+    ci: usize,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let col = palette::group_color(ci);
+    let (x, y) = (100.0 * p.measured, 100.0 * p.predicted);
+    let s = 100.0 * sd(p);
+    if s > 0.0 {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x - s, y), (x + s, y)],
+            col.stroke_width(2),
+        )))?;
+        for xe in [x - s, x + s] {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((xe, y))
+                    + PathElement::new(vec![(0, -5), (0, 5)], col.stroke_width(2)),
+            ))?;
+        }
+    }
+    match condition_mark(ci) {
+        Mark::Square(_) => chart.draw_series(std::iter::once(
+            EmptyElement::at((x, y))
+                + Rectangle::new([(-5, -5), (5, 5)], col.filled())
+                + Rectangle::new([(-5, -5), (5, 5)], WHITE.stroke_width(1)),
+        ))?,
+        Mark::Ring(_) => chart.draw_series(std::iter::once(
+            EmptyElement::at((x, y)) + Circle::new((0, 0), 6, col.stroke_width(2)),
+        ))?,
+        _ => chart.draw_series(std::iter::once(
+            EmptyElement::at((x, y))
+                + Circle::new((0, 0), 6, col.filled())
+                + Circle::new((0, 0), 6, WHITE.stroke_width(1)),
+        ))?,
+    };
+    Ok(())
+}
+
+/// A log axis range (of the cost's units) covering the finite `values`, padded by 8 % of its
+/// decades (at least 0.15 decade) on each side; 1e-3 to 1 without values.
+fn log_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    match panels::finite_extent(values) {
+        Some((lo, hi)) => {
+            let (lo, hi) = (lo.log10(), hi.log10());
+            let pad = (0.08 * (hi - lo)).max(0.15);
+            (10f64.powf(lo - pad), 10f64.powf(hi + pad))
+        }
+        None => (1e-3, 1.0),
     }
 }

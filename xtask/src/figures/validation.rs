@@ -200,25 +200,7 @@ where
     DB::ErrorType: 'static,
 {
     let tick = text::text(text::TICK_SIZE);
-    let labels: Vec<String> = lines
-        .iter()
-        .map(|l| {
-            let na: Vec<&str> = l
-                .models
-                .iter()
-                .filter(|m| !m.applies)
-                .map(|m| m.model.as_str())
-                .collect();
-            let s = if na.is_empty() {
-                l.label.clone()
-            } else if na.len() == l.models.len() {
-                format!("{} (n/a)", l.label)
-            } else {
-                format!("{} (n/a: {})", l.label, na.join(", "))
-            };
-            text::fit(&s, LABEL_MAX_W, &tick)
-        })
-        .collect();
+    let labels = line_labels(lines, &tick);
     let label_w = labels
         .iter()
         .map(|s| text::text_size(s, &tick).0)
@@ -240,8 +222,6 @@ where
     let mut chart = panels::chart_builder(area, panels::Scale::ONE)
         .y_label_area_size(label_w)
         .build_cartesian_2d(lo..hi, (0..n).into_segmented())?;
-    // Line i from the top: segment n - 1 - i.
-    let y_of = |i: usize| SegmentValue::CenterOf(n - 1 - i as i32);
     let label_of = |v: &SegmentValue<i32>| match v {
         SegmentValue::CenterOf(k) if *k >= 0 && *k < n => labels[(n - 1 - k) as usize].clone(),
         _ => String::new(),
@@ -263,41 +243,92 @@ where
             palette::REFERENCE_GREY.stroke_width(1),
         )))?;
     }
+    // Line i from the top is segment n - 1 - i.
     for (i, l) in lines.iter().enumerate() {
-        let (a, b) = (l.band.0.unwrap_or(lo), l.band.1.unwrap_or(hi));
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![(a, y_of(i)), (b, y_of(i))],
-            palette::MEASURED_BAND.stroke_width(4),
-        )))?;
-        for end in [l.band.0, l.band.1].into_iter().flatten() {
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((end, y_of(i)))
-                    + PathElement::new(
-                        vec![(0, -7), (0, 7)],
-                        palette::MEASURED_BAND.stroke_width(2),
-                    ),
-            ))?;
-        }
-        if let Some(m) = l.cadaver_mean {
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((m, y_of(i)))
-                    + Rectangle::new([(-4, -4), (4, 4)], palette::MEASURED_MEAN.filled()),
-            ))?;
-        }
-        for (k, mark) in l.models.iter().enumerate() {
-            let Some(v) = mark.value else { continue };
-            let c = palette::model_color(&mark.model);
-            if k == 0 {
-                chart.draw_series(std::iter::once(
-                    EmptyElement::at((v, y_of(i)))
-                        + Circle::new((0, 0), 5, c.filled())
-                        + Circle::new((0, 0), 5, WHITE.stroke_width(1)),
-                ))?;
+        draw_line(&mut chart, l, n - 1 - i as i32, (lo, hi))?;
+    }
+    Ok(())
+}
+
+/// The labels of `lines` for the y axis, each naming the models it does not apply to and cut
+/// to fit [`LABEL_MAX_W`] in `tick`.
+fn line_labels(lines: &[&Line], tick: &TextStyle) -> Vec<String> {
+    lines
+        .iter()
+        .map(|l| {
+            let na: Vec<&str> = l
+                .models
+                .iter()
+                .filter(|m| !m.applies)
+                .map(|m| m.model.as_str())
+                .collect();
+            let s = if na.is_empty() {
+                l.label.clone()
+            } else if na.len() == l.models.len() {
+                format!("{} (n/a)", l.label)
             } else {
-                chart.draw_series(std::iter::once(
-                    EmptyElement::at((v, y_of(i))) + Circle::new((0, 0), 8, c.stroke_width(2)),
-                ))?;
-            }
+                format!("{} (n/a: {})", l.label, na.join(", "))
+            };
+            text::fit(&s, LABEL_MAX_W, tick)
+        })
+        .collect()
+}
+
+/// A chart of one unit's values on x and its lines as segments on y.
+type LineChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::ranged1d::SegmentedCoord<plotters::coord::types::RangedCoordi32>,
+    >,
+>;
+
+/// One line, in segment `k` of the y axis: the cadaver's band (an open end reaching the
+/// chart's x range `lo`..`hi`) with its end ticks, its mean, and each model's value.
+fn draw_line<DB: DrawingBackend>(
+    chart: &mut LineChart<'_, DB>,
+    l: &Line,
+    k: i32,
+    (lo, hi): (f64, f64),
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let y = || SegmentValue::CenterOf(k);
+    let (a, b) = (l.band.0.unwrap_or(lo), l.band.1.unwrap_or(hi));
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(a, y()), (b, y())],
+        palette::MEASURED_BAND.stroke_width(4),
+    )))?;
+    for end in [l.band.0, l.band.1].into_iter().flatten() {
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((end, y()))
+                + PathElement::new(
+                    vec![(0, -7), (0, 7)],
+                    palette::MEASURED_BAND.stroke_width(2),
+                ),
+        ))?;
+    }
+    if let Some(m) = l.cadaver_mean {
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((m, y()))
+                + Rectangle::new([(-4, -4), (4, 4)], palette::MEASURED_MEAN.filled()),
+        ))?;
+    }
+    for (k, mark) in l.models.iter().enumerate() {
+        let Some(v) = mark.value else { continue };
+        let c = palette::model_color(&mark.model);
+        if k == 0 {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((v, y()))
+                    + Circle::new((0, 0), 5, c.filled())
+                    + Circle::new((0, 0), 5, WHITE.stroke_width(1)),
+            ))?;
+        } else {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((v, y())) + Circle::new((0, 0), 8, c.stroke_width(2)),
+            ))?;
         }
     }
     Ok(())
