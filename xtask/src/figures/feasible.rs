@@ -8,7 +8,6 @@ use std::error::Error;
 use std::path::Path;
 
 use plotters::coord::Shift;
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -70,16 +69,6 @@ struct Plot<'a> {
     legend: Vec<LegendItem>,
 }
 
-fn unique<'a>(it: impl Iterator<Item = &'a String>) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for s in it {
-        if !out.contains(s) {
-            out.push(s.clone());
-        }
-    }
-    out
-}
-
 fn finite(p: &[f64; 2]) -> bool {
     p[0].is_finite() && p[1].is_finite()
 }
@@ -95,29 +84,16 @@ fn finite(p: &[f64; 2]) -> bool {
 /// still renders, with notes.
 pub fn draw(stem: &Path, fig: &FeasibleFigure) -> Result<(), Box<dyn Error>> {
     let postures = if fig.postures.is_empty() {
-        unique(fig.sets.iter().map(|s| &s.posture))
+        panels::first_appearance(fig.sets.iter().map(|s| &s.posture))
     } else {
         fig.postures.clone()
     };
     let models = if fig.models.is_empty() {
-        unique(fig.sets.iter().map(|s| &s.model))
+        panels::first_appearance(fig.sets.iter().map(|s| &s.model))
     } else {
         fig.models.clone()
     };
-    let mut loads: Vec<f64> = fig
-        .loads_n
-        .iter()
-        .copied()
-        .filter(|l| l.is_finite())
-        .collect();
-    if loads.is_empty() {
-        for s in &fig.sets {
-            if s.load_n.is_finite() && !loads.iter().any(|l| numbers::same_load(*l, s.load_n)) {
-                loads.push(s.load_n);
-            }
-        }
-        loads.sort_by(f64::total_cmp);
-    }
+    let loads = numbers::figure_loads(&fig.loads_n, fig.sets.iter().map(|s| s.load_n));
     let mut legend = Vec::new();
     for m in &models {
         for (i, l) in loads.iter().enumerate() {
@@ -314,12 +290,9 @@ impl Plot<'_> {
     }
 }
 
-/// A chart of forces (N) on both axes.
-type ForceChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-
 /// Thin grey lines along x = 0 and y = 0 where they are in range.
 fn draw_zero_axes<DB: DrawingBackend>(
-    chart: &mut ForceChart<'_, DB>,
+    chart: &mut panels::Chart<'_, DB>,
     (xlo, xhi): (f64, f64),
     (ylo, yhi): (f64, f64),
 ) -> Result<(), Box<dyn Error>>
@@ -354,7 +327,7 @@ fn hull_points(s: &FeasibleSet) -> Vec<(f64, f64)> {
 /// The sets (with their load indices, of `nl` loads) in shades of `base`: the fills first,
 /// then the outlines, then the patterns' points and the full-loading rings on top.
 fn draw_sets<DB: DrawingBackend>(
-    chart: &mut ForceChart<'_, DB>,
+    chart: &mut panels::Chart<'_, DB>,
     sets: &[(usize, &FeasibleSet)],
     base: RGBColor,
     nl: usize,
@@ -398,7 +371,7 @@ where
 }
 
 fn draw_p3_label<DB: DrawingBackend>(
-    chart: &mut ForceChart<'_, DB>,
+    chart: &mut panels::Chart<'_, DB>,
     u: [f64; 2],
     len: f64,
 ) -> Result<(), Box<dyn Error>>
@@ -423,7 +396,7 @@ where
 }
 
 fn draw_p3<DB: DrawingBackend>(
-    chart: &mut ForceChart<'_, DB>,
+    chart: &mut panels::Chart<'_, DB>,
     u: [f64; 2],
     len: f64,
 ) -> Result<(), Box<dyn Error>>

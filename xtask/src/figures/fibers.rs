@@ -98,38 +98,23 @@ struct Layout {
 
 impl Layout {
     fn of(fig: &FiberFigure) -> Self {
-        let mut postures = fig.postures.clone();
-        if postures.is_empty() {
-            for p in fig
-                .fibers
-                .iter()
-                .map(|f| &f.posture)
-                .chain(fig.bundle_means.iter().map(|b| &b.posture))
-            {
-                if !postures.contains(p) {
-                    postures.push(p.clone());
-                }
-            }
-        }
-        let mut loads: Vec<f64> = fig
-            .loads_n
-            .iter()
-            .copied()
-            .filter(|l| l.is_finite())
-            .collect();
-        if loads.is_empty() {
-            for l in fig
-                .fibers
+        let postures = if fig.postures.is_empty() {
+            panels::first_appearance(
+                fig.fibers
+                    .iter()
+                    .map(|f| &f.posture)
+                    .chain(fig.bundle_means.iter().map(|b| &b.posture)),
+            )
+        } else {
+            fig.postures.clone()
+        };
+        let loads = numbers::figure_loads(
+            &fig.loads_n,
+            fig.fibers
                 .iter()
                 .map(|f| f.load_n)
-                .chain(fig.bundle_means.iter().map(|b| b.load_n))
-            {
-                if l.is_finite() && !loads.iter().any(|x| numbers::same_load(*x, l)) {
-                    loads.push(l);
-                }
-            }
-            loads.sort_by(f64::total_cmp);
-        }
+                .chain(fig.bundle_means.iter().map(|b| b.load_n)),
+        );
         let mut bundles = fig.bundles.clone();
         for s in fig
             .fibers
@@ -261,13 +246,6 @@ fn two_lines(label: &str) -> (String, String) {
     (words[..k].join(" "), words[k..].join(" "))
 }
 
-/// A chart of forces (N) over fibre or posture slots.
-type Chart<'a, DB> = ChartContext<
-    'a,
-    DB,
-    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
->;
-
 /// A force axis range (N) from 0 (or below, for a negative value) to above the largest of
 /// the finite `values`; 0 to `empty_hi` without values.
 fn force_range(values: impl IntoIterator<Item = f64>, empty_hi: f64) -> (f64, f64) {
@@ -284,7 +262,7 @@ fn force_range(values: impl IntoIterator<Item = f64>, empty_hi: f64) -> (f64, f6
 
 /// A dashed vertical line at `x` across the force range, between two groups.
 fn separator<DB: DrawingBackend>(
-    chart: &mut Chart<'_, DB>,
+    chart: &mut panels::Chart<'_, DB>,
     x: f64,
     (ylo, yhi): (f64, f64),
 ) -> Result<(), Box<dyn Error>>
@@ -302,7 +280,7 @@ where
 
 /// Draws a median marker with its percentile bar at x, in load `li`'s shade of `base`.
 fn whisker<DB: DrawingBackend>(
-    chart: &mut Chart<'_, DB>,
+    chart: &mut panels::Chart<'_, DB>,
     x: f64,
     (p05, median, p95): (f64, f64, f64),
     base: RGBColor,
@@ -439,7 +417,7 @@ impl Plot<'_> {
     /// dashed lines between the bundles.
     fn bundle_axis<DB: DrawingBackend>(
         &self,
-        chart: &mut Chart<'_, DB>,
+        chart: &mut panels::Chart<'_, DB>,
         (ylo, yhi): (f64, f64),
     ) -> Result<(), Box<dyn Error>>
     where

@@ -94,11 +94,7 @@ impl Figure for Plot<'_> {
 /// Draws side-by-side histogram bars: `counts[g][j]` over bin `j` = [`edge0 + j*w`,
 /// `edge0 + (j+1)*w`).
 fn bars<DB: DrawingBackend>(
-    chart: &mut ChartContext<
-        '_,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut panels::Chart<'_, DB>,
     counts: &[Vec<u32>],
     edge0: f64,
     w: f64,

@@ -59,16 +59,6 @@ struct Plot<'a> {
     legend: Vec<LegendItem>,
 }
 
-fn first_appearance<'a>(names: impl Iterator<Item = &'a String>) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for n in names {
-        if !out.contains(n) {
-            out.push(n.clone());
-        }
-    }
-    out
-}
-
 /// The marker of condition `i`: colours cycle through the palette, and each cycle has its
 /// own shape (filled circle, filled square, open circle), so that up to 30 conditions stay
 /// distinct (the study's: 10 per posture, in posture order).
@@ -90,8 +80,8 @@ fn condition_mark(i: usize) -> Mark {
 /// the swarm's best cost, then the refinement continuing the x axis in another colour.
 /// Non-finite values are skipped; an empty fit still renders, with notes.
 pub fn draw(stem: &Path, fit: &StrainFit) -> Result<(), Box<dyn Error>> {
-    let structures = first_appearance(fit.points.iter().map(|p| &p.structure));
-    let conditions = first_appearance(fit.points.iter().map(|p| &p.condition));
+    let structures = panels::first_appearance(fit.points.iter().map(|p| &p.structure));
+    let conditions = panels::first_appearance(fit.points.iter().map(|p| &p.condition));
     let panels = structures.len() + 1;
     let cols = panels.min(COLS_MAX);
     let rows = panels.div_ceil(cols);
@@ -340,11 +330,7 @@ fn sd(p: &FitPoint) -> f64 {
 
 /// One point of condition `ci` in percent strain, its mark with its +-1 SD bar.
 fn draw_point<DB: DrawingBackend>(
-    chart: &mut ChartContext<
-        '_,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut panels::Chart<'_, DB>,
     p: &FitPoint,
     ci: usize,
 ) -> Result<(), Box<dyn Error>>

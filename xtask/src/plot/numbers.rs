@@ -47,6 +47,21 @@ pub fn same_load(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
 }
 
+/// The loads (N) a figure shows: the finite `given` ones in their order, or, when there are
+/// none, the distinct finite loads of `data` (see [`same_load`]), ascending.
+pub fn figure_loads(given: &[f64], data: impl IntoIterator<Item = f64>) -> Vec<f64> {
+    let mut loads: Vec<f64> = given.iter().copied().filter(|l| l.is_finite()).collect();
+    if loads.is_empty() {
+        for l in data {
+            if l.is_finite() && !loads.iter().any(|x| same_load(*x, l)) {
+                loads.push(l);
+            }
+        }
+        loads.sort_by(f64::total_cmp);
+    }
+    loads
+}
+
 /// A force (N) with three significant digits, e.g. `2.90 N`, `0.0412 N`.
 pub fn format_force(f: f64) -> String {
     if f == 0.0 {
@@ -72,6 +87,13 @@ mod tests {
         assert_eq!(short_number(f64::NAN), "n/a");
         assert_eq!(tick_label(-1.1e-16, 2.0), "0");
         assert!(same_load(2.9, 2.9 + 1e-12) && !same_load(2.9, 5.9));
+    }
+
+    #[test]
+    fn figure_loads_are_the_given_ones_or_those_of_the_data() {
+        assert_eq!(figure_loads(&[5.9, f64::NAN, 2.9], [1.0]), [5.9, 2.9]);
+        let data = [5.9, 2.9, f64::NAN, 5.9 + 1e-12, 2.9];
+        assert_eq!(figure_loads(&[f64::NAN], data), [2.9, 5.9]);
     }
 
     #[test]

@@ -10,6 +10,7 @@ use std::error::Error;
 use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -30,6 +31,9 @@ pub const MARGIN: u32 = 14;
 pub const X_LABEL_AREA: u32 = 52;
 /// Space for the y tick labels and the y axis description (px).
 pub const Y_LABEL_AREA: u32 = 72;
+
+/// A chart with a continuous x and y axis, each in its quantity's units.
+pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// How much larger than at its natural size a picture is drawn: every length and font size
 /// of this module is multiplied by it.
@@ -226,6 +230,18 @@ where
     draw_note(&area.split_vertically(h / 3).0, note)
 }
 
+/// The distinct `names` in order of first appearance (the order of a figure's panels,
+/// rows or legend entries when none is given).
+pub fn first_appearance<'a>(names: impl IntoIterator<Item = &'a String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in names {
+        if !out.contains(n) {
+            out.push(n.clone());
+        }
+    }
+    out
+}
+
 /// The smallest and largest finite values of `values`, or `None` if there are none.
 pub fn finite_extent(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
     values
@@ -259,6 +275,12 @@ pub fn padded(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn names_keep_the_order_they_first_appear_in() {
+        let names: Vec<String> = ["b", "a", "b", "c", "a"].map(String::from).to_vec();
+        assert_eq!(first_appearance(&names), ["b", "a", "c"]);
+    }
 
     #[test]
     fn ranges_cover_the_finite_values() {

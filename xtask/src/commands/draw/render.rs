@@ -5,7 +5,6 @@ use std::error::Error;
 use std::iter::once;
 
 use plotters::coord::Shift;
-use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -18,7 +17,7 @@ use crate::plot::output::Figure;
 use crate::plot::palette::{
     BONE_FILL, BONE_LABEL, BONE_LINE, MUSCLE, PULLEY_FILL, PULLEY_LINE, structure_color,
 };
-use crate::plot::panels::{self, CAPTION_HEIGHT, MARGIN, Scale, X_LABEL_AREA, Y_LABEL_AREA};
+use crate::plot::panels::{self, CAPTION_HEIGHT, Chart, MARGIN, Scale, X_LABEL_AREA, Y_LABEL_AREA};
 use crate::plot::text::{self, LABEL_SIZE, LEGEND_SIZE, TICK_SIZE};
 
 /// The width (px) at which the picture is at [`Scale::ONE`].
@@ -29,9 +28,6 @@ const LEGEND_W: f64 = 500.0;
 const ROW: f64 = 25.0;
 /// Smallest height of a panel's plotting area (px at natural size).
 const MIN_PLOT_H: f64 = 120.0;
-
-/// A chart of a panel: both axes in mm.
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Where everything goes, in pixels.
 #[derive(Debug, Clone)]
