@@ -156,9 +156,7 @@ impl Figure for Plot<'_> {
         if self.fig.panels.is_empty() {
             return panels::draw_note(&body, "no experiment");
         }
-        let (w, _) = body.dim_in_pixel();
-        let (left, right) = body.split_horizontally(w / 2);
-        for (col, area) in self.cols.iter().zip([left, right]) {
+        for (col, area) in self.cols.iter().zip(panels::grid(&body, 1, 2)) {
             let heights = col.iter().map(|&i| panel_height(&self.fig.panels[i]));
             for (&i, this) in col.iter().zip(panels::column(&area, heights)) {
                 draw_panel(&this, &self.fig.panels[i])?;

@@ -84,8 +84,11 @@ pub const MUSCLE: RGBColor = RGBColor(60, 60, 60);
 pub const MODEL_FULL: RGBColor = RGBColor(0, 128, 118);
 /// The `trivial` model (nothing joins the lateral bands to the medial band): amber.
 pub const MODEL_TRIVIAL: RGBColor = RGBColor(214, 110, 0);
-/// A model that is neither `full` nor `trivial`: purple.
+/// A model that is neither `full` nor `trivial` nor a variant of one: purple.
 pub const MODEL_OTHER: RGBColor = RGBColor(120, 60, 160);
+/// How much darker than its base model a variant (`full_p1`, `trivial_p1`) is drawn
+/// (0 = the same, 1 = black).
+pub const VARIANT_DARKEN: f64 = 0.45;
 
 /// What was measured on cadavers: the acceptance band.
 pub const MEASURED_BAND: RGBColor = RGBColor(150, 150, 150);
@@ -154,11 +157,15 @@ pub fn bundle_color(name: &str) -> RGBColor {
     }
 }
 
-/// The colour of a model (`full`, `trivial`, else [`MODEL_OTHER`]).
+/// The colour of a model: [`MODEL_FULL`] and [`MODEL_TRIVIAL`], a variant of one (a name
+/// that starts with `full_` or `trivial_`) darker by [`VARIANT_DARKEN`], else
+/// [`MODEL_OTHER`].
 pub fn model_color(name: &str) -> RGBColor {
     match name {
         "full" => MODEL_FULL,
         "trivial" => MODEL_TRIVIAL,
+        _ if name.starts_with("full_") => darken(MODEL_FULL, VARIANT_DARKEN),
+        _ if name.starts_with("trivial_") => darken(MODEL_TRIVIAL, VARIANT_DARKEN),
         _ => MODEL_OTHER,
     }
 }
@@ -266,7 +273,13 @@ mod tests {
     fn models_have_their_own_colours() {
         assert_eq!(model_color("full"), MODEL_FULL);
         assert_eq!(model_color("trivial"), MODEL_TRIVIAL);
-        assert_eq!(model_color("full_p1"), MODEL_OTHER);
+        assert_eq!(model_color("my_model"), MODEL_OTHER);
+        // The variants are darker shades of their base model, and differ from each other.
+        let sum = |c: RGBColor| c.0 as u32 + c.1 as u32 + c.2 as u32;
+        let (full_p1, trivial_p1) = (model_color("full_p1"), model_color("trivial_p1"));
+        assert_eq!(full_p1, darken(MODEL_FULL, VARIANT_DARKEN));
+        assert!(sum(full_p1) < sum(MODEL_FULL) && sum(trivial_p1) < sum(MODEL_TRIVIAL));
+        assert_ne!(full_p1, trivial_p1);
         assert_eq!(group_color(PALETTE.len() + 1), PALETTE[1]);
     }
 }
