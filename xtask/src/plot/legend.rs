@@ -168,3 +168,20 @@ where
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_legend_wraps_into_rows_of_26_px() {
+        assert_eq!(legend_height(&[], 1000), 0);
+        let one = [LegendItem::new(Mark::Dot(BLACK), "a")];
+        // One row and the strip's 12 px of padding.
+        assert_eq!(legend_height(&one, 1000), ROW_H as u32 + 12);
+        // An entry is at least its 30 px mark and a 6 px gap wide; a 60 px strip leaves 40 px,
+        // so no two fit a row.
+        let three = vec![LegendItem::new(Mark::Dot(BLACK), "a"); 3];
+        assert_eq!(legend_height(&three, 60), 3 * ROW_H as u32 + 12);
+    }
+}

@@ -681,3 +681,50 @@ where
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A picture of one 100 mm x 20 mm panel, with a heading of two lines.
+    fn one_panel() -> Picture {
+        Picture {
+            title: vec!["t".into(), "loads".into()],
+            panels: vec![Panel {
+                view: View::Dorsal,
+                items: vec![],
+                fixed: vec![],
+                muscles: vec![],
+                labels: vec![],
+                bounds: Bounds {
+                    x0: 0.0,
+                    x1: 100.0,
+                    y0: 0.0,
+                    y1: 20.0,
+                },
+                off_view: 0,
+            }],
+            structures: vec![],
+            max_tension: 0.0,
+            loads: vec![],
+        }
+    }
+
+    #[test]
+    fn the_layout_scales_with_the_width() {
+        let full = Layout::new(&one_panel(), 1800);
+        assert_eq!(full.scale, Scale::ONE);
+        // 1800 px less the 500 px legend; the plot is 1300 less 2 x 14 margin and 72 labels
+        // = 1200 px for 100 mm, so 20 mm are 240 px, under a 32 px caption and above 14 + 14
+        // margin and 52 px of labels.
+        assert_eq!(full.panel_w, 1300);
+        assert_eq!(full.panels, [32 + 14 + 14 + 52 + 240]);
+        // The heading: 56 px of title, one 24 px line and 4 px below it.
+        assert_eq!(full.title_h, 56 + 24 + 4);
+        let half = Layout::new(&one_panel(), 900);
+        assert_eq!(half.scale, Scale(0.5));
+        assert_eq!(half.panel_w, 650);
+        assert_eq!(half.panels, [full.panels[0] / 2]);
+        assert_eq!(half.title_h, full.title_h / 2);
+    }
+}
