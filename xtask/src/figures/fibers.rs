@@ -10,7 +10,12 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::style::{self, Figure, LegendItem, Mark};
+use crate::plot::{
+    legend::{self, LegendItem, Mark},
+    numbers,
+    output::{self, Figure},
+    palette, panels, text,
+};
 
 /// One fibre's force over the parameter sets, in one posture under one load.
 #[derive(Clone, Debug, PartialEq)]
@@ -76,52 +81,40 @@ const LOAD_OFFSET: f64 = 0.3;
 /// Extra x gap between two bundles (x units).
 const BUNDLE_GAP: f64 = 1.0;
 
+/// A fibre's place on the x axis: (bundle index, fibre number, x).
+type Slot = (usize, u32, f64);
+/// A bundle's stretch of the x axis: (bundle index, first x, last x).
+type Group = (usize, f64, f64);
+
 /// The x layout: one slot per (bundle, fibre number), bundles separated by a gap.
 struct Layout {
     postures: Vec<String>,
     loads: Vec<f64>,
     bundles: Vec<String>,
-    /// (bundle index, fibre number, x).
-    slots: Vec<(usize, u32, f64)>,
-    /// (bundle index, first x, last x).
-    groups: Vec<(usize, f64, f64)>,
+    slots: Vec<Slot>,
+    groups: Vec<Group>,
     legend: Vec<LegendItem>,
 }
 
 impl Layout {
     fn of(fig: &FiberFigure) -> Self {
-        let mut postures = fig.postures.clone();
-        if postures.is_empty() {
-            for p in fig
-                .fibers
-                .iter()
-                .map(|f| &f.posture)
-                .chain(fig.bundle_means.iter().map(|b| &b.posture))
-            {
-                if !postures.contains(p) {
-                    postures.push(p.clone());
-                }
-            }
-        }
-        let mut loads: Vec<f64> = fig
-            .loads_n
-            .iter()
-            .copied()
-            .filter(|l| l.is_finite())
-            .collect();
-        if loads.is_empty() {
-            for l in fig
-                .fibers
+        let postures = if fig.postures.is_empty() {
+            panels::first_appearance(
+                fig.fibers
+                    .iter()
+                    .map(|f| &f.posture)
+                    .chain(fig.bundle_means.iter().map(|b| &b.posture)),
+            )
+        } else {
+            fig.postures.clone()
+        };
+        let loads = numbers::figure_loads(
+            &fig.loads_n,
+            fig.fibers
                 .iter()
                 .map(|f| f.load_n)
-                .chain(fig.bundle_means.iter().map(|b| b.load_n))
-            {
-                if l.is_finite() && !loads.iter().any(|x| style::same_load(*x, l)) {
-                    loads.push(l);
-                }
-            }
-            loads.sort_by(f64::total_cmp);
-        }
+                .chain(fig.bundle_means.iter().map(|b| b.load_n)),
+        );
         let mut bundles = fig.bundles.clone();
         for s in fig
             .fibers
@@ -133,61 +126,8 @@ impl Layout {
                 bundles.push(s.clone());
             }
         }
-        let mut slots = Vec::new();
-        let mut groups = Vec::new();
-        let mut x = 0.0;
-        for (bi, b) in bundles.iter().enumerate() {
-            let mut numbers: Vec<u32> = fig
-                .fibers
-                .iter()
-                .filter(|f| &f.structure == b)
-                .map(|f| f.fiber)
-                .collect();
-            numbers.sort_unstable();
-            numbers.dedup();
-            if numbers.is_empty() {
-                continue;
-            }
-            let first = x;
-            for n in numbers {
-                slots.push((bi, n, x));
-                x += 1.0;
-            }
-            groups.push((bi, first, x - 1.0));
-            x += BUNDLE_GAP;
-        }
-        let mut legend: Vec<LegendItem> = bundles
-            .iter()
-            .map(|b| {
-                LegendItem::new(
-                    Mark::Whisker(style::bundle_color(b)),
-                    style::structure_label(b),
-                )
-            })
-            .collect();
-        let grey = RGBColor(110, 110, 110);
-        for (i, l) in loads.iter().enumerate() {
-            let c = style::load_shade(grey, i, loads.len());
-            let mark = if i % 2 == 0 {
-                Mark::Dot(c)
-            } else {
-                Mark::Square(c)
-            };
-            let shade = match (i, loads.len()) {
-                (_, 1) => "",
-                (0, _) => " (light)",
-                (i, n) if i + 1 == n => " (dark)",
-                _ => "",
-            };
-            legend.push(LegendItem::new(
-                mark,
-                format!("{} per muscle{shade}", style::load_label(*l)),
-            ));
-        }
-        legend.push(LegendItem::new(
-            Mark::None,
-            "marker: median over parameter sets; bar: 5th\u{2013}95th percentile",
-        ));
+        let (slots, groups) = x_slots(fig, &bundles);
+        let legend = legend_items(&bundles, &loads);
         Self {
             postures,
             loads,
@@ -199,7 +139,7 @@ impl Layout {
     }
 
     fn load_index(&self, load: f64) -> Option<usize> {
-        self.loads.iter().position(|l| style::same_load(*l, load))
+        self.loads.iter().position(|l| numbers::same_load(*l, load))
     }
 
     fn load_dx(&self, li: usize) -> f64 {
@@ -207,12 +147,79 @@ impl Layout {
     }
 }
 
+/// The x slot of each (bundle index, fibre number) of the data, one unit apart, bundles
+/// [`BUNDLE_GAP`] apart, and each bundle's first and last x.
+fn x_slots(fig: &FiberFigure, bundles: &[String]) -> (Vec<Slot>, Vec<Group>) {
+    let mut slots = Vec::new();
+    let mut groups = Vec::new();
+    let mut x = 0.0;
+    for (bi, b) in bundles.iter().enumerate() {
+        let mut numbers: Vec<u32> = fig
+            .fibers
+            .iter()
+            .filter(|f| &f.structure == b)
+            .map(|f| f.fiber)
+            .collect();
+        numbers.sort_unstable();
+        numbers.dedup();
+        if numbers.is_empty() {
+            continue;
+        }
+        let first = x;
+        for n in numbers {
+            slots.push((bi, n, x));
+            x += 1.0;
+        }
+        groups.push((bi, first, x - 1.0));
+        x += BUNDLE_GAP;
+    }
+    (slots, groups)
+}
+
+/// The legend: a whisker per bundle in its colour, a marker per load, and what marker and
+/// bar mean.
+fn legend_items(bundles: &[String], loads: &[f64]) -> Vec<LegendItem> {
+    let mut legend: Vec<LegendItem> = bundles
+        .iter()
+        .map(|b| {
+            LegendItem::new(
+                Mark::Whisker(palette::bundle_color(b)),
+                text::structure_label(b),
+            )
+        })
+        .collect();
+    let grey = palette::REFERENCE_GREY;
+    for (i, l) in loads.iter().enumerate() {
+        let c = palette::load_shade(grey, i, loads.len());
+        let mark = if i % 2 == 0 {
+            Mark::Dot(c)
+        } else {
+            Mark::Square(c)
+        };
+        let shade = match (i, loads.len()) {
+            (_, 1) => "",
+            (0, _) => " (light)",
+            (i, n) if i + 1 == n => " (dark)",
+            _ => "",
+        };
+        legend.push(LegendItem::new(
+            mark,
+            format!("{} per muscle{shade}", numbers::load_label(*l)),
+        ));
+    }
+    legend.push(LegendItem::new(
+        Mark::None,
+        "marker: median over parameter sets; bar: 5th\u{2013}95th percentile",
+    ));
+    legend
+}
+
 struct Plot<'a> {
     fig: &'a FiberFigure,
     layout: Layout,
 }
 
-/// Draws the fibre-force figure to `STEM.svg` and `STEM.png` (see [`style::render`]),
+/// Draws the fibre-force figure to `STEM.svg` and `STEM.png` (see [`output::render`]),
 /// 1600 px wide.
 ///
 /// One panel per posture: along x the fibres grouped by bundle, each fibre's median force (N)
@@ -226,8 +233,8 @@ pub fn draw(stem: &Path, fig: &FiberFigure) -> Result<(), Box<dyn Error>> {
     let panels = layout.postures.len() + 1;
     let rows = panels.div_ceil(COLS);
     let height =
-        style::TITLE_HEIGHT + style::legend_height(&layout.legend, WIDTH) + rows as u32 * PANEL_H;
-    style::render(stem, (WIDTH, height), &Plot { fig, layout })
+        panels::TITLE_HEIGHT + legend::legend_height(&layout.legend, WIDTH) + rows as u32 * PANEL_H;
+    output::render(stem, (WIDTH, height), &Plot { fig, layout })
 }
 
 fn two_lines(label: &str) -> (String, String) {
@@ -239,13 +246,41 @@ fn two_lines(label: &str) -> (String, String) {
     (words[..k].join(" "), words[k..].join(" "))
 }
 
+/// A force axis range (N) from 0 (or below, for a negative value) to above the largest of
+/// the finite `values`; 0 to `empty_hi` without values.
+fn force_range(values: impl IntoIterator<Item = f64>, empty_hi: f64) -> (f64, f64) {
+    let (lo, hi) = match panels::finite_extent(values) {
+        Some((lo, hi)) => (lo.min(0.0), hi.max(0.0)),
+        None => (0.0, empty_hi),
+    };
+    let span = (hi - lo).max(1e-3);
+    (
+        if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
+        hi + 0.06 * span,
+    )
+}
+
+/// A dashed vertical line at `x` across the force range, between two groups.
+fn separator<DB: DrawingBackend>(
+    chart: &mut panels::Chart<'_, DB>,
+    x: f64,
+    (ylo, yhi): (f64, f64),
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    chart.draw_series(std::iter::once(DashedPathElement::new(
+        vec![(x, ylo), (x, yhi)],
+        6,
+        4,
+        palette::REFERENCE_GREY.mix(0.6).stroke_width(1),
+    )))?;
+    Ok(())
+}
+
 /// Draws a median marker with its percentile bar at x, in load `li`'s shade of `base`.
 fn whisker<DB: DrawingBackend>(
-    chart: &mut ChartContext<
-        '_,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut panels::Chart<'_, DB>,
     x: f64,
     (p05, median, p95): (f64, f64, f64),
     base: RGBColor,
@@ -255,8 +290,8 @@ fn whisker<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let c = style::load_shade(base, li, nl);
-    let edge = style::darken(base, 0.25);
+    let c = palette::load_shade(base, li, nl);
+    let edge = palette::darken(base, 0.25);
     if p05.is_finite() && p95.is_finite() {
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(x, p05), (x, p95)],
@@ -292,11 +327,11 @@ impl Figure for Plot<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let body = style::draw_title(root, &self.fig.title)?;
-        let body = style::draw_legend_strip(&body, &self.layout.legend)?;
+        let body = panels::draw_title(root, &self.fig.title)?;
+        let body = legend::draw_legend_strip(&body, &self.layout.legend)?;
         let panels = self.layout.postures.len() + 1;
         let rows = panels.div_ceil(COLS);
-        let areas = body.split_evenly((rows, COLS));
+        let areas = panels::grid(&body, rows, COLS);
         // The posture panels share one force range.
         let y_range = self.fiber_range();
         for (p, area) in self.layout.postures.iter().zip(areas.iter()) {
@@ -308,21 +343,14 @@ impl Figure for Plot<'_> {
 }
 
 impl Plot<'_> {
+    /// The force range (N) shared by the posture panels.
     fn fiber_range(&self) -> (f64, f64) {
-        let ext = style::finite_extent(
+        force_range(
             self.fig
                 .fibers
                 .iter()
                 .flat_map(|f| [f.p05_n, f.median_n, f.p95_n]),
-        );
-        let (lo, hi) = match ext {
-            Some((lo, hi)) => (lo.min(0.0), hi.max(0.0)),
-            None => (0.0, 0.6),
-        };
-        let span = (hi - lo).max(1e-3);
-        (
-            if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
-            hi + 0.06 * span,
+            0.6,
         )
     }
 
@@ -336,24 +364,21 @@ impl Plot<'_> {
         DB::ErrorType: 'static,
     {
         let l = &self.layout;
-        let area = style::draw_caption(area, &format!("fibre forces: {posture}"))?;
+        let area = panels::draw_caption(
+            area,
+            &format!("fibre forces: {posture}"),
+            panels::Scale::ONE,
+        )?;
         let xmax = l.slots.last().map_or(1.0, |s| s.2);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
+        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .x_label_area_size(80)
-            .y_label_area_size(style::Y_LABEL_AREA)
             .build_cartesian_2d(-0.7..xmax + 0.7, ylo..yhi)?;
-        chart
-            .configure_mesh()
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .disable_x_mesh()
             .x_labels(0)
             .y_desc("fibre force (N)")
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .y_labels(8)
-            .y_label_formatter(&|v| style::tick_label(*v, yhi - ylo))
+            .y_label_formatter(&|v| numbers::tick_label(*v, yhi - ylo))
             .draw()?;
         let fibers: Vec<&FiberStat> = self
             .fig
@@ -362,36 +387,9 @@ impl Plot<'_> {
             .filter(|f| f.posture == posture)
             .collect();
         if fibers.is_empty() {
-            style::draw_chart_note(chart.plotting_area(), "no fibre forces")?;
+            panels::draw_chart_note(chart.plotting_area(), "no fibre forces")?;
         }
-        // Bundle separators and labels under the axis.
-        for w in l.groups.windows(2) {
-            let x = 0.5 * (w[0].2 + w[1].1);
-            chart.draw_series(std::iter::once(DashedPathElement::new(
-                vec![(x, ylo), (x, yhi)],
-                6,
-                4,
-                style::REFERENCE_GREY.mix(0.6).stroke_width(1),
-            )))?;
-        }
-        let tick = style::text(style::TICK_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
-        for &(bi, n, x) in &l.slots {
-            let col = style::darken(style::bundle_color(&l.bundles[bi]), 0.15);
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((x, ylo)) + Text::new(n.to_string(), (0, 6), tick.color(&col)),
-            ))?;
-        }
-        let group_style = style::text(style::LEGEND_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
-        for &(bi, x0, x1) in &l.groups {
-            let col = style::darken(style::bundle_color(&l.bundles[bi]), 0.15);
-            let (a, b) = two_lines(&style::structure_label(&l.bundles[bi]));
-            let gs = group_style.color(&col);
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((0.5 * (x0 + x1), ylo))
-                    + Text::new(a, (0, 28), gs.clone())
-                    + Text::new(b, (0, 48), gs.clone()),
-            ))?;
-        }
+        self.bundle_axis(&mut chart, (ylo, yhi))?;
         for f in fibers {
             let Some(li) = l.load_index(f.load_n) else {
                 continue;
@@ -407,10 +405,46 @@ impl Plot<'_> {
                 &mut chart,
                 x + l.load_dx(li),
                 (f.p05_n, f.median_n, f.p95_n),
-                style::bundle_color(&l.bundles[bi]),
+                palette::bundle_color(&l.bundles[bi]),
                 li,
                 l.loads.len(),
             )?;
+        }
+        Ok(())
+    }
+
+    /// Under the x axis: each fibre's number and each bundle's name, in the bundle's colour;
+    /// dashed lines between the bundles.
+    fn bundle_axis<DB: DrawingBackend>(
+        &self,
+        chart: &mut panels::Chart<'_, DB>,
+        (ylo, yhi): (f64, f64),
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let l = &self.layout;
+        for w in l.groups.windows(2) {
+            let x = 0.5 * (w[0].2 + w[1].1);
+            separator(chart, x, (ylo, yhi))?;
+        }
+        let tick = text::text(text::TICK_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
+        for &(bi, n, x) in &l.slots {
+            let col = palette::darken(palette::bundle_color(&l.bundles[bi]), 0.15);
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((x, ylo)) + Text::new(n.to_string(), (0, 6), tick.color(&col)),
+            ))?;
+        }
+        let group_style = text::text(text::LEGEND_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
+        for &(bi, x0, x1) in &l.groups {
+            let col = palette::darken(palette::bundle_color(&l.bundles[bi]), 0.15);
+            let (a, b) = two_lines(&text::structure_label(&l.bundles[bi]));
+            let gs = group_style.color(&col);
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((0.5 * (x0 + x1), ylo))
+                    + Text::new(a, (0, 28), gs.clone())
+                    + Text::new(b, (0, 48), gs.clone()),
+            ))?;
         }
         Ok(())
     }
@@ -423,45 +457,31 @@ impl Plot<'_> {
         DB::ErrorType: 'static,
     {
         let l = &self.layout;
-        let area = style::draw_caption(
+        let area = panels::draw_caption(
             area,
             "bundle mean force (median over sets, 5th\u{2013}95th percentile)",
+            panels::Scale::ONE,
         )?;
         let np = l.postures.len().max(1);
-        let ext = style::finite_extent(
+        let (ylo, yhi) = force_range(
             self.fig
                 .bundle_means
                 .iter()
                 .flat_map(|b| [b.p05_n, b.mean_n, b.p95_n]),
+            0.5,
         );
-        let (lo, hi) = match ext {
-            Some((lo, hi)) => (lo.min(0.0), hi.max(0.0)),
-            None => (0.0, 0.5),
-        };
-        let span = (hi - lo).max(1e-3);
-        let (ylo, yhi) = (
-            if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
-            hi + 0.06 * span,
-        );
-        let mut chart = ChartBuilder::on(&area)
-            .margin(style::MARGIN)
+        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
             .x_label_area_size(80)
-            .y_label_area_size(style::Y_LABEL_AREA)
             .build_cartesian_2d(-0.5..np as f64 - 0.5, ylo..yhi)?;
-        chart
-            .configure_mesh()
+        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
             .disable_x_mesh()
             .x_labels(0)
             .y_desc("mean fibre force of the bundle (N)")
-            .label_style(style::text(style::TICK_SIZE))
-            .axis_desc_style(style::text(style::LABEL_SIZE))
-            .bold_line_style(style::GRID_GREY)
-            .light_line_style(WHITE)
             .y_labels(8)
-            .y_label_formatter(&|v| style::tick_label(*v, yhi - ylo))
+            .y_label_formatter(&|v| numbers::tick_label(*v, yhi - ylo))
             .draw()?;
         let posture_style =
-            style::text(style::CAPTION_SIZE - 2).pos(Pos::new(HPos::Center, VPos::Top));
+            text::text(text::CAPTION_SIZE - 2).pos(Pos::new(HPos::Center, VPos::Top));
         for (pi, p) in l.postures.iter().enumerate() {
             chart.draw_series(std::iter::once(
                 EmptyElement::at((pi as f64, ylo))
@@ -470,15 +490,10 @@ impl Plot<'_> {
         }
         for pi in 1..np {
             let x = pi as f64 - 0.5;
-            chart.draw_series(std::iter::once(DashedPathElement::new(
-                vec![(x, ylo), (x, yhi)],
-                6,
-                4,
-                style::REFERENCE_GREY.mix(0.6).stroke_width(1),
-            )))?;
+            separator(&mut chart, x, (ylo, yhi))?;
         }
         if self.fig.bundle_means.is_empty() {
-            style::draw_chart_note(chart.plotting_area(), "no bundle means")?;
+            panels::draw_chart_note(chart.plotting_area(), "no bundle means")?;
             return Ok(());
         }
         // The bundles drawn: those with data, in the layout's order.
@@ -505,7 +520,7 @@ impl Plot<'_> {
                 &mut chart,
                 x,
                 (b.p05_n, b.mean_n, b.p95_n),
-                style::bundle_color(&b.bundle),
+                palette::bundle_color(&b.bundle),
                 li,
                 l.loads.len(),
             )?;
