@@ -1,10 +1,14 @@
 //! The two-way ANOVA against published worked examples, to 1e-6 relative (it agrees to
 //! ~1e-12), and its printed table against R's, character for character.
 //!
-//! The expected digits were produced on this machine by two independent implementations
-//! that agree with each other to ~1e-13 relative: R 4.2.2 (Debian r-base-core,
-//! `summary(aov(y ~ A * B))`, printed with `options(digits = 17)`) and statsmodels 0.15.0
-//! (`anova_lm(ols("y ~ C(A)*C(B)", df).fit(), typ=2)`, pandas 3.1.2, numpy 2.4.6).
+//! The expected digits come from two independent implementations that agree with each
+//! other to ~1e-13 relative: R 4.2.2 (Debian r-base-core, `summary(aov(y ~ A * B))`) and
+//! statsmodels 0.15.0 (`anova_lm(ols("y ~ C(A)*C(B)", df).fit(), typ=2)`, pandas 3.1.2,
+//! numpy 2.4.6). `scripts/reference/reference.R` and `reference.py` print them again from
+//! the same data (their README says how to run them). Rerun with those versions, R gives
+//! the warpbreaks and battery digits below bit for bit (the battery's residual SS, held as
+//! the book's exact 18230.75, to 1e-15) and statsmodels to 3e-14; on the study's shape both
+//! agree with the digits below to 1e-13 on SS and F and to 1.2e-11 on the p-values.
 
 use extensor_stats::{RESIDUAL_TERM, TwoWayAnova, format_anova_table, two_way_anova};
 
@@ -181,8 +185,10 @@ fn battery_table_prints_as_r() {
 /// The study's shape: 4 bundles x 3 postures x 60 parameter sets (720 observations, 12
 /// cells, residual df 708), mean forces ~0.8 N with differences of a few hundredths and a
 /// deterministic "noise". Main-effect p-values far below 1e-16 (where `1 - cdf` would give
-/// 0) and a null interaction. Expected digits from statsmodels 0.15.0; R 4.2.2 agrees to
-/// 1e-12 on every number (the p of 1e-121 to 1e-11).
+/// 0) and a null interaction. Expected digits from statsmodels 0.15.0; rerun by
+/// `scripts/reference/reference.py` it gives them to 3e-14 on SS and F and to 6e-12 on the
+/// p-values (not bit for bit: its sums run in another order), and R 4.2.2
+/// (`reference.R`) to 1e-13 and 1.2e-11 (the p of 1e-121).
 #[test]
 fn study_shape_matches_statsmodels_and_r() {
     let bundles = ["ui_medial", "ri_medial", "ue_lateral", "re_lateral"];

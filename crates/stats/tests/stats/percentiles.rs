@@ -1,9 +1,10 @@
 //! Type-7 percentiles against hand-computed order statistics and against numpy.
 //!
-//! numpy values: numpy 2.4.6 on this machine, `np.quantile(d, q)` (default
-//! `method="linear"`); R 4.2.2's `quantile(d, q, type = 7)` agrees to 1e-15 (it evaluates
-//! the interpolation differently, so the last bit can differ: 7.999999999999997 for
-//! numpy's 8.0 below).
+//! numpy values: numpy 2.4.6, `np.quantile(d, q)` (default `method="linear"`), printed
+//! again, bit for bit, by `scripts/reference/reference.py`; R 4.2.2's
+//! `quantile(d, q, type = 7)` (`scripts/reference/reference.R`) agrees to 4e-16 (it
+//! evaluates the interpolation differently, so the last bit can differ: 7.999999999999997
+//! for numpy's 8.0 and 0.13000000000000003 for 0.13 below).
 
 use extensor_stats::{StatsError, percentile, percentiles};
 
