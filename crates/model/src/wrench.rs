@@ -63,7 +63,7 @@ fn pinv_solve(a: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, usize) {
 
 /// The sagittal plane's axes (unit, global): the plane is normal to the MCP flexion axis (the
 /// joint named `mcp_flexion`, else the first joint); its y axis is the global dorsal +y
-/// projected into it, its x axis y x n (distal at zero flexion). `None` without joints.
+/// projected into it, its x axis n x y (distal at zero flexion). `None` without joints.
 pub fn sagittal_frame(scene: &Scene) -> Option<(Vector3<f64>, Vector3<f64>)> {
     let j = scene
         .joints

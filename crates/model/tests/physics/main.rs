@@ -12,3 +12,4 @@ mod sensitivity;
 mod slack_chains;
 mod torques;
 mod virtual_work;
+mod wrench;
