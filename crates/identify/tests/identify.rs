@@ -127,6 +127,18 @@ fn problem(exp: IdentifyExperiment, noise: f64) -> Problem {
 /// evaluated as the problem evaluates any point, plus the solver's floor (its 1e-6 N
 /// tolerance over the bands' stiffness, ~1e-8 in strain; 1e-7 allowed).
 ///
+/// "Near", for the swarm alone (12 particles, 6 iterations, seed 17): its iterations
+/// improve on its first draw, its best RMSE is under a fifth of that of the bounds' centre
+/// (111, 111 MPa, 2 mm), every parameter is nearer the truth than the centre's and within
+/// a tenth of its bounds' width of it, and the RMSE it ranked that point by (solved to the
+/// swarm's 1e-3 N) is the point's own solved to 1e-6 N within 1e-5 in strain (1e-3 N over
+/// the bands' stiffness, ~1e2 N per unit strain as the 1e-6 N floor's 1e-8 says). Seen
+/// here: RMSE 5.94e-4 against 6.18e-3 at the centre and 1.12e-3 after the first iteration,
+/// the two rankings 3e-8 apart, the parameters (100.0, 118.2 MPa, 2.422 mm), off by 0.087,
+/// 0.030 and 0.011 of the widths. These bounds are what the refinement needs, a start in
+/// the truth's basin, with margin over what this seed gives; another seed or swarm rule
+/// may need them revisited.
+///
 /// The truth's own RMSE is that floor too, though the full model has several stable
 /// equilibria under the EDC alone in flexion (the network shifted sideways within its
 /// guides' slack, the lateral bands' strains 1e-5 apart): the data and every evaluation are
@@ -139,7 +151,40 @@ fn fits_back_the_parameters_it_was_generated_from() {
     let truth = p.evaluate(&TRUTH).expect("the truth evaluates").cost;
     assert!(truth <= 1e-7, "the truth's own RMSE {truth}");
     let id = identify(&p, &|| {}, |_| {}).unwrap();
+
+    let swarm = &id.swarm;
+    let first = swarm.history.first().unwrap().best_cost;
+    assert!(swarm.best_cost < first, "{:?}", swarm.history);
+    let centre = [111.0, 111.0, 2.0];
+    let width = [92.0, 92.0, 2.0];
+    let centre_cost = p.evaluate(&centre).expect("the centre evaluates").cost;
+    assert!(
+        swarm.best_cost < 0.2 * centre_cost,
+        "swarm RMSE {} against the centre's {centre_cost}",
+        swarm.best_cost
+    );
+    for k in 0..3 {
+        let off = (swarm.best[k] - TRUTH[k]).abs();
+        assert!(
+            off < (centre[k] - TRUTH[k]).abs() && off < 0.1 * width[k],
+            "swarm parameter {k}: {} vs {} (centre {})",
+            swarm.best[k],
+            TRUTH[k],
+            centre[k]
+        );
+    }
+    let tight = p.evaluate(&swarm.best).unwrap().cost;
+    assert!(
+        (tight - swarm.best_cost).abs() < 1e-5,
+        "the swarm ranked its best by {}, solved to 1e-6 N it is {tight}",
+        swarm.best_cost
+    );
+
     let r = id.refinement.as_ref().unwrap();
+    assert_eq!(
+        r.start_cost, tight,
+        "the refinement starts from the swarm's best"
+    );
     assert!(
         r.cost <= r.start_cost,
         "the refinement raised the cost: {r:?}"
