@@ -1079,12 +1079,28 @@ fn restraints_hold_their_nodes_only_laterally() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// The structures that carry the extensor mechanism's force to the middle and distal
+/// phalanges, whose nodes must come back after a push.
+const BANDS: [&str; 5] = [
+    "ulnar_lateral_band",
+    "radial_lateral_band",
+    "extensor_medial_band",
+    "medial_tendon",
+    "terminal_tendon",
+];
+
 /// A tension distinguishable from none (N): a thousand times the solver's residual tolerance.
 const TAUT_N: f64 = 1e-3;
 
 /// The bands are held, not balanced: started 0.5 mm to the ulnar side of their equilibrium
 /// (every free node moved), the solver comes back to the same equilibrium, in the flexed
-/// postures where an unheld band slides off its head.
+/// postures where an unheld band slides off its head. Every node of the lateral bands, the
+/// medial band and the medial and terminal tendons returns to where it was within 1e-3 mm,
+/// a five-hundredth of the push (the weak guides hold a band's position along its course
+/// only to ~1e-3 mm at the solver's 1e-6 N residual; seen here: within 1e-7 mm), and the
+/// insertions take the same forces. Slack strings (the unloaded flexors, slack hood and
+/// triangular ligament fibres) carry no force and have no position to come back to: they
+/// stay up to the whole push aside and are not checked.
 #[test]
 fn bands_come_back_to_the_midline_when_pushed_aside() {
     for (path, name) in [(FULL, "full"), (TRIVIAL, "trivial")] {
@@ -1107,6 +1123,32 @@ fn bands_come_back_to_the_midline_when_pushed_aside() {
                     .zip(&again.positions)
                     .map(|(a, b)| (a - b).norm())
                     .fold(0.0, f64::max);
+            let mut band_nodes = BTreeMap::new();
+            for e in &s.scene.elements {
+                if BANDS.contains(&e.structure.as_str()) {
+                    for i in [e.a, e.b] {
+                        if !s.scene.nodes[i].fixed {
+                            band_nodes.insert(i, e.structure.as_str());
+                        }
+                    }
+                }
+            }
+            for band in ["ulnar_lateral_band", "radial_lateral_band"] {
+                assert!(
+                    band_nodes.values().any(|b| *b == band),
+                    "{}: no free node on {band}",
+                    s.label
+                );
+            }
+            for (&i, band) in &band_nodes {
+                let back = (again.positions[i] - s.eq.positions[i]).norm();
+                assert!(
+                    back <= 1e-3,
+                    "{}: {} ({band}) is {back:.3e} mm from its equilibrium after the push",
+                    s.label,
+                    s.scene.nodes[i].name
+                );
+            }
             for (i, n) in s.scene.nodes.iter().enumerate() {
                 if n.name.ends_with(".ins") {
                     let (f0, f1) = (
