@@ -320,14 +320,20 @@ fn leaving_out_what_no_muscle_pulls_changes_no_force() {
 /// torques only by the discretisation error, which shrinks with the elements. A polygon of
 /// chords h long on a bone of radius R stands off the arc by at most h^2 / (8 R): with the
 /// coarse division's ~1.8 mm on the ~5 mm dorsal radii that is 0.08 mm, about 1 % of a
-/// ~8 mm moment arm. So every torque of the coarse division is within 3 % (of the largest)
-/// of those of a division 0.7 times the model's, and the model's own within 1 %.
+/// ~8 mm moment arm. Against a division 0.35 times the model's, the largest torque error
+/// (relative to the largest torque) falls at every step of 2.5, 1.78, 1, 0.7 and 0.5 times
+/// the model's element length, the model's own is within 1 % and the 1.78 division's within
+/// 3 %, and the observed order (the least-squares slope of ln error against ln h) is that
+/// of the h^2 standoff: between 1.5 and 3.5 (the reference's own error, 0.35^2 of the
+/// model's in that rule, steepens the fine end). Seen: 3.7e-2, 1.0e-2, 7.2e-3, 1.6e-3,
+/// 4.6e-4 in extension (order 2.5), 4.3e-2, 2.4e-2, 8.4e-3, 5.1e-3, 1.9e-3 in flexion
+/// (1.9). The error is not monotone at every scale (1.25 times the model's gives 1.2e-2 in
+/// extension, more than 1.78's): where the nodes fall on the wraps changes with the count.
 #[test]
 fn the_torques_converge_as_the_elements_shrink() {
     use extensor_model::{SolverOptions, solve};
     let base = model("full");
     let scaled = |k: f64| base.with_element_lengths_scaled(k).unwrap();
-    let (fine, coarse) = (scaled(0.7), scaled(1.78));
     let count = |m: &Model| {
         m.layout
             .strings
@@ -336,7 +342,13 @@ fn the_torques_converge_as_the_elements_shrink() {
             .map(|s| s.elements)
             .sum::<usize>()
     };
-    assert!(count(&fine) > count(&base) && count(&base) > count(&coarse));
+    let scales = [2.5, 1.78, 1.0, 0.7, 0.5];
+    let models: Vec<Model> = scales.iter().map(|&k| scaled(k)).collect();
+    let reference_model = scaled(0.35);
+    for w in models.windows(2) {
+        assert!(count(&w[1]) > count(&w[0]));
+    }
+    assert!(count(&reference_model) > count(&models[4]));
     assert_eq!(scaled(1.0).layout, base.layout);
     // The study's extension and flexion (data/postures.json).
     for posture in [
@@ -350,23 +362,50 @@ fn the_torques_converge_as_the_elements_shrink() {
                 .readout
                 .joint_torques
         };
-        let reference = torques(&fine);
+        let reference = torques(&reference_model);
         let largest = reference.values().fold(0.0f64, |a, t| a.max(t.abs()));
-        let error = |m: &Model| {
-            let t = torques(m);
-            reference
-                .iter()
-                .map(|(j, r)| (t[j] - r).abs() / largest)
-                .fold(0.0f64, f64::max)
-        };
-        let (e_base, e_coarse) = (error(&base), error(&coarse));
+        let errors: Vec<f64> = models
+            .iter()
+            .map(|m| {
+                let t = torques(m);
+                reference
+                    .iter()
+                    .map(|(j, r)| (t[j] - r).abs() / largest)
+                    .fold(0.0f64, f64::max)
+            })
+            .collect();
         assert!(
-            e_base < 0.01,
-            "{posture:?}: model's division off by {e_base:.4}"
+            errors.windows(2).all(|w| w[1] < w[0]),
+            "{posture:?}: errors {errors:?} at {scales:?}"
         );
         assert!(
-            e_coarse < 0.03,
-            "{posture:?}: coarse division off by {e_coarse:.4}"
+            errors[2] < 0.01,
+            "{posture:?}: model's division off by {}",
+            errors[2]
+        );
+        assert!(
+            errors[1] < 0.03,
+            "{posture:?}: 1.78 division off by {}",
+            errors[1]
+        );
+        let (xs, ys): (Vec<f64>, Vec<f64>) = scales
+            .iter()
+            .zip(&errors)
+            .map(|(h, e)| (h.ln(), e.ln()))
+            .unzip();
+        let (mx, my) = (
+            xs.iter().sum::<f64>() / xs.len() as f64,
+            ys.iter().sum::<f64>() / ys.len() as f64,
+        );
+        let order = xs
+            .iter()
+            .zip(&ys)
+            .map(|(x, y)| (x - mx) * (y - my))
+            .sum::<f64>()
+            / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+        assert!(
+            (1.5..3.5).contains(&order),
+            "{posture:?}: observed order {order} (errors {errors:?})"
         );
     }
     assert!(base.with_element_lengths_scaled(0.0).is_err());
