@@ -142,8 +142,25 @@ fn some_constant_cells_are_fine() {
     y[2] = 4.0;
     y[3] = 4.0;
     let anova = two_way_anova(&y, &a, &b, "A", "B").unwrap();
-    assert!(anova.rows[3].sum_sq > 0.0);
-    assert!(anova.rows.iter().take(3).all(|r| r.p.unwrap().is_finite()));
+    // Cells (x, p) and (x, q) hold 4.0 twice each: they add nothing to SS_E, which is the
+    // four other cells' sum of (y - mean)^2, each pair contributing (y1 - y2)^2 / 2:
+    // (3.0 - 3.9)^2 / 2 + (1.1 - 1.2)^2 / 2 + (2.8 - 2.5)^2 / 2 + (3.3 - 3.4)^2 / 2 = 0.46.
+    let ss_e = [(3.0, 3.9), (1.1, 1.2), (2.8, 2.5), (3.3, 3.4)]
+        .iter()
+        .map(|(p, q): &(f64, f64)| (p - q).powi(2) / 2.0)
+        .sum::<f64>();
+    assert!((ss_e - 0.46).abs() < 1e-12);
+    assert!(
+        (anova.rows[3].sum_sq - ss_e).abs() < 1e-12,
+        "{}",
+        anova.rows[3].sum_sq
+    );
+    assert_eq!(anova.rows[3].df, 6.0);
+    for row in &anova.rows[..3] {
+        let f = row.mean_sq / (ss_e / 6.0);
+        assert!((row.f.unwrap() - f).abs() < 1e-9 * f, "{}", row.term);
+        assert!((0.0..=1.0).contains(&row.p.unwrap()), "{}", row.term);
+    }
 }
 
 #[test]

@@ -158,11 +158,66 @@ fn balanced(
     (y, a, b)
 }
 
+/// SS_A, SS_B, SS_AB and SS_E of a balanced na x nb design with n per cell, from the grand,
+/// level and cell means: n nb sum (a_i - g)^2, n na sum (b_j - g)^2,
+/// n sum (c_ij - a_i - b_j + g)^2 and sum (y - c_ij)^2.
+fn balanced_sums_of_squares(
+    y: &[f64],
+    a: &[&str],
+    b: &[&str],
+    na: usize,
+    nb: usize,
+    n: usize,
+) -> [f64; 4] {
+    use std::collections::BTreeMap;
+    let mut cells: BTreeMap<(&str, &str), Vec<f64>> = BTreeMap::new();
+    for ((y, a), b) in y.iter().zip(a).zip(b) {
+        cells.entry((*a, *b)).or_default().push(*y);
+    }
+    assert_eq!(cells.len(), na * nb);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let g = mean(y);
+    let level_mean = |pick: &dyn Fn(&(&str, &str)) -> bool| {
+        let v: Vec<f64> = cells
+            .iter()
+            .filter(|(k, _)| pick(k))
+            .flat_map(|(_, v)| v.iter().copied())
+            .collect();
+        mean(&v)
+    };
+    let (mut ss_a, mut ss_b, mut ss_ab, mut ss_e) = (0.0, 0.0, 0.0, 0.0);
+    let a_levels: std::collections::BTreeSet<&str> = cells.keys().map(|k| k.0).collect();
+    let b_levels: std::collections::BTreeSet<&str> = cells.keys().map(|k| k.1).collect();
+    let ma: BTreeMap<&str, f64> = a_levels
+        .iter()
+        .map(|&l| (l, level_mean(&|k| k.0 == l)))
+        .collect();
+    let mb: BTreeMap<&str, f64> = b_levels
+        .iter()
+        .map(|&l| (l, level_mean(&|k| k.1 == l)))
+        .collect();
+    for m in ma.values() {
+        ss_a += (n * nb) as f64 * (m - g).powi(2);
+    }
+    for m in mb.values() {
+        ss_b += (n * na) as f64 * (m - g).powi(2);
+    }
+    for ((ka, kb), v) in &cells {
+        assert_eq!(v.len(), n);
+        let c = mean(v);
+        ss_ab += n as f64 * (c - ma[ka] - mb[kb] + g).powi(2);
+        ss_e += v.iter().map(|y| (y - c).powi(2)).sum::<f64>();
+    }
+    [ss_a, ss_b, ss_ab, ss_e]
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
     /// Random balanced designs (2-5 x 2-5 levels, 2-6 per cell, values of forces with an
-    /// offset): the decomposition holds, p is a probability, F is finite and non-negative.
+    /// offset): the decomposition holds, each sum of squares is the balanced design's
+    /// formula over the level and cell means computed here, each F is its mean square over
+    /// the residual's, and p is a probability.
     #[test]
     fn random_balanced_designs_decompose(
         na in 2usize..=5,
@@ -181,9 +236,22 @@ proptest! {
         prop_assert!((sum - anova.total_sum_sq).abs() <= 1e-9 * anova.total_sum_sq.max(1e-300));
         prop_assert_eq!(anova.rows[3].df, (na * nb * (n - 1)) as f64);
         prop_assert_eq!(anova.n_per_cell, n);
+        let expected = balanced_sums_of_squares(&y, &a, &b, na, nb, n);
+        // Rounding: the sums run over values up to ~1e3 whose squares reach 1e6, so allow
+        // 1e-9 of the total sum of squares about zero plus N y_max^2 eps.
+        let y_max = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let tol = 1e-9 * anova.total_sum_sq + (y.len() as f64) * y_max * y_max * 1e-14;
+        for (row, ss) in anova.rows.iter().zip(expected) {
+            prop_assert!(
+                (row.sum_sq - ss).abs() <= tol,
+                "{}: {} vs {} recomputed", row.term, row.sum_sq, ss
+            );
+            prop_assert!((row.mean_sq - row.sum_sq / row.df).abs() <= 1e-12 * row.mean_sq.abs());
+        }
+        let ms_e = anova.rows[3].mean_sq;
         for row in &anova.rows[..3] {
             let (f, p) = (row.f.unwrap(), row.p.unwrap());
-            prop_assert!(f.is_finite() && f >= 0.0);
+            prop_assert!((f - row.mean_sq / ms_e).abs() <= 1e-12 * f.abs().max(1e-300));
             prop_assert!((0.0..=1.0).contains(&p));
         }
     }
@@ -213,7 +281,14 @@ proptest! {
         let n = y.len().min(a.len()).min(b.len());
         if let Ok(anova) = two_way_anova(&y[..n], &a[..n], &b[..n], "A", "B") {
             let _ = anova.to_string();
-            prop_assert!(anova.rows.iter().all(|r| r.sum_sq.is_finite() && r.sum_sq >= 0.0));
+            // What it accepted, it decomposed: the terms' sums of squares add up to the total.
+            let sum: f64 = anova.rows.iter().map(|r| r.sum_sq).sum();
+            let y_max = y[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            prop_assert!(
+                (sum - anova.total_sum_sq).abs()
+                    <= 1e-9 * anova.total_sum_sq + (n as f64) * y_max * y_max * 1e-14,
+                "{} vs total {}", sum, anova.total_sum_sq
+            );
         }
     }
 }

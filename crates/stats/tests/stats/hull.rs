@@ -263,7 +263,19 @@ mod properties {
             for p in &points {
                 prop_assert!(hull_contains(&hull, *p, 1e-9), "{:?} not in {:?}", p, hull);
             }
-            prop_assert!(polygon_area(&hull) >= 0.0);
+            // The hull contains every triangle of the points, so its area is at least the
+            // largest of theirs (to rounding of the coordinates' squares, up to 1e4).
+            let area = polygon_area(&hull);
+            let mut largest = 0.0f64;
+            for (i, a) in points.iter().enumerate() {
+                for (j, b) in points.iter().enumerate().skip(i + 1) {
+                    for c in &points[j + 1..] {
+                        let cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+                        largest = largest.max(cross.abs() / 2.0);
+                    }
+                }
+            }
+            prop_assert!(area >= largest - 1e-9, "area {} below a triangle's {}", area, largest);
             let n = hull.len();
             if n >= 3 {
                 for i in 0..n {
