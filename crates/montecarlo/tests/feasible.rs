@@ -1,7 +1,7 @@
 //! The feasible force sets' points on the real models and on a network whose answer is known:
 //! the trivial model's tendon-force set is a rectangle (its medial tendon depends on the EDC
-//! alone, its terminal tendon on the intrinsics alone), the full-loading point lies in every
-//! hull and the origin is a vertex, and a linear network's set scales as the load squared.
+//! alone, its terminal tendon on the intrinsics alone), the full-loading point and the
+//! origin are vertices of the hulls, and a linear network's set scales as the load squared.
 
 use std::path::Path;
 
@@ -9,7 +9,7 @@ use extensor_model::SolverOptions;
 use extensor_model::network::{Model, ModelFile};
 use extensor_model::skeleton::{Posture, SkeletonSpec};
 use extensor_montecarlo::feasible::{PatternSet, solve_patterns};
-use extensor_stats::{convex_hull, hull_contains, polygon_area};
+use extensor_stats::{convex_hull, polygon_area};
 
 fn model(name: &str) -> Model {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/models");
@@ -97,11 +97,14 @@ fn the_trivial_models_tendon_set_is_a_rectangle() {
     }
 }
 
-/// For both models at the study's three postures: the full-loading point lies inside or on
-/// both hulls (tendon and fingertip), and the origin (all muscles off) is a vertex of the
-/// tendon hull (no pattern pulls a tendon below zero, every force is a tension).
+/// For both models at the study's three postures: the full-loading point is the far corner
+/// of the tendon set, no pattern's medial plus terminal force above its own (to the
+/// solver's 1e-6 N on each: every muscle adds tension to the tendons it reaches), and a
+/// vertex of both hulls (tendon and fingertip), not a point inside them; and the origin
+/// (all muscles off) is a vertex of the tendon hull (no pattern pulls a tendon below zero,
+/// every force is a tension).
 #[test]
-fn the_full_loading_point_is_in_every_hull_and_the_origin_a_vertex() {
+fn the_full_loading_point_is_a_vertex_of_every_hull_and_the_origin_too() {
     for name in ["full", "trivial"] {
         let m = model(name);
         for posture in [
@@ -119,13 +122,21 @@ fn the_full_loading_point_is_in_every_hull_and_the_origin_a_vertex() {
             let tip: Vec<[f64; 2]> = set.points.iter().map(|p| p.tip_sagittal_n).collect();
             let th = convex_hull(&tendon);
             let fh = convex_hull(&tip);
+            let sum = full.medial_n + full.terminal_n;
+            for p in &set.points {
+                assert!(
+                    p.medial_n + p.terminal_n <= sum + 2e-6,
+                    "{name} {posture:?}: pattern {} pulls the tendons harder than all four",
+                    p.pattern
+                );
+            }
             assert!(
-                hull_contains(&th, [full.medial_n, full.terminal_n], 1e-9),
-                "{name} {posture:?}"
+                th.contains(&[full.medial_n, full.terminal_n]),
+                "{name} {posture:?}: full loading not a vertex of {th:?}"
             );
             assert!(
-                hull_contains(&fh, full.tip_sagittal_n, 1e-9),
-                "{name} {posture:?}"
+                fh.contains(&full.tip_sagittal_n),
+                "{name} {posture:?}: full loading not a vertex of {fh:?}"
             );
             assert!(
                 th.contains(&[0.0, 0.0]),
