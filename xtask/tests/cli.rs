@@ -346,10 +346,47 @@ fn every_model_and_study_posture_scenes_and_solves() {
             let v = read_json(&scene);
             assert_eq!(v["solution"]["converged"], true);
             assert!(v["solution"]["max_residual"].as_f64().unwrap() < 1e-6);
-            assert!(v["solution"]["joint_torques"]["pip_flexion"].is_number());
-            assert_eq!(
-                v["solution"]["fingertip_force"].as_array().unwrap().len(),
-                3
+            // EDC, UI, RI and LU at 2.9 N each: every one of them extends the PIP (positive
+            // is flexion), so its torque is an extension, below the 11.6 N they pull with
+            // times 10 mm (the dorsal apparatus lies within the finger's half-thickness of
+            // the joint's centre).
+            let torques = &v["solution"]["joint_torques"];
+            let pip = torques["pip_flexion"].as_f64().unwrap();
+            assert!(
+                pip < 0.0 && pip > -4.0 * 2.9 * 10.0,
+                "{model} {posture}: PIP torque {pip} N mm"
+            );
+            // The fingertip force is the least-squares balance of the written torques: with
+            // columns J_k = a_k x (tip - c_k), the torques' misfit J^T f - tau is orthogonal
+            // to the columns' span, J (J^T f - tau) = 0 (to rounding of |J| |tau|).
+            let vec3 = |x: &serde_json::Value| -> [f64; 3] {
+                let a = x.as_array().unwrap();
+                [0, 1, 2].map(|i| a[i].as_f64().unwrap())
+            };
+            let f = vec3(&v["solution"]["fingertip_force"]);
+            let tip = vec3(&v["fingertip"]["point"]);
+            let mut j_misfit = [0.0; 3];
+            let mut scale = 0.0f64;
+            for joint in v["joints"].as_array().unwrap() {
+                let (c, a) = (vec3(&joint["center"]), vec3(&joint["axis"]));
+                let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                let a = a.map(|x| x / norm);
+                let r = [tip[0] - c[0], tip[1] - c[1], tip[2] - c[2]];
+                let col = [
+                    a[1] * r[2] - a[2] * r[1],
+                    a[2] * r[0] - a[0] * r[2],
+                    a[0] * r[1] - a[1] * r[0],
+                ];
+                let tau = torques[joint["name"].as_str().unwrap()].as_f64().unwrap();
+                let misfit = col[0] * f[0] + col[1] * f[1] + col[2] * f[2] - tau;
+                for i in 0..3 {
+                    j_misfit[i] += col[i] * misfit;
+                }
+                scale = scale.max(col.iter().map(|x| x.abs()).sum::<f64>() * tau.abs());
+            }
+            assert!(
+                j_misfit.iter().all(|x| x.abs() < 1e-9 * scale),
+                "{model} {posture}: J (J^T f - tau) = {j_misfit:?}"
             );
         }
     }
