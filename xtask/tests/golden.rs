@@ -5,6 +5,12 @@
 //! (see results/golden/README.md). A deliberate change to the model or the solver shows up
 //! here as a failure listing every number that moved; regenerate the file with
 //! `cargo xtask reproduce-paper --experiment experiments/ci/paper.json --update-golden`.
+//!
+//! Beyond that comparison, it checks the run's outputs against each other, with numbers it
+//! computes itself: the ANOVA against the balanced two-way decomposition of the run's bundle
+//! means, each hull area against the convex hull of the run's pattern points, the residual
+//! variance against the reported RMSE, and the identified moduli and radius against the
+//! synthetic truth the strains were made from.
 
 use std::path::Path;
 use std::process::Command;
@@ -121,40 +127,252 @@ fn the_reduced_study_matches_its_golden_numbers() {
         u["degrees_of_freedom"].as_u64(),
         Some(id["data"]["rows"].as_u64().unwrap() - params.len() as u64)
     );
-    // The committed file allows each F value the change that its parameters' standard
-    // errors can make: finite and positive (every F value depends on the tendons' stiffness),
-    // and, since a standard error is at most ~5e-4 of its parameter (a pulley radius of 2.5
-    // mm to 1.4e-5 mm, a rest length of tens of mm to 6e-5 mm), well under a percent of F.
-    let committed: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(root.join("results/golden/ci.json")).unwrap(),
-    )
-    .unwrap();
-    assert_eq!(
-        committed["tolerances"]["f_parameter_standard_errors"].as_f64(),
-        committed["tolerances"]["parameter_standard_errors"].as_f64()
-    );
-    for row in committed["anova"].as_array().unwrap() {
-        let c = row["change_per_standard_error"]
-            .as_f64()
-            .unwrap_or(f64::NAN);
-        let f = row["f"].as_f64().unwrap();
-        assert!(c.is_finite() && c > 0.0 && c < 1e-2 * f, "{row}");
+    // The standard errors are the fit's: s^2 = sum r^2 / (rows - parameters) is the reported
+    // RMSE's square times rows / (rows - parameters) (the rows weigh alike).
+    let rows = id["data"]["rows"].as_f64().unwrap();
+    let rmse = id["rmse"].as_f64().unwrap();
+    let s2 = u["residual_variance"].as_f64().unwrap();
+    let want = rmse * rmse * rows / (rows - params.len() as f64);
+    assert!((s2 - want).abs() <= 1e-9 * want, "s^2 {s2} vs {want}");
+    // The strains are synthetic, made by data/strains/synthetic_truth.json: the fit recovers
+    // its moduli and pulley radius to 1e-6 relative (its RMSE is the solver's floor).
+    for (name, truth) in [
+        ("E(extensor_medial_band)", 90.0),
+        ("E(ulnar_lateral_band+radial_lateral_band)", 78.6),
+        ("E(terminal_tendon)", 130.0),
+        ("r(b)", 2.5),
+    ] {
+        let p = params.iter().find(|p| p["name"] == name).expect(name);
+        let v = p["value"].as_f64().unwrap();
+        assert!((v - truth).abs() <= 1e-6 * truth, "{name}: {v} vs {truth}");
     }
-    // And each hull area (every one depends on the tendons' stiffness and paths).
-    assert_eq!(
-        committed["tolerances"]["area_parameter_standard_errors"].as_f64(),
-        committed["tolerances"]["parameter_standard_errors"].as_f64()
-    );
-    for row in committed["areas"].as_array().unwrap() {
-        for key in ["tendon", "fingertip"] {
-            let c = row[format!("{key}_change_per_standard_error")]
-                .as_f64()
-                .unwrap_or(f64::NAN);
-            let a = row[format!("{key}_area_n2")].as_f64().unwrap();
-            assert!(c.is_finite() && c >= 0.0 && c < 1e-2 * a, "{key}: {row}");
+    // The ANOVA is the two-way decomposition of the run's own bundle means, recomputed here
+    // from montecarlo/bundle_means.parquet by the balanced design's formulas.
+    let anova: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("stats/anova.json")).unwrap())
+            .unwrap();
+    let means = bundle_means(&out.join("montecarlo/bundle_means.parquet"));
+    let loads: std::collections::BTreeSet<u64> = means.iter().map(|m| m.2.to_bits()).collect();
+    assert_eq!(loads.len(), 2, "the study's two loads");
+    for load in loads.into_iter().map(f64::from_bits) {
+        let at: Vec<(&str, &str, f64)> = means
+            .iter()
+            .filter(|m| m.2 == load)
+            .map(|m| (m.0.as_str(), m.1.as_str(), m.3))
+            .collect();
+        let expected = decompose(&at);
+        for (term, df, ss) in expected {
+            let row = anova["rows"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["load_n"].as_f64() == Some(load) && r["term"] == term)
+                .unwrap_or_else(|| panic!("anova.json has no {term} at {load} N"));
+            assert_eq!(row["df"].as_f64(), Some(df), "{term} at {load} N");
+            let got = row["sum_sq"].as_f64().unwrap();
+            assert!(
+                (got - ss).abs() <= 1e-9 * ss,
+                "{term} at {load} N: SS {got} vs {ss} recomputed"
+            );
+            let ms = row["mean_sq"].as_f64().unwrap();
+            assert!(
+                (ms - ss / df).abs() <= 1e-9 * ms,
+                "{term} at {load} N: MS {ms}"
+            );
+        }
+        let ms_e = expected[3].2 / expected[3].1;
+        for (term, df, ss) in &expected[..3] {
+            let row = anova["rows"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["load_n"].as_f64() == Some(load) && r["term"] == *term)
+                .unwrap();
+            let f = row["f"].as_f64().unwrap();
+            let want = ss / df / ms_e;
+            assert!(
+                (f - want).abs() <= 1e-9 * want,
+                "{term} at {load} N: F {f} vs {want}"
+            );
+            let p = row["p"].as_f64().unwrap();
+            assert!(p > 0.0 && p < 1.0, "{term} at {load} N: p {p}");
+        }
+    }
+    // Each hull area is the area of the convex hull of its record's 16 pattern points in
+    // feasible/points.parquet, recomputed here (monotone chain and shoelace).
+    let areas: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("feasible/areas.json")).unwrap())
+            .unwrap();
+    let points = pattern_points(&out.join("feasible/points.parquet"));
+    let records = areas["records"].as_array().unwrap();
+    assert!(!records.is_empty());
+    for r in records {
+        let key = (
+            r["model"].as_str().unwrap().to_string(),
+            r["posture"].as_str().unwrap().to_string(),
+            r["load_n"].as_f64().unwrap().to_bits(),
+        );
+        let pts = &points[&key];
+        assert_eq!(
+            pts.len(),
+            16,
+            "{key:?}: 2^4 patterns of the study's muscles"
+        );
+        for (which, area_key) in [(0, "tendon_area_n2"), (1, "fingertip_area_n2")] {
+            let plane: Vec<[f64; 2]> = pts.iter().map(|p| p[which]).collect();
+            let want = hull_area(&plane);
+            let got = r[area_key].as_f64().unwrap();
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "{key:?} {area_key}: {got} vs {want} recomputed"
+            );
         }
     }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("| standard error |"), "{report}");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// (bundle, posture, load N, mean force N) rows of a bundle_means.parquet.
+fn bundle_means(path: &Path) -> Vec<(String, String, f64, f64)> {
+    use polars::prelude::*;
+    let df = ParquetReader::new(std::fs::File::open(path).unwrap())
+        .finish()
+        .unwrap();
+    let strings = |c: &str| -> Vec<String> {
+        let col = df.column(c).unwrap().cast(&DataType::String).unwrap();
+        col.str()
+            .unwrap()
+            .iter()
+            .map(|s| s.expect("no missing labels").to_string())
+            .collect()
+    };
+    let floats = |c: &str| -> Vec<f64> {
+        let col = df.column(c).unwrap().cast(&DataType::Float64).unwrap();
+        col.f64()
+            .unwrap()
+            .iter()
+            .map(|v| v.expect("no missing values"))
+            .collect()
+    };
+    let (b, p, l, f) = (
+        strings("bundle"),
+        strings("posture"),
+        floats("load_n"),
+        floats("mean_force_n"),
+    );
+    (0..df.height())
+        .map(|i| (b[i].clone(), p[i].clone(), l[i], f[i]))
+        .collect()
+}
+
+/// The balanced two-way decomposition of (a, b, y) rows: (term, df, SS) of A, B, A:B and
+/// the residual, from the grand, level and cell means (every cell must hold n rows).
+fn decompose(rows: &[(&str, &str, f64)]) -> [(&'static str, f64, f64); 4] {
+    use std::collections::BTreeMap;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let mut by_a: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    let mut by_b: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    let mut cells: BTreeMap<(&str, &str), Vec<f64>> = BTreeMap::new();
+    for &(a, b, y) in rows {
+        by_a.entry(a).or_default().push(y);
+        by_b.entry(b).or_default().push(y);
+        cells.entry((a, b)).or_default().push(y);
+    }
+    let (na, nb) = (by_a.len() as f64, by_b.len() as f64);
+    let n = rows.len() as f64 / (na * nb);
+    assert!(cells.len() == by_a.len() * by_b.len() && cells.values().all(|c| c.len() as f64 == n));
+    let all: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    let g = mean(&all);
+    let ma: BTreeMap<&str, f64> = by_a.iter().map(|(k, v)| (*k, mean(v))).collect();
+    let mb: BTreeMap<&str, f64> = by_b.iter().map(|(k, v)| (*k, mean(v))).collect();
+    let ss_a = nb * n * ma.values().map(|m| (m - g).powi(2)).sum::<f64>();
+    let ss_b = na * n * mb.values().map(|m| (m - g).powi(2)).sum::<f64>();
+    let mut ss_ab = 0.0;
+    let mut ss_e = 0.0;
+    for ((a, b), v) in &cells {
+        let c = mean(v);
+        ss_ab += n * (c - ma[a] - mb[b] + g).powi(2);
+        ss_e += v.iter().map(|y| (y - c).powi(2)).sum::<f64>();
+    }
+    [
+        ("bundle", na - 1.0, ss_a),
+        ("posture", nb - 1.0, ss_b),
+        ("bundle:posture", (na - 1.0) * (nb - 1.0), ss_ab),
+        ("residual", na * nb * (n - 1.0), ss_e),
+    ]
+}
+
+/// (model, posture, load N bits) -> each pattern's [tendon (medial, terminal) N, fingertip
+/// sagittal (x, y) N] points of a feasible points.parquet.
+#[allow(clippy::type_complexity)]
+fn pattern_points(
+    path: &Path,
+) -> std::collections::BTreeMap<(String, String, u64), Vec<[[f64; 2]; 2]>> {
+    use polars::prelude::*;
+    let df = ParquetReader::new(std::fs::File::open(path).unwrap())
+        .finish()
+        .unwrap();
+    let strings = |c: &str| -> Vec<String> {
+        let col = df.column(c).unwrap().cast(&DataType::String).unwrap();
+        col.str()
+            .unwrap()
+            .iter()
+            .map(|s| s.expect("no missing labels").to_string())
+            .collect()
+    };
+    let floats = |c: &str| -> Vec<f64> {
+        let col = df.column(c).unwrap().cast(&DataType::Float64).unwrap();
+        col.f64()
+            .unwrap()
+            .iter()
+            .map(|v| v.expect("no missing values"))
+            .collect()
+    };
+    let (model, posture, load) = (strings("model"), strings("posture"), floats("load_n"));
+    let (m, t) = (floats("medial_n"), floats("terminal_n"));
+    let (x, y) = (floats("tip_sagittal_x_n"), floats("tip_sagittal_y_n"));
+    let mut out: std::collections::BTreeMap<_, Vec<_>> = std::collections::BTreeMap::new();
+    for i in 0..df.height() {
+        out.entry((model[i].clone(), posture[i].clone(), load[i].to_bits()))
+            .or_default()
+            .push([[m[i], t[i]], [x[i], y[i]]]);
+    }
+    out
+}
+
+/// Area of the convex hull of `points` (Andrew's monotone chain, then the shoelace formula).
+fn hull_area(points: &[[f64; 2]]) -> f64 {
+    let mut p = points.to_vec();
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    p.dedup();
+    if p.len() < 3 {
+        return 0.0;
+    }
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    let o = hull[0];
+    (1..hull.len() - 1)
+        .map(|k| cross(o, hull[k], hull[k + 1]))
+        .sum::<f64>()
+        / 2.0
 }
