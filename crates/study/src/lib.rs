@@ -5,6 +5,8 @@
 //! - [`validation`]: the model against published cadaver experiments, one experiment file
 //!   per paper (`experiments/validation/*.json`), each measured quantity with the cadaver's
 //!   mean, spread and acceptance band, and the model's value beside it;
+//! - [`feasible`]: the feasible tendon and fingertip force sets of each model, posture and
+//!   load over every pattern of the muscles, with percentile bands over perturbed sets;
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
 //! - [`progress`]: the progress callback every stage takes.
@@ -14,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+pub mod feasible;
 pub mod files;
 pub mod progress;
 pub mod validation;

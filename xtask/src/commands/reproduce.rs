@@ -17,6 +17,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
+use extensor_study::feasible::{Band, FeasibleSummary};
+use extensor_study::files::read_result;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
@@ -274,13 +276,14 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         &[out.join("feasible/areas.json")],
         || {
             let o = super::feasible::execute(&fs_args)?;
-            let failed: usize = o.records.iter().map(|r| r.failed_patterns.len()).sum();
-            if failed > 0 || o.set_failures > 0 {
+            let failed = o.nominal_failures();
+            let set_failures = o.set_failures().len();
+            if failed > 0 || set_failures > 0 {
                 return Err(format!(
-                    "{failed} nominal muscle patterns and {} of the perturbed sets' did not \
-                     solve ({} sets left out of the bands; listed in feasible/areas.json \
-                     `records` and `set_failed_patterns`)",
-                    o.set_failures, o.sets_left_out
+                    "{failed} nominal muscle patterns and {set_failures} of the perturbed sets' \
+                     did not solve ({} sets left out of the bands; listed in \
+                     feasible/areas.json `records` and `set_failed_patterns`)",
+                    o.sets_left_out()
                 )
                 .into());
             }
@@ -597,7 +600,7 @@ fn read(path: &Path) -> Res<Value> {
 fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
     let id = read(&out.join("identification.json"))?;
     let anova = read(&out.join("stats/anova.json"))?;
-    let areas = read(&out.join("feasible/areas.json"))?;
+    let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
     let parameters: Vec<Value> = id["parameters"]
         .as_array()
         .into_iter()
@@ -638,14 +641,13 @@ fn f_rows(anova: &Value) -> Vec<Value> {
 }
 
 /// The hull records of `areas` (feasible/areas.json), as the golden file records them.
-fn hull_rows(areas: &Value) -> Vec<Value> {
-    areas["records"]
-        .as_array()
-        .into_iter()
-        .flatten()
+fn hull_rows(areas: &FeasibleSummary) -> Vec<Value> {
+    areas
+        .records
+        .iter()
         .map(|r| {
-            json!({"model": r["model"], "posture": r["posture"], "load_n": r["load_n"],
-                   "tendon_area_n2": r["tendon_area_n2"], "fingertip_area_n2": r["fingertip_area_n2"]})
+            json!({"model": r.model, "posture": r.posture, "load_n": r.load_n,
+                   "tendon_area_n2": r.tendon_area_n2, "fingertip_area_n2": r.fingertip_area_n2})
         })
         .collect()
 }
@@ -759,7 +761,7 @@ fn changes_per_standard_error(
                 out: dir.clone(),
                 sets: None,
             })?;
-            if fs.records.iter().any(|r| !r.failed_patterns.is_empty()) {
+            if fs.nominal_failures() > 0 {
                 return Err(format!(
                     "feasible sets: a pattern did not solve with {} moved",
                     names[i]
@@ -768,7 +770,7 @@ fn changes_per_standard_error(
             }
             let moved = parameter_dependent(&json!({
                 "anova": f_rows(&read(&dir.join("stats/anova.json"))?),
-                "areas": hull_rows(&read(&dir.join("feasible/areas.json"))?),
+                "areas": hull_rows(&read_result(&dir.join("feasible/areas.json"))?),
             }));
             if moved.len() != base_f.len() {
                 return Err(
@@ -1204,6 +1206,12 @@ fn f3(v: &Value) -> String {
     v.as_f64().map_or("-".into(), |x| format!("{x:.3}"))
 }
 
+/// `x` to three decimals, `-` when missing or not finite (as [`f3`] shows a JSON null).
+fn f3_of(x: Option<f64>) -> String {
+    x.filter(|x| x.is_finite())
+        .map_or("-".into(), |x| format!("{x:.3}"))
+}
+
 /// report.md: every headline number in one place.
 fn report(
     out: &Path,
@@ -1216,7 +1224,7 @@ fn report(
     let id = read(&out.join("identification.json"))?;
     let mc = read(&out.join("montecarlo/summary.json"))?;
     let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
-    let areas = read(&out.join("feasible/areas.json"))?;
+    let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
     let synthetic = id["data"]["synthetic"].as_bool() == Some(true);
     let mut r = String::new();
     let _ = writeln!(r, "# extensor: the study, reproduced\n");
@@ -1340,7 +1348,7 @@ fn report(
     let _ = writeln!(r, "```text\n{}```\n", anova_txt);
     let _ = writeln!(r, "![fibre forces](figures/fiber_forces.png)\n");
     let _ = writeln!(r, "## Feasible force sets\n");
-    let sets = areas["sets"].as_u64().unwrap_or(0);
+    let sets = areas.sets;
     let _ = writeln!(
         r,
         "Hull areas of the 16 muscle patterns (EDC, UI, RI, LU each 0 or at the load) and the full-loading point{}.\n",
@@ -1354,60 +1362,51 @@ fn report(
         r,
         "| model | posture | load (N) | tendon area (N²) | fingertip area (N²) | full loading: medial / terminal (N) | medial/terminal | angle to P3 (deg) | max medial / terminal (N) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     );
-    let bands = areas["bands"].as_array().cloned().unwrap_or_default();
-    let band_of = |rec: &Value, key: &str| -> String {
-        bands
-            .iter()
-            .find(|b| {
-                b["model"] == rec["model"]
-                    && b["posture"] == rec["posture"]
-                    && b["load_n"] == rec["load_n"]
-            })
-            .and_then(|b| b[key].as_object().cloned())
-            .map_or(String::new(), |b| {
-                format!(" [{}, {}]", f3(&b["p05"]), f3(&b["p95"]))
-            })
+    let band = |b: Option<&Band>| {
+        b.map_or(String::new(), |b| {
+            format!(" [{}, {}]", f3_of(Some(b.p05)), f3_of(Some(b.p95)))
+        })
     };
-    for rec in areas["records"].as_array().into_iter().flatten() {
+    for rec in &areas.records {
+        let bands = areas
+            .bands
+            .iter()
+            .find(|b| rec.is(&b.model, &b.posture, b.load_n));
+        let full = rec.full_loading.as_ref();
         let _ = writeln!(
             r,
             "| {} | {} | {} | {}{} | {}{} | {} / {} | {}{} | {}{} | {} / {} |",
-            rec["model"].as_str().unwrap_or("?"),
-            rec["posture"].as_str().unwrap_or("?"),
-            rec["load_n"],
-            f3(&rec["tendon_area_n2"]),
-            band_of(rec, "tendon_area_n2"),
-            f3(&rec["fingertip_area_n2"]),
-            band_of(rec, "fingertip_area_n2"),
-            f3(&rec["full_loading"]["medial_n"]),
-            f3(&rec["full_loading"]["terminal_n"]),
-            f3(&rec["medial_terminal_ratio"]),
-            band_of(rec, "medial_terminal_ratio"),
-            f3(&rec["full_loading_angle_deg"]),
-            band_of(rec, "full_loading_angle_deg"),
-            f3(&rec["max_medial_n"]),
-            f3(&rec["max_terminal_n"])
+            rec.model,
+            rec.posture,
+            json!(rec.load_n),
+            f3_of(Some(rec.tendon_area_n2)),
+            band(bands.and_then(|b| b.tendon_area_n2.as_ref())),
+            f3_of(Some(rec.fingertip_area_n2)),
+            band(bands.and_then(|b| b.fingertip_area_n2.as_ref())),
+            f3_of(full.map(|f| f.medial_n)),
+            f3_of(full.map(|f| f.terminal_n)),
+            f3_of(rec.medial_terminal_ratio),
+            band(bands.and_then(|b| b.medial_terminal_ratio.as_ref())),
+            f3_of(rec.full_loading_angle_deg),
+            band(bands.and_then(|b| b.full_loading_angle_deg.as_ref())),
+            f3_of(Some(rec.max_medial_n)),
+            f3_of(Some(rec.max_terminal_n))
         );
     }
     let _ = writeln!(
         r,
         "\nFull over trivial model:\n\n| posture | load (N) | tendon area ratio | fingertip area ratio |\n| --- | --- | --- | --- |"
     );
-    for c in areas["comparisons"].as_array().into_iter().flatten() {
-        let b = |k: &str| {
-            c[k].as_object().map_or(String::new(), |o| {
-                format!(" [{}, {}]", f3(&o["p05"]), f3(&o["p95"]))
-            })
-        };
+    for c in &areas.comparisons {
         let _ = writeln!(
             r,
             "| {} | {} | {}{} | {}{} |",
-            c["posture"].as_str().unwrap_or("?"),
-            c["load_n"],
-            f3(&c["tendon_area_ratio"]),
-            b("tendon_area_ratio_band"),
-            f3(&c["fingertip_area_ratio"]),
-            b("fingertip_area_ratio_band")
+            c.posture,
+            json!(c.load_n),
+            f3_of(c.tendon_area_ratio),
+            band(c.tendon_area_ratio_band.as_ref()),
+            f3_of(c.fingertip_area_ratio),
+            band(c.fingertip_area_ratio_band.as_ref())
         );
     }
     let _ = writeln!(

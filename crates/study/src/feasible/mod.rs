@@ -1,0 +1,26 @@
+//! The feasible tendon and fingertip force sets: for each model, posture and load, the
+//! equilibria of every pattern of the experiment's muscles (each at 0 or at the load), the
+//! convex hulls of the (medial, terminal) tendon forces and of the sagittal fingertip
+//! forces, their areas, and the full-loading point; with perturbed parameter sets, the
+//! 5th-50th-95th percentile bands of each.
+//!
+//! - [`experiment`]: the experiment file, checked with the key at fault named;
+//! - [`pattern`]: the activation patterns (`"1011"`);
+//! - [`run`]: the solves ([`feasible`]);
+//! - [`result`]: the records, points and the summary file `areas.json`.
+
+pub mod error;
+pub mod experiment;
+pub mod pattern;
+pub mod result;
+pub mod run;
+
+pub use error::FeasibleError;
+pub use experiment::FeasibleExperiment;
+pub use pattern::{MAX_MUSCLES, Pattern, PatternParseError};
+pub use result::{
+    ANGLE_DEFINITION, Band, Comparison, EQUILIBRIUM_RULE, FailedPattern, FeasibleResult,
+    FeasibleSummary, FullLoading, GeometryRule, Group, ModelGeometry, PerturbedSet, Point,
+    PointRow, Record, RecordBands, SetFailure,
+};
+pub use run::{FeasibleInputs, StudyModel, feasible, restrict};
