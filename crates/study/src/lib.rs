@@ -7,6 +7,8 @@
 //!   mean, spread and acceptance band, and the model's value beside it;
 //! - [`feasible`]: the feasible tendon and fingertip force sets of each model, posture and
 //!   load over every pattern of the muscles, with percentile bands over perturbed sets;
+//! - [`sensitivity`]: exact derivatives and elasticities of an equilibrium's read-outs with
+//!   respect to the model's parameters, the largest first;
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
 //! - [`progress`]: the progress callback every stage takes.
@@ -19,4 +21,5 @@
 pub mod feasible;
 pub mod files;
 pub mod progress;
+pub mod sensitivity;
 pub mod validation;

@@ -19,6 +19,7 @@ use std::time::Instant;
 use clap::Args;
 use extensor_study::feasible::{Band, FeasibleSummary};
 use extensor_study::files::read_result;
+use extensor_study::sensitivity::SensitivitySummary;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
@@ -1418,19 +1419,20 @@ fn report(
         "## Sensitivities (the largest elasticities, d ln y / d ln p)\n"
     );
     for p in &exp.sensitivity.postures {
-        let s = read(&out.join(format!("sensitivity/{}_{p}.json", exp.sensitivity.model)))?;
+        let s: SensitivitySummary =
+            read_result(&out.join(format!("sensitivity/{}_{p}.json", exp.sensitivity.model)))?;
         let _ = writeln!(
             r,
             "{} model, {p}, {} N on EDC, UI, RI, LU:\n\n| output | parameter | elasticity |\n| --- | --- | --- |",
             exp.sensitivity.model, exp.sensitivity.load_n
         );
-        for row in s["largest"].as_array().into_iter().flatten().take(8) {
+        for row in s.largest.iter().take(8) {
             let _ = writeln!(
                 r,
                 "| {} | {} | {} |",
-                row["output"].as_str().unwrap_or("?"),
-                row["parameter"].as_str().unwrap_or("?"),
-                f3(&row["elasticity"])
+                row.output,
+                row.parameter,
+                f3_of(Some(row.elasticity))
             );
         }
         let _ = writeln!(
