@@ -9,6 +9,8 @@
 //!   load over every pattern of the muscles, with percentile bands over perturbed sets;
 //! - [`sensitivity`]: exact derivatives and elasticities of an equilibrium's read-outs with
 //!   respect to the model's parameters, the largest first;
+//! - [`robustness`]: how reliably the solver finds the equilibria of random parameter sets,
+//!   in the Monte Carlo's ranges and in wider ones;
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
 //! - [`progress`]: the progress callback every stage takes.
@@ -21,5 +23,6 @@
 pub mod feasible;
 pub mod files;
 pub mod progress;
+pub mod robustness;
 pub mod sensitivity;
 pub mod validation;
