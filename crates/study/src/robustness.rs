@@ -36,14 +36,14 @@ impl RobustnessExperiment {
         if self.sets == 0 || self.sets > max {
             return Err(RobustnessError::Experiment {
                 key: "sets".into(),
-                message: format!("{}: must be between 1 and {max}", self.sets),
+                message: format!("must be between 1 and {max}, is {}", self.sets),
             });
         }
         let w = self.wide;
         if !(w.is_finite() && (w == 0.0 || w >= 1.0) && w <= 10.0) {
             return Err(RobustnessError::Experiment {
                 key: "wide".into(),
-                message: format!("{w}: must be 0 (none) or between 1 and 10"),
+                message: format!("must be 0 (none) or between 1 and 10, is {w}"),
             });
         }
         Ok(())

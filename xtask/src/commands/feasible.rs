@@ -10,7 +10,7 @@
 //! forces; and the full/trivial area ratios), with `--sets N` also set_points.parquet and the
 //! 5th-50th-95th percentile bands of every area and ratio over the sets (a set with a pattern
 //! that did not solve is left out of them and counted in `sets_left_out`; every such pattern
-//! is listed in `set_failed_patterns`; each model's sets are rebuilt on their bones when it
+//! is listed in `set_failed_patterns` with its set, model, posture, load and reason; each model's sets are rebuilt on their bones when it
 //! is a built-in model, else morphed, as `geometry` records per model); and the figures
 //! DIR/figures/feasible_tendon and feasible_fingertip.
 

@@ -7,8 +7,8 @@
 //! for a built-in model, else morphed; from the set's own drape, the rule of one
 //! equilibrium per question, then from the nominal solution carried to the set's bones),
 //! and writes DIR/robustness/ (complete or not at all):
-//! solves.parquet (one row per solve: range, set, posture, load, converged, iterations,
-//! residual, stable, start, reason), summary.json (the geometry rule; per range: sets drawn, sets
+//! solves.parquet (one row per solve: range, set, posture, load, converged (a boolean),
+//! iterations, residual, stable (`yes`/`no`/`-`), start, reason), summary.json (the geometry rule; per range: sets drawn, sets
 //! refused as impossible fingers with the reason, solves, converged, iteration percentiles,
 //! worst residual, unstable solves and those taken from the fallback, every failure with its
 //! scene file), failed/ (the scene of every failed solve,
