@@ -6,14 +6,35 @@
 //! feasible force sets. Nothing here reads files or prints, and nothing panics: bad input is a
 //! [`StatsError`] (the geometry functions that return plain values document what they do
 //! with degenerate or non-finite input).
+//!
+//! # Example
+//!
+//! A two-way ANOVA with interaction on a balanced table (two bundles x two postures, two
+//! observations per cell), printed as R's `summary(aov(y ~ a * b))` prints it:
+//!
+//! ```
+//! use extensor_stats::{format_anova_table, two_way_anova};
+//!
+//! let force_n = [1.0, 1.2, 2.0, 2.2, 1.1, 1.3, 3.0, 3.2];
+//! let bundle = ["lateral", "lateral", "medial", "medial", "lateral", "lateral", "medial", "medial"];
+//! let posture = ["extension", "extension", "extension", "extension", "flexion", "flexion", "flexion", "flexion"];
+//! let anova = two_way_anova(&force_n, &bundle, &posture, "bundle", "posture")?;
+//! let b = anova.row("bundle").expect("the bundle term");
+//! // Cell means 1.1, 2.1, 1.2, 3.1 about the grand mean 1.875: the bundle's sum of squares is
+//! // 4 x 2 x 0.725^2 = 4.205 on one degree of freedom; the residual's is 4 x 2 x 0.1^2 = 0.08.
+//! assert!((b.sum_sq - 4.205).abs() < 1e-12 && b.df == 1.0);
+//! assert!((b.f.unwrap() - 4.205 / (0.08 / 4.0)).abs() < 1e-9);
+//! println!("{}", format_anova_table(&anova));
+//! # Ok::<(), extensor_stats::StatsError>(())
+//! ```
 
-pub mod anova;
-pub mod complete;
-pub mod error;
-pub mod hull;
-pub mod percentile;
+mod anova;
+mod complete;
+mod error;
+mod hull;
+mod percentile;
 mod r_format;
-pub mod table;
+mod table;
 
 pub use anova::{AnovaRow, RESIDUAL_TERM, TwoWayAnova, two_way_anova};
 pub use complete::{CompleteCases, complete_cases};
