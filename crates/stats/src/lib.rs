@@ -28,8 +28,8 @@
 //! # Ok::<(), extensor_stats::StatsError>(())
 //! ```
 
-mod anova;
-mod complete;
+pub mod anova;
+pub mod complete;
 mod error;
 mod hull;
 mod percentile;
