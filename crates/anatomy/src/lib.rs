@@ -56,15 +56,15 @@
 
 #![warn(missing_docs)]
 
-pub mod builder;
+mod builder;
 pub mod check;
 pub mod compare;
-pub mod error;
-pub mod landmark;
-pub mod material;
+mod error;
+mod landmark;
+mod material;
 pub mod models;
 
-pub use builder::{Guide, Header, ModelBuilder, round4};
+pub use builder::{DECIMALS, Guide, Header, ModelBuilder, ROUNDING_STEP, round4};
 pub use error::AnatomyError;
 pub use landmark::{Along, Around, GroundPoint, Joint, Landmark, LandmarkError, Side, Surface};
 pub use material::{Contacts, Material, Rest, Structure};

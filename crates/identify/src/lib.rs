@@ -18,7 +18,7 @@
 //! No file I/O: callers read files and pass their text.
 
 pub mod data;
-pub mod error;
+mod error;
 pub mod experiment;
 pub mod problem;
 pub mod refine;

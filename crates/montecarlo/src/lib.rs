@@ -10,7 +10,7 @@
 //!
 //! Results are plain rows; writing them is the caller's (xtask's) job.
 
-pub mod error;
+mod error;
 pub mod experiment;
 pub mod feasible;
 pub mod geometry;
