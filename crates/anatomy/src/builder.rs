@@ -86,7 +86,7 @@ impl<'s> ModelBuilder<'s> {
                 schema: ModelFile::SCHEMA.to_string(),
                 name: header.name.to_string(),
                 description: header.description.to_string(),
-                skeleton: header.skeleton_file.to_string(),
+                skeleton: header.skeleton_file.into(),
                 kappa: header.kappa,
                 element_length: header.element_length,
                 reference_posture: header.reference_posture,

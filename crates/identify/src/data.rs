@@ -108,6 +108,10 @@ impl StrainData {
         let err = |line: u64, column: Option<&str>, msg: String| {
             IdentifyError::data(file, line, column, msg)
         };
+        // A spreadsheet may save the file with a byte-order mark, which would hide a first
+        // `# key: value` line from the metadata, and with CRLF line endings.
+        let text = extensor_model::files::text_lf(text);
+        let text = text.as_ref();
         let mut comments = Vec::new();
         let mut metadata = BTreeMap::new();
         for line in text.lines() {

@@ -3,12 +3,39 @@
 
 use crate::error::ModelError;
 
-/// The text of `path`, with an error that names it.
-pub(crate) fn read_text(path: &std::path::Path) -> Result<String, ModelError> {
-    std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+/// The byte-order mark a spreadsheet or editor may put at the start of a UTF-8 file.
+pub const BOM: char = '\u{feff}';
+
+/// `text` without a leading byte-order mark (U+FEFF), which editors and spreadsheets may
+/// write at the start of a UTF-8 file and which no reader of the project's files expects.
+pub fn strip_bom(text: &str) -> &str {
+    text.strip_prefix(BOM).unwrap_or(text)
+}
+
+/// `text` without a leading byte-order mark and with its CRLF line endings made LF, as a
+/// CSV reader needs it: the `csv` crate counts the lines of CRLF comment lines otherwise
+/// than LF ones, which would shift every line number an error or a row names.
+pub fn text_lf(text: &str) -> std::borrow::Cow<'_, str> {
+    let text = strip_bom(text);
+    if text.contains('\r') {
+        std::borrow::Cow::Owned(text.replace("\r\n", "\n"))
+    } else {
+        std::borrow::Cow::Borrowed(text)
+    }
+}
+
+/// The text of `path` without a leading byte-order mark ([`strip_bom`]), with an error that
+/// names the file. Line endings are kept as written (JSON takes `\r\n` as whitespace; a CSV
+/// reader makes them LF with [`text_lf`]).
+pub fn read_text(path: &std::path::Path) -> Result<String, ModelError> {
+    let mut text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
         path: path.display().to_string(),
         source,
-    })
+    })?;
+    if text.starts_with(BOM) {
+        text.drain(..BOM.len_utf8());
+    }
+    Ok(text)
 }
 
 /// The temporary file, in `path`'s folder (created if missing), that an atomic write of

@@ -45,7 +45,10 @@ pub struct JsonError {
 ///
 /// The text is parsed without tracking the key path, which costs a scene's read a third
 /// of its time; only when that fails is it parsed again, tracked, to say where.
+///
+/// A leading byte-order mark is skipped ([`crate::files::strip_bom`]).
 pub fn parse_json<'a, T: serde::Deserialize<'a>>(text: &'a str) -> Result<T, JsonError> {
+    let text = crate::files::strip_bom(text);
     serde_json::from_str(text).map_err(|untracked: serde_json::Error| {
         parse_json_tracked::<T>(text)
             .err()

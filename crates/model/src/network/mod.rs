@@ -11,7 +11,10 @@ pub use assemble::{Loads, assemble};
 pub use layout::{
     Layout, MAX_ELEMENTS, MAX_ELEMENTS_PER_STRING, MAX_LENGTH_MM, SpanLayout, StringLayout,
 };
-pub use model::{Model, ModelFile, ModelMuscle, ModelNode, ModelString, read_skeleton};
+pub use model::{
+    Model, ModelFile, ModelMuscle, ModelNode, ModelString, SkeletonRef, parse_skeleton,
+    read_skeleton,
+};
 pub use params::{
     BoneParams, Params, PulleyParams, StringParams, carry_positions, morph_bone, morph_point,
 };

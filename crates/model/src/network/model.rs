@@ -98,8 +98,9 @@ pub struct ModelFile {
     /// What the model is.
     #[serde(default)]
     pub description: String,
-    /// Skeleton file, relative to the model file.
-    pub skeleton: String,
+    /// The skeleton: a skeleton file's path, relative to the model file's folder, or the
+    /// skeleton itself (a self-contained model).
+    pub skeleton: SkeletonRef,
     /// Contact penalty stiffness (N/mm).
     pub kappa: f64,
     /// Default target element length (mm).
@@ -114,6 +115,50 @@ pub struct ModelFile {
     pub strings: Vec<ModelString>,
     /// Muscles.
     pub muscles: Vec<ModelMuscle>,
+}
+
+/// Where a model file's skeleton is: the `skeleton` key holds either the path of a skeleton
+/// file (`extensor-skeleton/1`), relative to the model file's folder, or the skeleton's
+/// object itself, which makes the model file self-contained.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum SkeletonRef {
+    /// A skeleton file, relative to the folder of the model file that names it.
+    Path(String),
+    /// The skeleton, inlined in the model file.
+    Inline(Box<SkeletonSpec>),
+}
+
+impl From<&str> for SkeletonRef {
+    fn from(path: &str) -> SkeletonRef {
+        SkeletonRef::Path(path.to_string())
+    }
+}
+
+/// Reads a string as [`SkeletonRef::Path`] and an object as [`SkeletonRef::Inline`], so that
+/// an error inside an inlined skeleton names its key (an untagged enum would only say that
+/// neither form matched).
+impl<'de> Deserialize<'de> for SkeletonRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<SkeletonRef, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = SkeletonRef;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a skeleton file's path, or a skeleton object (extensor-skeleton/1)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<SkeletonRef, E> {
+                Ok(SkeletonRef::Path(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<SkeletonRef, A::Error> {
+                SkeletonSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(|s| SkeletonRef::Inline(Box::new(s)))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 /// A loaded and validated model with its skeleton.
@@ -164,12 +209,42 @@ pub fn read_skeleton(path: &Path) -> Result<SkeletonSpec, ModelError> {
     Ok(skeleton)
 }
 
+/// Parses a skeleton file's text (`extensor-skeleton/1`) and validates it; `source` names
+/// it in errors.
+pub fn parse_skeleton(text: &str, source: &str) -> Result<SkeletonSpec, ModelError> {
+    let skeleton: SkeletonSpec = crate::json::parse_json_typed(text, source)?;
+    validate_skeleton(&skeleton, source)?;
+    Ok(skeleton)
+}
+
 impl Model {
-    /// Reads a model file and the skeleton it names, and validates both.
+    /// Reads a model file and its skeleton (the file its `skeleton` key names, relative to
+    /// the model file's folder, or the skeleton inlined there), and validates both. A
+    /// skeleton file that cannot be read is an error naming the model file, the key
+    /// `skeleton` and the path it resolves to.
     pub fn load(path: &Path) -> Result<Model, ModelError> {
         let file: ModelFile = read_json(path)?;
-        let skeleton_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&file.skeleton);
-        let skeleton = read_skeleton(&skeleton_path)?;
+        let skeleton = match &file.skeleton {
+            SkeletonRef::Path(p) => {
+                let resolved: PathBuf = path.parent().unwrap_or(Path::new(".")).join(p);
+                if let Err(e) = std::fs::metadata(&resolved) {
+                    return Err(ModelError::invalid(
+                        path.display().to_string(),
+                        "key `skeleton`",
+                        format!(
+                            "{p:?} (relative to the model file's folder) is {}, which cannot \
+                             be read: {e}",
+                            resolved.display()
+                        ),
+                    ));
+                }
+                read_skeleton(&resolved)?
+            }
+            SkeletonRef::Inline(s) => {
+                validate_skeleton(s, &format!("{} (its `skeleton`)", path.display()))?;
+                (**s).clone()
+            }
+        };
         let mut model = Model {
             file,
             skeleton,
@@ -179,6 +254,36 @@ impl Model {
         model.validate()?;
         model.layout = Layout::of(&model)?;
         Ok(model)
+    }
+
+    /// Parses a model file's text whose skeleton is given (a built-in model, carried in
+    /// memory with its skeleton), and validates both; `source` names it in errors and in
+    /// [`Model::source`].
+    pub fn from_text(
+        text: &str,
+        skeleton: SkeletonSpec,
+        source: &str,
+    ) -> Result<Model, ModelError> {
+        let file: ModelFile = crate::json::parse_json_typed(text, source)?;
+        validate_skeleton(&skeleton, &format!("{source} (its skeleton)"))?;
+        let mut model = Model {
+            file,
+            skeleton,
+            source: source.to_string(),
+            layout: Layout::default(),
+        };
+        model.validate()?;
+        model.layout = Layout::of(&model)?;
+        Ok(model)
+    }
+
+    /// The model file with its skeleton inlined: a self-contained model file, which loads
+    /// into the same model wherever it is saved.
+    pub fn self_contained(&self) -> ModelFile {
+        ModelFile {
+            skeleton: SkeletonRef::Inline(Box::new(self.skeleton.clone())),
+            ..self.file.clone()
+        }
     }
 
     /// Builds a model from in-memory parts, and validates it.

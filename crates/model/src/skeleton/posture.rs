@@ -93,6 +93,11 @@ impl PostureFile {
         Ok(f)
     }
 
+    /// Parses a posture file's text; `source` names it in errors.
+    pub fn parse(text: &str, source: &str) -> Result<PostureFile, crate::ModelError> {
+        crate::json::parse_json_typed(text, source)
+    }
+
     /// A posture by name, or parsed from `MCP,PIP,DIP[,ABD]`.
     pub fn resolve(&self, text: &str) -> Result<Posture, String> {
         if let Some(p) = self.postures.get(text) {
