@@ -35,6 +35,16 @@ impl InputFile {
             sha256: sha256_hex(&bytes),
         })
     }
+
+    /// Records a file the binary carries (a built-in model, its skeleton, the postures):
+    /// its repository path `path` and the SHA-256 of `text`, the bytes it was built with.
+    pub fn of_text(role: &str, path: &str, text: &str) -> InputFile {
+        InputFile {
+            role: role.to_string(),
+            path: path.to_string(),
+            sha256: sha256_hex(text.as_bytes()),
+        }
+    }
 }
 
 /// SHA-256 of `bytes`, as lowercase hex.
@@ -55,24 +65,14 @@ impl Provenance {
     }
 }
 
-/// `git rev-parse HEAD` of the repository, `-dirty` appended when tracked files changed;
-/// `unknown` outside a git checkout.
+/// The revision of the code the binary was built from: `git rev-parse HEAD` of the checkout
+/// it was built in, `-dirty` appended when a tracked file differed from it, `unknown` when
+/// it was not built in a git checkout. It is recorded when the binary is built
+/// (xtask/build.rs), not read from the working directory when it runs: a result made
+/// anywhere names the code that made it, and never the revision of some other checkout it
+/// happens to run in.
 pub fn revision() -> String {
-    let root = crate::paths::root();
-    let git = |args: &[&str]| {
-        std::process::Command::new("git")
-            .args(args)
-            .current_dir(&root)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-    };
-    let mut rev = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
-    if git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty()) {
-        rev.push_str("-dirty");
-    }
-    rev
+    env!("XTASK_GIT_REVISION").to_string()
 }
 
 /// Writes a run's JSON summary (which carries its [`Provenance`]) pretty-printed with a final

@@ -600,6 +600,12 @@ fn one_and_two_threads_write_the_same_results() {
     small["swarm"]["particles"] = 4.into();
     small["swarm"]["iterations"] = 1.into();
     small["refine"]["max_iterations"] = 2.into();
+    // The copy is read away from its data: name the data by its full path.
+    small["data"] = root()
+        .join("data/strains/synthetic.csv")
+        .display()
+        .to_string()
+        .into();
     let exp = dir.join("identify.json");
     write(&exp, &serde_json::to_string(&small).unwrap());
     let mut outs = Vec::new();
@@ -1194,6 +1200,12 @@ fn a_parameter_held_at_its_bound_is_flagged() {
         .find(|p| p["kind"] == "pulley_radius")
         .expect("the CI experiment frees pulley b's radius");
     pulley["bounds"] = serde_json::json!([1.0, 2.2]);
+    // The copy is read away from its data: name the data by its full path.
+    exp["data"] = root()
+        .join("data/strains/synthetic.csv")
+        .display()
+        .to_string()
+        .into();
     let path = dir.join("identify.json");
     write(&path, &serde_json::to_string(&exp).unwrap());
     let out = dir.join("out");

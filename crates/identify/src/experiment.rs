@@ -164,12 +164,14 @@ pub struct IdentifyExperiment {
     /// What it is for.
     #[serde(default)]
     pub description: String,
-    /// The model (name under data/models or path).
+    /// The model: a built-in name (`full`, ...) or a path relative to this experiment
+    /// file's folder.
     pub model: String,
-    /// A parameter file applied to the model before the free parameters (optional).
+    /// A parameter file applied to the model before the free parameters (optional; a path
+    /// relative to this experiment file's folder, or absolute).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub params: Option<String>,
-    /// The strain data file (path relative to the repository root, or absolute).
+    /// The strain data file (a path relative to this experiment file's folder, or absolute).
     pub data: String,
     /// The swarm's seed.
     pub seed: u64,

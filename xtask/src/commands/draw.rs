@@ -431,7 +431,7 @@ pub fn run(a: DrawArgs) -> CmdResult {
     let dir = a
         .out
         .clone()
-        .unwrap_or_else(|| paths::root().join("results/draw"));
+        .unwrap_or_else(|| paths::default_file("results/draw"));
     let stem = match &a.name {
         Some(n) => file_tag(n),
         None => format!("{}_{}", file_tag(&model_name), file_tag(&a.network.posture)),

@@ -407,9 +407,9 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     // How each model's perturbed sets follow their bones (rebuilt for a built-in model).
     let mut geometries = Vec::new();
     for m in &exp.models {
-        let path = paths::model(m);
-        files.push(InputFile::of("model", &path)?);
-        let model = Model::load(&path)?;
+        let path = paths::model_in(&exp_path, "models", m)?;
+        files.push(path.input("model")?);
+        let model = path.load()?;
         exp.check_model(&exp_path, m, &model)?;
         geometries.push(super::montecarlo::geometry_of(&model));
         // Only the experiment's muscles pull: the rest of the network is left out
@@ -447,7 +447,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
                 "model {:?} ({}), {} {} N, pattern {}: the fingertip force is not finite \
                  (does the model's scene have a fingertip and joints?)",
                 r.model,
-                paths::model(&r.model).display(),
+                paths::model_in(&exp_path, "models", &r.model)?.display(),
                 r.posture,
                 r.load_n,
                 p.pattern
@@ -460,7 +460,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     // The perturbed sets, for percentile bands.
     let mut set_records: Vec<(usize, Vec<Record>)> = Vec::new();
     if let Some(n) = a.sets {
-        let mc_path = paths::in_repo(&exp.montecarlo);
+        let mc_path = paths::named_in(&exp_path, "montecarlo", &exp.montecarlo)?;
         files.push(InputFile::of("montecarlo experiment", &mc_path)?);
         let mut mc = MonteCarloExperiment::parse(
             &paths::read_text(&mc_path)?,

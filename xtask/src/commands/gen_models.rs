@@ -34,7 +34,10 @@ struct Built {
 /// Builds every model on the repository's skeleton and checks each as a model file would
 /// be checked on loading: a model that fails is an error, and nothing is written.
 fn build_all(dir: &std::path::Path) -> Result<Vec<Built>, Box<dyn std::error::Error>> {
-    let skeleton_path = paths::root().join("data/skeleton/middle_finger.json");
+    let skeleton_path = paths::beside(
+        &dir.join("model.json"),
+        extensor_anatomy::models::SKELETON_FILE,
+    );
     let skeleton = read_skeleton(&skeleton_path)?;
     let mut out = Vec::new();
     for name in extensor_anatomy::models::NAMES {
@@ -86,7 +89,7 @@ pub fn run(a: GenModelsArgs) -> CmdResult {
     let dir = a
         .dir
         .clone()
-        .unwrap_or_else(|| paths::root().join("data/models"));
+        .unwrap_or_else(|| paths::default_file("data/models"));
     let built = build_all(&dir)?;
     let committed: Vec<Option<String>> = built
         .iter()

@@ -113,12 +113,14 @@ pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
     if a.no_refine {
         experiment.refine.enabled = false;
     }
-    let model_path = paths::model(&experiment.model);
-    let model = Model::load(&model_path)?;
+    let model_path = paths::model_in(&exp_path, "model", &experiment.model)?;
+    let model = model_path.load()?;
     let params_path = a
         .params
         .clone()
-        .or_else(|| experiment.params.as_deref().map(paths::in_repo));
+        .map(Ok)
+        .or_else(|| (experiment.params.as_deref()).map(|p| paths::named_in(&exp_path, "params", p)))
+        .transpose()?;
     let base = match &params_path {
         Some(p) => Params::read(p)?,
         None => Params::none(),
@@ -133,7 +135,8 @@ pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
     let data_path = a
         .data
         .clone()
-        .unwrap_or_else(|| paths::in_repo(&experiment.data));
+        .map(Ok)
+        .unwrap_or_else(|| paths::named_in(&exp_path, "data", &experiment.data))?;
     let muscles: Vec<&str> = model.file.muscles.iter().map(|m| m.name.as_str()).collect();
     let mut structures: Vec<&str> = model
         .file
@@ -151,7 +154,7 @@ pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
     )?;
     let mut files = vec![
         InputFile::of("experiment", &exp_path)?,
-        InputFile::of("model", &model_path)?,
+        model_path.input("model")?,
         InputFile::of("data", &data_path)?,
     ];
     if let Some(p) = &params_path {

@@ -14,7 +14,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use extensor_model::SolverOptions;
-use extensor_model::network::{Model, Params};
+use extensor_model::network::Params;
 use extensor_model::scene::Scene;
 use extensor_montecarlo::{
     BundleMean, CaseFailure, CaseStats, FiberForce, MonteCarloExperiment, Perturbed, Quantity,
@@ -150,7 +150,7 @@ pub fn run(a: MergeArgs) -> CmdResult {
     let exp: MonteCarloExperiment = serde_json::from_value(first["experiment"].clone())?;
     let base: Params = serde_json::from_value(first["base_params"].clone())?;
     let model_path = paths::model(&exp.model);
-    let model = Model::load(&model_path)?;
+    let model = model_path.load()?;
     let files: Vec<InputFile> = serde_json::from_value(first["inputs"].clone())?;
     // The merge solves the nominal model again: the files it reads for that (the model, its
     // skeleton, the postures) must be those the shards read.

@@ -115,34 +115,17 @@ pub fn experiment(
     Ok((exp, path))
 }
 
-/// The files a study of the model at `model_path` (loaded as `model`) reads besides its
-/// experiment and parameters: the model, the skeleton it names and data/postures.json.
+/// The files a study of the model `model_path` (loaded as `model`) reads besides its
+/// experiment and parameters: the model, the skeleton it names (none when inlined) and the
+/// postures.
 pub fn model_inputs(
-    model_path: &Path,
+    model_path: &paths::ModelRef,
     model: &Model,
 ) -> Result<Vec<InputFile>, Box<dyn std::error::Error>> {
-    // `..` resolved lexically, so that the record names data/skeleton/..., not
-    // data/models/../skeleton/...
-    let mut skeleton = PathBuf::new();
-    for c in model_path
-        .parent()
-        .unwrap_or(Path::new("."))
-        .join(&model.file.skeleton)
-        .components()
-    {
-        match c {
-            std::path::Component::ParentDir if skeleton.file_name().is_some() => {
-                skeleton.pop();
-            }
-            std::path::Component::CurDir => {}
-            c => skeleton.push(c),
-        }
-    }
-    Ok(vec![
-        InputFile::of("model", model_path)?,
-        InputFile::of("skeleton", &skeleton)?,
-        InputFile::of("postures", &paths::postures())?,
-    ])
+    let mut files = vec![model_path.input("model")?];
+    files.extend(model_path.skeleton_input(model)?);
+    files.push(paths::postures_input());
+    Ok(files)
 }
 
 /// How the perturbed sets of `model` (as loaded from its file) follow their bones, and
@@ -221,8 +204,8 @@ pub fn geometry_of(model: &Model) -> (Geometry, String) {
 /// Prepares the study (nominal solves included) of `a`.
 pub fn study(a: &MonteCarloArgs) -> Result<(Study, Vec<InputFile>), Box<dyn std::error::Error>> {
     let (exp, exp_path) = experiment(a)?;
-    let model_path = paths::model(&exp.model);
-    let model = Model::load(&model_path)?;
+    let model_path = paths::model_in(&exp_path, "model", &exp.model)?;
+    let model = model_path.load()?;
     let mut files = vec![InputFile::of("experiment", &exp_path)?];
     files.extend(model_inputs(&model_path, &model)?);
     let base = match &a.params {

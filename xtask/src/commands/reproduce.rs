@@ -106,7 +106,8 @@ struct DrawSpec {
 struct ValidationSpec {
     /// Models (names or paths), each with the identified parameters.
     models: Vec<String>,
-    /// The folder of experiment files (relative to the repository root, or absolute).
+    /// The folder of experiment files (relative to the study's experiment file's folder, or
+    /// absolute).
     experiments: String,
 }
 
@@ -114,7 +115,7 @@ impl Default for ValidationSpec {
     fn default() -> Self {
         ValidationSpec {
             models: vec!["full".into(), "trivial".into()],
-            experiments: "experiments/validation".into(),
+            experiments: "validation".into(),
         }
     }
 }
@@ -140,11 +141,14 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/paper.json"));
     let exp: PaperExperiment = paths::read_experiment(&exp_path, |e: &PaperExperiment| &e.schema)?;
-    let out = a.out.clone().unwrap_or_else(|| paths::in_repo(&exp.out));
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| paths::beside(&exp_path, &exp.out));
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let identify_exp = paths::in_repo(&exp.identify);
-    let mc_exp = paths::in_repo(&exp.montecarlo);
-    let feasible_exp = paths::in_repo(&exp.feasible);
+    let identify_exp = paths::named_in(&exp_path, "identify", &exp.identify)?;
+    let mc_exp = paths::named_in(&exp_path, "montecarlo", &exp.montecarlo)?;
+    let feasible_exp = paths::named_in(&exp_path, "feasible", &exp.feasible)?;
     let params_path = out.join("identified_params.json");
     let rev = revision();
     let mut records: Vec<StageRecord> = Vec::new();
@@ -355,13 +359,17 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     })?);
 
     // 7. The models against the cadaver experiments, with the identified parameters.
-    let val_dir = paths::in_repo(&exp.validation.experiments);
+    let val_dir = paths::named_in(
+        &exp_path,
+        "validation.experiments",
+        &exp.validation.experiments,
+    )?;
     let mut val_files = vec![InputFile::of("params", &params_path)?];
     for f in super::validate::experiment_files(&val_dir)? {
         val_files.push(InputFile::of("experiment", &f)?);
     }
     for m in &exp.validation.models {
-        val_files.push(InputFile::of("model", &paths::model(m))?);
+        val_files.push(paths::model_in(&exp_path, "validation.models", m)?.input("model")?);
     }
     let val_hash = hash_inputs(&val_files, &[&serde_json::to_string(&exp.validation)?])?;
     records.push(runner.stage(
@@ -414,7 +422,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
             &[
                 InputFile::of("experiment", &variant_exp)?,
                 InputFile::of("params", &params_path)?,
-                InputFile::of("model", &paths::model(name))?,
+                paths::model_in(&exp_path, "variants", name)?.input("model")?,
             ],
             &[&id_hash],
         )?;
@@ -468,7 +476,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         start.elapsed().as_secs_f64(),
         out.join("report.md").display()
     );
-    let golden_path = paths::in_repo(&exp.golden);
+    let golden_path = paths::beside(&exp_path, &exp.golden);
     if a.update_golden {
         let mut g = golden.clone();
         let changes =
@@ -489,9 +497,9 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         }
         g["how_made"] = json!(format!(
             "cargo xtask reproduce-paper --experiment {} --update-golden, at revision {rev}",
-            exp.golden
-                .replace("results/golden/", "")
-                .replace(".json", "")
+            golden_path
+                .file_stem()
+                .map_or(String::new(), |s| s.to_string_lossy().into_owned())
         ));
         write_summary(&golden_path, &g)?;
         eprintln!("wrote {}", golden_path.display());

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use extensor_model::network::{Loads, Model, Params, assemble};
-use extensor_model::skeleton::{Posture, PostureFile};
+use extensor_model::skeleton::Posture;
 
 use super::CmdResult;
 use crate::paths;
@@ -95,7 +95,7 @@ pub fn resolve_posture(text: &str) -> Result<Posture, Box<dyn std::error::Error>
     if text.contains(',') {
         return Ok(Posture::parse_angles(text)?);
     }
-    Ok(PostureFile::read(&paths::postures())?.resolve(text)?)
+    Ok(paths::postures()?.resolve(text)?)
 }
 
 /// Loads a model and applies a parameter file.
@@ -113,7 +113,7 @@ pub fn load_model_scaled(
     params: Option<&PathBuf>,
     element_scale: f64,
 ) -> Result<Model, Box<dyn std::error::Error>> {
-    let mut model = Model::load(&paths::model(name))?;
+    let mut model = paths::model(name).load()?;
     if element_scale != 1.0 {
         model = model
             .with_element_lengths_scaled(element_scale)

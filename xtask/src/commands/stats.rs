@@ -347,7 +347,7 @@ fn read_columns(
         }
         return Ok((y, t.strings(fa)?, t.strings(fb)?));
     }
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    let text = extensor_model::files::text_lf(&crate::paths::read_text(path)?).into_owned();
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))

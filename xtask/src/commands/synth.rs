@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::Args;
 use extensor_identify::synth::{Protocol, synthesize};
 use extensor_model::SolverOptions;
-use extensor_model::network::{Model, Params};
+use extensor_model::network::Params;
 use serde::Deserialize;
 
 use super::CmdResult;
@@ -66,8 +66,11 @@ pub fn run(a: SynthArgs) -> CmdResult {
     let truth_path = a
         .truth
         .clone()
-        .unwrap_or_else(|| paths::in_repo(&exp.truth));
-    let out = a.out.clone().unwrap_or_else(|| paths::in_repo(&exp.out));
+        .unwrap_or_else(|| paths::beside(&exp_path, &exp.truth));
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| paths::beside(&exp_path, &exp.out));
     let seed = a.seed.unwrap_or(exp.seed);
     let noise = a.noise.unwrap_or(exp.noise_sd);
     if !(noise.is_finite() && (0.0..0.5).contains(&noise)) {
@@ -75,8 +78,8 @@ pub fn run(a: SynthArgs) -> CmdResult {
             format!("--noise {noise}: must be a standard deviation of strain in [0, 0.5)").into(),
         );
     }
-    let model_path = paths::model(&exp.model);
-    let model = Model::load(&model_path)?;
+    let model_path = paths::model_in(&exp_path, "model", &exp.model)?;
+    let model = model_path.load()?;
     let truth = Params::read(&truth_path)?.apply(&model, &truth_path.display().to_string())?;
     let mut postures = Vec::new();
     for p in &exp.postures {
@@ -101,7 +104,7 @@ pub fn run(a: SynthArgs) -> CmdResult {
         format!(
             "model: data/models/{}.json (sha256 {})",
             exp.model,
-            InputFile::of("model", &model_path)?.sha256
+            model_path.input("model")?.sha256
         ),
         format!("truth: {} (sha256 {})", exp.truth, truth_file.sha256),
         "protocol: experiments/synthetic_strains.json".to_string(),

@@ -23,7 +23,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use extensor_model::network::{Model, Params};
+use extensor_model::network::Params;
 use extensor_study::validation::{
     Experiment, ModelValidation, Row, RunOptions, validate, with_params,
 };
@@ -205,8 +205,8 @@ pub fn execute(a: &ValidateArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     let mut models = Vec::new();
     for name in &a.model {
         let path = paths::model(name);
-        inputs.push(InputFile::of("model", &path)?);
-        let model = Model::load(&path)?;
+        inputs.push(path.input("model")?);
+        let model = path.load()?;
         let model = match (&params, &a.params) {
             (Some(p), Some(file)) => with_params(&model, p, &file.display().to_string())?,
             _ => model,
