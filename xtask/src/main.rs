@@ -55,6 +55,8 @@ enum Command {
     Validate(commands::validate::ValidateArgs),
     /// Rerun the study end to end.
     ReproducePaper(commands::reproduce::ReproduceArgs),
+    /// Write a model with its skeleton inlined: a self-contained model file to share.
+    ExportModel(commands::export::ExportModelArgs),
     /// Write data/models/{full,trivial,demo}.json from the anatomy builder (or --check them).
     GenModels(commands::gen_models::GenModelsArgs),
     /// Solve the anatomical models in the study's postures and loads and print what to check.
@@ -97,6 +99,7 @@ fn main() -> ExitCode {
         Command::Robustness(a) => commands::robustness::run(a),
         Command::Validate(a) => commands::validate::run(a),
         Command::ReproducePaper(a) => commands::reproduce::run(a),
+        Command::ExportModel(a) => commands::export::run(a),
         Command::GenModels(a) => commands::gen_models::run(a),
         Command::CheckModels(a) => commands::check_models::run(a),
     };

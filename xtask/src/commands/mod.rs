@@ -2,6 +2,7 @@
 
 pub mod check_models;
 pub mod draw;
+pub mod export;
 pub mod feasible;
 pub mod gen_models;
 pub mod identify;
