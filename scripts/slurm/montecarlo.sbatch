@@ -14,7 +14,7 @@
 #               Set it when resubmitting only some tasks (`SHARDS=100 sbatch --array=7,42 ...`):
 #               the array's size is then not the split.
 #   OUT         output folder, on a file system every node sees (default $REPO/results/slurm-$SETS)
-#   EXPERIMENT  experiment file (default: the binary's experiments/montecarlo.json)
+#   EXPERIMENT  experiment file (default: $REPO/experiments/montecarlo.json)
 #   PARAMS      base parameters (default: the model as shipped)
 #   SEED        seed (default: the experiment's)
 #
@@ -67,7 +67,7 @@ fi
 export RAYON_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}
 
 args=(montecarlo --sets "$SETS" --shard "$task/$SHARDS" --out "$OUT" --allow-failures)
-if [ -n "${EXPERIMENT:-}" ]; then args+=(--experiment "$EXPERIMENT"); fi
+args+=(--experiment "${EXPERIMENT:-$REPO/experiments/montecarlo.json}")
 if [ -n "${PARAMS:-}" ]; then args+=(--params "$PARAMS"); fi
 if [ -n "${SEED:-}" ]; then args+=(--seed "$SEED"); fi
 
