@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use extensor_anatomy::compare::{Json, first_difference};
-use extensor_model::network::{Model, ModelFile, read_skeleton};
+use extensor_model::network::{Model, ModelFile};
 
 use super::CmdResult;
 use crate::paths;
@@ -34,20 +34,17 @@ struct Built {
 /// Builds every model on the repository's skeleton and checks each as a model file would
 /// be checked on loading: a model that fails is an error, and nothing is written.
 fn build_all(dir: &std::path::Path) -> Result<Vec<Built>, Box<dyn std::error::Error>> {
-    let skeleton_path = paths::beside(
-        &dir.join("model.json"),
-        extensor_anatomy::models::SKELETON_FILE,
-    );
-    let skeleton = read_skeleton(&skeleton_path)?;
+    // The repository's skeleton, as the binary carries it (paths: built-in data).
+    let skeleton = paths::skeleton()?;
     let mut out = Vec::new();
     for name in extensor_anatomy::models::NAMES {
         let file: ModelFile = extensor_anatomy::models::build(name, &skeleton)
             .expect("one of the names it builds")
-            .map_err(|e| format!("on {}: {e}", paths::shown(&skeleton_path)))?;
+            .map_err(|e| format!("on {}: {e}", paths::SKELETON_PATH))?;
         Model::from_parts(file.clone(), skeleton.clone()).map_err(|e| {
             format!(
                 "the builder's model {name} on {} does not pass the model checks: {e}",
-                paths::shown(&skeleton_path)
+                paths::SKELETON_PATH
             )
         })?;
         out.push(Built {
