@@ -205,3 +205,41 @@ fn a_default_experiment_is_looked_for_in_the_working_directory() {
     assert!(err.contains("experiments/identify.json"), "{err}");
     assert!(err.contains("working directory"), "{err}");
 }
+
+#[test]
+fn anova_reads_a_spreadsheet_saved_csv_as_the_plain_one() {
+    let d = temp_dir("anova");
+    // A 2 x 2 design with two replicates of each cell, the first line a comment.
+    let plain = "# made by hand\na,b,y\n1,x,1.0\n1,x,1.5\n1,z,2.0\n1,z,2.75\n\
+                 2,x,3.0\n2,x,3.25\n2,z,5.0\n2,z,4.5\n";
+    let mut outputs = Vec::new();
+    for (folder, text) in [
+        ("plain", plain.to_string()),
+        (
+            "spreadsheet",
+            format!("\u{feff}{}", plain.replace('\n', "\r\n")),
+        ),
+    ] {
+        let f = d.join(folder);
+        std::fs::create_dir_all(&f).unwrap();
+        std::fs::write(f.join("y.csv"), text).unwrap();
+        let o = run_in(
+            &f,
+            &[
+                "anova",
+                "--input",
+                "y.csv",
+                "--response",
+                "y",
+                "--factors",
+                "a,b",
+            ],
+        );
+        assert_ok(&o);
+        outputs.push(o.stdout);
+    }
+    assert_eq!(
+        String::from_utf8_lossy(&outputs[0]),
+        String::from_utf8_lossy(&outputs[1])
+    );
+}
