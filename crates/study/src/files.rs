@@ -84,13 +84,12 @@ pub trait ResultFile: Serialize + DeserializeOwned {
 /// The text of `path` with a leading byte-order mark removed (spreadsheets save one), with
 /// an error that names the file.
 pub fn read_text(path: &Path) -> Result<String, FileError> {
-    let text = std::fs::read_to_string(path).map_err(|source| FileError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
-    Ok(match text.strip_prefix('\u{feff}') {
-        Some(rest) => rest.to_string(),
-        None => text,
+    extensor_model::files::read_text(path).map_err(|e| match e {
+        extensor_model::ModelError::Io { path, source } => FileError::Io { path, source },
+        other => FileError::Io {
+            path: path.display().to_string(),
+            source: std::io::Error::other(other.to_string()),
+        },
     })
 }
 

@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use clap::Args;
 use extensor_model::SolverOptions;
-use extensor_model::network::{Model, Params};
+use extensor_model::network::Params;
 use extensor_montecarlo::MonteCarloExperiment;
 use extensor_study::feasible::{
     FeasibleExperiment, FeasibleInputs, FeasibleResult, Group, ModelGeometry, PointRow, StudyModel,
@@ -125,9 +125,9 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
     // How each model's perturbed sets follow their bones (rebuilt for a built-in model).
     let mut geometry = BTreeMap::new();
     for m in &exp.models {
-        let path = paths::model(m);
-        files.push(InputFile::of("model", &path)?);
-        let model = Model::load(&path)?;
+        let path = paths::model_in(&exp_path, "models", m)?;
+        files.push(path.input("model")?);
+        let model = path.load()?;
         exp.check_model(&exp_path.display().to_string(), m, &model)?;
         let (g, why) = super::montecarlo::geometry_of(&model);
         geometry.insert(
@@ -145,7 +145,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
     }
     let montecarlo = match a.sets {
         Some(n) => {
-            let mc_path = paths::in_repo(&exp.montecarlo);
+            let mc_path = paths::named_in(&exp_path, "montecarlo", &exp.montecarlo)?;
             files.push(InputFile::of("montecarlo experiment", &mc_path)?);
             let mut mc = MonteCarloExperiment::parse(
                 &paths::read_text(&mc_path)?,
