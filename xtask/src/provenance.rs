@@ -2,11 +2,12 @@
 
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 /// Provenance of a result: the code revision and the command that made it.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Provenance {
     /// `git rev-parse HEAD` of the working tree, with `-dirty` if it has changes.
     pub git_revision: String,
@@ -15,7 +16,8 @@ pub struct Provenance {
 }
 
 /// An input file a result was made from.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct InputFile {
     /// Its role: `experiment`, `data`, `model`, `params`, ...
     pub role: String,

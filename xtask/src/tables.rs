@@ -163,3 +163,78 @@ pub fn write_frame(df: &mut DataFrame, path: &Path) -> Result<(), Box<dyn std::e
     }
     result.map_err(|e| format!("{}: {e}", path.display()).into())
 }
+
+/// A Monte Carlo run's bundle means (`bundle_means.parquet`) as rows.
+pub fn read_bundle_means(
+    path: &Path,
+) -> Result<Vec<extensor_montecarlo::BundleMean>, Box<dyn std::error::Error>> {
+    let t = ReadTable::read(path)?;
+    let set_id = t.f64s("set_id")?;
+    let posture = t.strings("posture")?;
+    let load_n = t.f64s("load_n")?;
+    let bundle = t.strings("bundle")?;
+    let force = t.f64s("mean_force_n")?;
+    Ok((0..t.height())
+        .map(|i| extensor_montecarlo::BundleMean {
+            set_id: set_id[i] as usize,
+            posture: posture[i].clone(),
+            load_n: load_n[i],
+            bundle: bundle[i].clone(),
+            mean_force_n: force[i],
+        })
+        .collect())
+}
+
+/// A Monte Carlo run's fibre forces (`fiber_forces.parquet`) as rows.
+pub fn read_fiber_forces(
+    path: &Path,
+) -> Result<Vec<extensor_montecarlo::FiberForce>, Box<dyn std::error::Error>> {
+    let t = ReadTable::read(path)?;
+    let set_id = t.f64s("set_id")?;
+    let posture = t.strings("posture")?;
+    let load_n = t.f64s("load_n")?;
+    let structure = t.strings("structure")?;
+    let fiber = t.f64s("fiber")?;
+    let force = t.f64s("force_n")?;
+    Ok((0..t.height())
+        .map(|i| extensor_montecarlo::FiberForce {
+            set_id: set_id[i] as usize,
+            posture: posture[i].clone(),
+            load_n: load_n[i],
+            structure: structure[i].clone(),
+            fiber: fiber[i] as u32,
+            force_n: force[i],
+        })
+        .collect())
+}
+
+/// Writes the fibres' percentiles (`fiber_percentiles.parquet`).
+pub fn write_fiber_percentiles(
+    rows: &[extensor_study::stats::FiberPercentiles],
+    path: &Path,
+) -> Result<(), Box<dyn std::error::Error>> {
+    Table::of(rows)
+        .str("posture", |r| r.posture.clone())
+        .f64("load_n", |r| r.load_n)
+        .str("structure", |r| r.structure.clone())
+        .u64("fiber", |r| u64::from(r.fiber))
+        .f64("p05_n", |r| r.p05_n)
+        .f64("median_n", |r| r.median_n)
+        .f64("p95_n", |r| r.p95_n)
+        .write_parquet(path)
+}
+
+/// Writes the bundles' percentiles (`bundle_percentiles.parquet`).
+pub fn write_bundle_percentiles(
+    rows: &[extensor_study::stats::BundlePercentiles],
+    path: &Path,
+) -> Result<(), Box<dyn std::error::Error>> {
+    Table::of(rows)
+        .str("posture", |r| r.posture.clone())
+        .f64("load_n", |r| r.load_n)
+        .str("bundle", |r| r.bundle.clone())
+        .f64("p05_n", |r| r.p05_n)
+        .f64("median_n", |r| r.median_n)
+        .f64("p95_n", |r| r.p95_n)
+        .write_parquet(path)
+}

@@ -7,7 +7,9 @@
 //!   mean, spread and acceptance band, and the model's value beside it;
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
-//! - [`progress`]: the progress callback every stage takes.
+//! - [`progress`]: the progress callback every stage takes;
+//! - [`stats`]: per load, the two-way ANOVA of a Monte Carlo run's bundle means (bundle x
+//!   posture) and every fibre's and bundle's force percentiles over the sets.
 //!
 //! Units are the model crate's: mm, N, MPa, N·mm, degrees in files; flexion and flexing
 //! torques positive (see `extensor_model`'s crate docs for the frames).
@@ -16,4 +18,5 @@
 
 pub mod files;
 pub mod progress;
+pub mod stats;
 pub mod validation;

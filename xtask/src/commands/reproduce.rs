@@ -249,7 +249,10 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         &[out.join("stats/anova.json")],
         || {
             let o = super::stats::execute(&out)?;
-            Ok((0, format!("two-way ANOVA per load; {}", f_values(&o))))
+            Ok((
+                0,
+                format!("two-way ANOVA per load; {}", o.stats.f_summary()),
+            ))
         },
     )?);
 
@@ -445,7 +448,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
                 let st = super::stats::execute(&dir)?;
                 Ok((
                     o.solves,
-                    format!("{name}: Monte Carlo and ANOVA; {}", f_values(&st)),
+                    format!("{name}: Monte Carlo and ANOVA; {}", st.stats.f_summary()),
                 ))
             },
         )?);
@@ -959,24 +962,6 @@ fn sig(v: &Value, open: &str) -> String {
         None if v.is_null() => open.to_string(),
         None => "-".into(),
     }
-}
-
-/// The stats stage's summary line: each load's F of the bundle, the posture and their
-/// interaction.
-fn f_values(o: &super::stats::Outcome) -> String {
-    o.anovas
-        .iter()
-        .map(|l| {
-            format!(
-                "{} N: F(bundle) {:.1}, F(posture) {:.1}, F(interaction) {:.1}",
-                l.load_n,
-                l.anova.rows[0].f.unwrap_or(f64::NAN),
-                l.anova.rows[1].f.unwrap_or(f64::NAN),
-                l.anova.rows[2].f.unwrap_or(f64::NAN)
-            )
-        })
-        .collect::<Vec<_>>()
-        .join("; ")
 }
 
 /// The report's section on the variants: each term's F and p of the study's ANOVA beside

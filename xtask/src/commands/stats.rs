@@ -10,20 +10,26 @@
 //! and R's defaults) and bundle_percentiles.parquet (the same for the bundles' means); and
 //! the figure DIR/figures/fiber_forces.
 
-use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use extensor_stats::{TwoWayAnova, complete_cases, format_anova_table, percentiles, two_way_anova};
-use serde_json::json;
+use extensor_montecarlo::BundleMean;
+use extensor_stats::{format_anova_table, two_way_anova};
+use extensor_study::files::{self, ResultFile};
+use extensor_study::stats::{
+    DroppedSets, PERCENTILE_DEFINITION, RESPONSE, Source, Statistics, Term, TermRow,
+};
+use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
 use crate::figures;
-use crate::provenance::{Provenance, write_summary};
+use crate::provenance::Provenance;
 use crate::stage::StageDir;
-use crate::tables::{ReadTable, Table};
+use crate::tables::{
+    ReadTable, read_bundle_means, read_fiber_forces, write_bundle_percentiles,
+    write_fiber_percentiles,
+};
 
 /// Arguments of `cargo xtask stats`.
 #[derive(Args, Clone)]
@@ -45,26 +51,86 @@ pub struct AnovaArgs {
     /// The two factor columns, A,B (numbers or text).
     #[arg(long)]
     pub factors: String,
-    /// Also write the table as JSON rows {term, df, sum_sq, mean_sq, f, p}.
+    /// Also write the table as JSON (`extensor-anova-table/1`: the input, response, factors
+    /// and rows {term, df, sum_sq, mean_sq, f, p}).
     #[arg(long)]
     pub json: Option<PathBuf>,
 }
 
-/// The quantiles reported.
-pub const QUANTILES: [f64; 3] = [0.05, 0.5, 0.95];
+/// DIR/stats/anova.json: every load's ANOVA rows and the sets each left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnovaFile {
+    /// `extensor-anova/1`.
+    pub schema: String,
+    /// The response column (`mean_force_n`, N).
+    pub response: String,
+    /// The two factors, A and B (`bundle`, `posture`).
+    pub factors: Vec<String>,
+    /// How the percentiles beside it (the Parquet tables) are defined.
+    pub percentile_definition: String,
+    /// Every load's rows, the loads in order.
+    pub rows: Vec<TermRow>,
+    /// The loads whose ANOVA left sets out (each missing a posture).
+    pub dropped_sets: Vec<DroppedSets>,
+    /// The bundle-means table the ANOVA ran on.
+    pub source: String,
+    /// How it was made.
+    pub provenance: Provenance,
+}
 
-/// One ANOVA per load.
-pub struct LoadAnova {
-    /// The load (N).
-    pub load_n: f64,
-    /// Its table.
-    pub anova: TwoWayAnova,
+impl ResultFile for AnovaFile {
+    const SCHEMA: &'static str = "extensor-anova/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
+}
+
+/// `cargo xtask anova --json FILE`: one table, on a user's columns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnovaTableFile {
+    /// `extensor-anova-table/1`.
+    pub schema: String,
+    /// The table it ran on.
+    pub input: String,
+    /// The response column.
+    pub response: String,
+    /// The two factor columns, A and B.
+    pub factors: Vec<String>,
+    /// The rows: A, B, A:B, residual.
+    pub rows: Vec<AnovaTableRow>,
+}
+
+/// A row of an [`AnovaTableFile`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnovaTableRow {
+    /// The term: a factor's name, `A:B`, or `residual`.
+    pub term: String,
+    /// Degrees of freedom.
+    pub df: f64,
+    /// Sum of squares (the response's units squared).
+    pub sum_sq: f64,
+    /// Mean square (the response's units squared).
+    pub mean_sq: f64,
+    /// F ratio; `null` for the residual.
+    pub f: Option<f64>,
+    /// p-value; `null` for the residual.
+    pub p: Option<f64>,
+}
+
+impl ResultFile for AnovaTableFile {
+    const SCHEMA: &'static str = "extensor-anova-table/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
 }
 
 /// What `stats` computed, for reproduce-paper's report.
 pub struct Outcome {
-    /// The ANOVA per load.
-    pub anovas: Vec<LoadAnova>,
+    /// The ANOVAs and percentiles.
+    pub stats: Statistics,
     /// The folder written.
     pub dir: PathBuf,
 }
@@ -72,7 +138,7 @@ pub struct Outcome {
 /// Runs `stats`.
 pub fn run(a: StatsArgs) -> CmdResult {
     let o = execute(&a.out)?;
-    for l in &o.anovas {
+    for l in &o.stats.anovas {
         eprintln!(
             "two-way ANOVA of the bundles' mean forces at {} N:\n{}",
             l.load_n,
@@ -83,216 +149,113 @@ pub fn run(a: StatsArgs) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-fn key(load: f64) -> String {
-    format!("{load}")
-}
-
-/// Computes and writes the statistics of `out`/montecarlo into `out`/stats.
+/// Computes and writes the statistics of `out`/montecarlo into `out`/stats, and draws
+/// `out`/figures/fiber_forces.
 pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     let mc = out.join("montecarlo");
-    let bundles = ReadTable::read(&mc.join("bundle_means.parquet"))?;
-    let fibers = ReadTable::read(&mc.join("fiber_forces.parquet"))?;
-    let b_load = bundles.f64s("load_n")?;
-    let b_bundle = bundles.strings("bundle")?;
-    let b_posture = bundles.strings("posture")?;
-    let b_force = bundles.f64s("mean_force_n")?;
-    let b_set: Vec<u64> = bundles
-        .f64s("set_id")?
-        .into_iter()
-        .map(|v| v as u64)
-        .collect();
-    let mut loads: Vec<f64> = Vec::new();
-    for l in &b_load {
-        if !loads.contains(l) {
-            loads.push(*l);
-        }
-    }
-    let mut anovas = Vec::new();
-    let mut rows = Vec::new();
-    let mut text = String::new();
-    let mut dropped_sets = Vec::new();
-    for &load in &loads {
-        let at_load: Vec<usize> = (0..b_load.len()).filter(|&i| b_load[i] == load).collect();
-        let sets: Vec<u64> = at_load.iter().map(|&i| b_set[i]).collect();
-        let bundle: Vec<&str> = at_load.iter().map(|&i| b_bundle[i].as_str()).collect();
-        let posture: Vec<&str> = at_load.iter().map(|&i| b_posture[i].as_str()).collect();
-        // A Monte Carlo run with --allow-failures lacks the rows of the solves that failed:
-        // the ANOVA keeps the sets observed in every bundle x posture cell of this load.
-        let complete = complete_cases(&sets, &bundle, &posture)?;
-        if !complete.dropped.is_empty() {
+    let bundles = read_bundle_means(&mc.join(Source::BundleMeans.file_name()))?;
+    let fibers = read_fiber_forces(&mc.join(Source::FiberForces.file_name()))?;
+    let stats = extensor_study::stats::run(&bundles, &fibers)
+        .map_err(|e| format!("{}: {e}", mc.join(e.table().file_name()).display()))?;
+    for l in &stats.anovas {
+        if !l.dropped_sets.is_empty() {
             eprintln!(
-                "note: load {load} N: the ANOVA leaves out sets {:?}, each missing a posture \
+                "note: load {} N: the ANOVA leaves out sets {:?}, each missing a posture \
                  (a failed solve)",
-                complete.dropped
+                l.load_n, l.dropped_sets
             );
-            dropped_sets.push(json!({"load_n": load, "sets": complete.dropped}));
         }
-        let y: Vec<f64> = complete.kept.iter().map(|&k| b_force[at_load[k]]).collect();
-        let a: Vec<&str> = complete.kept.iter().map(|&k| bundle[k]).collect();
-        let b: Vec<&str> = complete.kept.iter().map(|&k| posture[k]).collect();
-        let anova = two_way_anova(&y, &a, &b, "bundle", "posture").map_err(|e| {
-            format!(
-                "{}: load {load} N: {e}",
-                mc.join("bundle_means.parquet").display()
-            )
-        })?;
-        for r in &anova.rows {
-            rows.push(json!({
-                "load_n": load, "term": r.term, "df": r.df, "sum_sq": r.sum_sq,
-                "mean_sq": r.mean_sq, "f": r.f, "p": r.p,
-            }));
-        }
-        let left_out = if complete.dropped.is_empty() {
-            String::new()
-        } else {
-            format!(
-                " (sets {:?} left out, each missing a posture)",
-                complete.dropped
-            )
-        };
-        let _ = writeln!(
-            text,
-            "Two-way ANOVA of the bundles' mean forces (mean_force_n ~ bundle * posture), load {load} N, {} observations{left_out}:\n{}",
-            y.len(),
-            format_anova_table(&anova)
-        );
-        anovas.push(LoadAnova {
-            load_n: load,
-            anova,
-        });
-    }
-    // Percentiles of every fibre over the sets, per posture and load.
-    let f_load = fibers.f64s("load_n")?;
-    let f_posture = fibers.strings("posture")?;
-    let f_structure = fibers.strings("structure")?;
-    let f_fiber = fibers.f64s("fiber")?;
-    let f_force = fibers.f64s("force_n")?;
-    let mut groups: BTreeMap<(String, String, String, u64), Vec<f64>> = BTreeMap::new();
-    let mut order: Vec<(String, String, String, u64)> = Vec::new();
-    for i in 0..f_force.len() {
-        let k = (
-            key(f_load[i]),
-            f_posture[i].clone(),
-            f_structure[i].clone(),
-            f_fiber[i] as u64,
-        );
-        let v = groups.entry(k.clone()).or_default();
-        if v.is_empty() {
-            order.push(k);
-        }
-        v.push(f_force[i]);
-    }
-    // A percentile error names the table and the group.
-    let quantiles = |v: &[f64], table: &str, what: String| {
-        percentiles(v, &QUANTILES).map_err(|e| format!("{}: {what}: {e}", mc.join(table).display()))
-    };
-    let mut fiber_rows = Vec::new();
-    for k in &order {
-        let what = format!("{} fibre {} at {}, {} N", k.2, k.3, k.1, k.0);
-        let q = quantiles(&groups[k], "fiber_forces.parquet", what)?;
-        fiber_rows.push((k.clone(), q));
-    }
-    let mut bgroups: BTreeMap<(String, String, String), Vec<f64>> = BTreeMap::new();
-    let mut border = Vec::new();
-    for i in 0..b_force.len() {
-        let k = (key(b_load[i]), b_posture[i].clone(), b_bundle[i].clone());
-        let v = bgroups.entry(k.clone()).or_default();
-        if v.is_empty() {
-            border.push(k);
-        }
-        v.push(b_force[i]);
-    }
-    let mut bundle_rows = Vec::new();
-    for k in &border {
-        let what = format!("bundle {} at {}, {} N", k.2, k.1, k.0);
-        let q = quantiles(&bgroups[k], "bundle_means.parquet", what)?;
-        bundle_rows.push((k.clone(), q));
     }
     let dir = out.join("stats");
     let stage = StageDir::begin(&dir)?;
-    Table::of(&fiber_rows)
-        .str("posture", |r| r.0.1.clone())
-        .f64("load_n", |r| r.0.0.parse().unwrap_or(f64::NAN))
-        .str("structure", |r| r.0.2.clone())
-        .u64("fiber", |r| r.0.3)
-        .f64("p05_n", |r| r.1[0])
-        .f64("median_n", |r| r.1[1])
-        .f64("p95_n", |r| r.1[2])
-        .write_parquet(&stage.path().join("fiber_percentiles.parquet"))?;
-    Table::of(&bundle_rows)
-        .str("posture", |r| r.0.1.clone())
-        .f64("load_n", |r| r.0.0.parse().unwrap_or(f64::NAN))
-        .str("bundle", |r| r.0.2.clone())
-        .f64("p05_n", |r| r.1[0])
-        .f64("median_n", |r| r.1[1])
-        .f64("p95_n", |r| r.1[2])
-        .write_parquet(&stage.path().join("bundle_percentiles.parquet"))?;
-    extensor_model::files::write_atomically(&stage.path().join("anova.txt"), text.as_bytes())?;
-    write_summary(
+    write_fiber_percentiles(
+        &stats.fibers,
+        &stage.path().join("fiber_percentiles.parquet"),
+    )?;
+    write_bundle_percentiles(
+        &stats.bundles,
+        &stage.path().join("bundle_percentiles.parquet"),
+    )?;
+    extensor_model::files::write_atomically(
+        &stage.path().join("anova.txt"),
+        stats.anova_text().as_bytes(),
+    )?;
+    files::write_result(
         &stage.path().join("anova.json"),
-        &json!({
-            "schema": "extensor-anova/1",
-            "response": "mean_force_n",
-            "factors": ["bundle", "posture"],
-            "percentile_definition": "Hyndman-Fan type 7 (numpy's and R's default): linear interpolation between order statistics at (n - 1) q",
-            "rows": rows,
-            "dropped_sets": dropped_sets,
-            "source": mc.join("bundle_means.parquet").display().to_string(),
-            "provenance": Provenance::now(),
-        }),
+        &AnovaFile {
+            schema: AnovaFile::SCHEMA.into(),
+            response: RESPONSE.into(),
+            factors: Term::FACTORS.map(String::from).to_vec(),
+            percentile_definition: PERCENTILE_DEFINITION.into(),
+            rows: stats.rows(),
+            dropped_sets: stats.dropped_sets(),
+            source: mc
+                .join(Source::BundleMeans.file_name())
+                .display()
+                .to_string(),
+            provenance: Provenance::now(),
+        },
     )?;
     stage.commit()?;
-    let postures: Vec<String> = {
-        let mut p: Vec<String> = Vec::new();
-        for x in &b_posture {
-            if !p.contains(x) {
-                p.push(x.clone());
-            }
-        }
-        p
-    };
+    draw_fiber_forces(out, &bundles, &stats)?;
+    Ok(Outcome { stats, dir })
+}
+
+/// The figure `out`/figures/fiber_forces: every fibre's and bundle's median and 5th-95th
+/// percentile band.
+fn draw_fiber_forces(
+    out: &Path,
+    bundles: &[BundleMean],
+    stats: &Statistics,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let loads: Vec<f64> = stats.anovas.iter().map(|l| l.load_n).collect();
+    let mut postures: Vec<String> = Vec::new();
     let mut bundle_names: Vec<String> = Vec::new();
-    for x in &b_bundle {
-        if !bundle_names.contains(x) {
-            bundle_names.push(x.clone());
+    for b in bundles {
+        if !postures.contains(&b.posture) {
+            postures.push(b.posture.clone());
+        }
+        if !bundle_names.contains(&b.bundle) {
+            bundle_names.push(b.bundle.clone());
         }
     }
     let figure = figures::fibers::FiberFigure {
         title: format!(
             "Fibre forces over {} parameter sets (median, 5th-95th percentile)",
-            b_force.len() / (loads.len() * postures.len() * bundle_names.len()).max(1)
+            bundles.len() / (loads.len() * postures.len() * bundle_names.len()).max(1)
         ),
         postures,
-        loads_n: loads.clone(),
+        loads_n: loads,
         bundles: bundle_names,
-        fibers: fiber_rows
+        fibers: stats
+            .fibers
             .iter()
-            .map(|(k, q)| figures::fibers::FiberStat {
-                posture: k.1.clone(),
-                load_n: k.0.parse().unwrap_or(f64::NAN),
-                structure: k.2.clone(),
-                fiber: k.3 as u32,
-                p05_n: q[0],
-                median_n: q[1],
-                p95_n: q[2],
+            .map(|f| figures::fibers::FiberStat {
+                posture: f.posture.clone(),
+                load_n: f.load_n,
+                structure: f.structure.clone(),
+                fiber: f.fiber,
+                p05_n: f.p05_n,
+                median_n: f.median_n,
+                p95_n: f.p95_n,
             })
             .collect(),
-        bundle_means: bundle_rows
+        bundle_means: stats
+            .bundles
             .iter()
-            .map(|(k, q)| figures::fibers::BundleStat {
-                posture: k.1.clone(),
-                load_n: k.0.parse().unwrap_or(f64::NAN),
-                bundle: k.2.clone(),
-                p05_n: q[0],
-                mean_n: q[1],
-                p95_n: q[2],
+            .map(|b| figures::fibers::BundleStat {
+                posture: b.posture.clone(),
+                load_n: b.load_n,
+                bundle: b.bundle.clone(),
+                p05_n: b.p05_n,
+                mean_n: b.median_n,
+                p95_n: b.p95_n,
             })
             .collect(),
     };
     let figdir = out.join("figures");
     std::fs::create_dir_all(&figdir).map_err(|e| format!("{}: {e}", figdir.display()))?;
-    figures::fibers::draw(&figdir.join("fiber_forces"), &figure)?;
-    Ok(Outcome { anovas, dir })
+    figures::fibers::draw(&figdir.join("fiber_forces"), &figure)
 }
 
 /// Runs `anova`.
@@ -311,12 +274,27 @@ pub fn run_anova(a: AnovaArgs) -> CmdResult {
         two_way_anova(&y, &fa_ref, &fb_ref, &fa, &fb).map_err(|e| format!("{name}: {e}"))?;
     println!("{}", format_anova_table(&anova));
     if let Some(out) = &a.json {
-        let rows: Vec<_> = anova
-            .rows
-            .iter()
-            .map(|r| json!({"term": r.term, "df": r.df, "sum_sq": r.sum_sq, "mean_sq": r.mean_sq, "f": r.f, "p": r.p}))
-            .collect();
-        write_summary(out, &serde_json::Value::Array(rows))?;
+        files::write_result(
+            out,
+            &AnovaTableFile {
+                schema: AnovaTableFile::SCHEMA.into(),
+                input: name,
+                response: a.response.clone(),
+                factors: vec![fa, fb],
+                rows: anova
+                    .rows
+                    .iter()
+                    .map(|r| AnovaTableRow {
+                        term: r.term.clone(),
+                        df: r.df,
+                        sum_sq: r.sum_sq,
+                        mean_sq: r.mean_sq,
+                        f: r.f,
+                        p: r.p,
+                    })
+                    .collect(),
+            },
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -394,4 +372,63 @@ fn read_columns(
         return Err(format!("{name}: no rows").into());
     }
     Ok((y, a, b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_anova_files_round_trip() {
+        let dir = std::env::temp_dir().join(format!("xtask-stats-{}", std::process::id()));
+        let file = AnovaFile {
+            schema: AnovaFile::SCHEMA.into(),
+            response: RESPONSE.into(),
+            factors: Term::FACTORS.map(String::from).to_vec(),
+            percentile_definition: PERCENTILE_DEFINITION.into(),
+            rows: vec![TermRow {
+                load_n: 2.9,
+                term: Term::Residual,
+                df: 12.0,
+                sum_sq: 0.5,
+                mean_sq: 0.5 / 12.0,
+                f: None,
+                p: None,
+            }],
+            dropped_sets: vec![DroppedSets {
+                load_n: 2.9,
+                sets: vec![3],
+            }],
+            source: "montecarlo/bundle_means.parquet".into(),
+            provenance: Provenance {
+                git_revision: "abc".into(),
+                command: "xtask stats".into(),
+            },
+        };
+        files::write_result(&dir.join("anova.json"), &file).unwrap();
+        assert_eq!(
+            files::read_result::<AnovaFile>(&dir.join("anova.json")).unwrap(),
+            file
+        );
+        let table = AnovaTableFile {
+            schema: AnovaTableFile::SCHEMA.into(),
+            input: "a.csv".into(),
+            response: "y".into(),
+            factors: vec!["a".into(), "b".into()],
+            rows: vec![AnovaTableRow {
+                term: "a:b".into(),
+                df: 1.0,
+                sum_sq: 2.0,
+                mean_sq: 2.0,
+                f: Some(3.0),
+                p: Some(0.1),
+            }],
+        };
+        files::write_result(&dir.join("table.json"), &table).unwrap();
+        assert_eq!(
+            files::read_result::<AnovaTableFile>(&dir.join("table.json")).unwrap(),
+            table
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }
