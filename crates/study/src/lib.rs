@@ -8,6 +8,8 @@
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
 //! - [`progress`]: the progress callback every stage takes;
+//! - [`golden`]: the numbers CI regresses on (parameters, F values, hull areas), their
+//!   tolerances and the comparison of a rerun with the committed file;
 //! - [`stats`]: per load, the two-way ANOVA of a Monte Carlo run's bundle means (bundle x
 //!   posture) and every fibre's and bundle's force percentiles over the sets.
 //!
@@ -17,6 +19,7 @@
 #![warn(missing_docs)]
 
 pub mod files;
+pub mod golden;
 pub mod progress;
 pub mod stats;
 pub mod validation;

@@ -18,12 +18,17 @@ use std::time::Instant;
 
 use clap::Args;
 use serde::{Deserialize, Serialize};
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::CmdResult;
 use super::identify::IdentifyArgs;
 use super::montecarlo::MonteCarloArgs;
 use super::scene::NetworkArgs;
+use extensor_study::files;
+use extensor_study::golden::{self, Golden, GoldenArea, GoldenParameter};
+use extensor_study::stats::Term;
+
+use super::stats::AnovaFile;
 use crate::paths;
 use crate::provenance::{InputFile, Provenance, revision, sha256_hex, write_summary};
 
@@ -456,7 +461,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
 
     // 8. The regression numbers and the report.
     let golden = golden_numbers(&out, &exp)?;
-    write_summary(&out.join("golden.json"), &golden)?;
+    files::write_result(&out.join("golden.json"), &golden)?;
     let report = report(
         &out,
         &exp,
@@ -482,27 +487,19 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
                  values and areas get their relative bounds alone"
             );
         }
-        let mut changes = changes.into_iter().flatten();
-        for row in g["anova"].as_array_mut().into_iter().flatten() {
-            row["change_per_standard_error"] = json!(changes.next());
-        }
-        for row in g["areas"].as_array_mut().into_iter().flatten() {
-            row["tendon_change_per_standard_error"] = json!(changes.next());
-            row["fingertip_change_per_standard_error"] = json!(changes.next());
-        }
-        g["how_made"] = json!(format!(
+        g.set_changes(changes);
+        g.how_made = Some(format!(
             "cargo xtask reproduce-paper --experiment {} --update-golden, at revision {rev}",
             exp.golden
                 .replace("results/golden/", "")
                 .replace(".json", "")
         ));
-        write_summary(&golden_path, &g)?;
+        files::write_result(&golden_path, &g)?;
         eprintln!("wrote {}", golden_path.display());
     }
     if a.check_golden {
-        let committed: Value = serde_json::from_str(&paths::read_text(&golden_path)?)
-            .map_err(|e| format!("{}: {e}", golden_path.display()))?;
-        let drift = compare_golden(&committed, &golden);
+        let committed: Golden = files::read_result(&golden_path)?;
+        let drift = golden::compare(&committed, &golden);
         if !drift.is_empty() {
             eprintln!(
                 "golden check FAILED against {} ({} differences beyond tolerance):\n{}",
@@ -596,129 +593,97 @@ fn read(path: &Path) -> Res<Value> {
         .map_err(|e| format!("{}: {e}", path.display()))?)
 }
 
-/// The numbers CI regresses on, with their tolerances.
-fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
-    let id = read(&out.join("identification.json"))?;
-    let anova = read(&out.join("stats/anova.json"))?;
-    let areas = read(&out.join("feasible/areas.json"))?;
-    let parameters: Vec<Value> = id["parameters"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .map(|p| json!({"name": p["name"], "value": p["value"], "standard_error": p["standard_error"]}))
-        .collect();
-    let f_values = f_rows(&anova);
-    let hulls = hull_rows(&areas);
-    Ok(json!({
-        "schema": "extensor-golden/1",
-        "experiment": exp.name,
-        "tolerances": {
-            "parameter_relative": 1e-4,
-            "parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
-            "f_relative": 1e-4,
-            "f_parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
-            "area_parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
-            "area_relative": 1e-5,
-            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5 at the same parameters, but up to ~2e-4 through the identified parameters it also moves: see results/golden/README.md) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it, and an F value or a hull area by the larger of its relative bound and `f_parameter_standard_errors` (`area_parameter_standard_errors`) of its `change_per_standard_error` (`tendon_`/`fingertip_change_per_standard_error`), written by --update-golden: the sum over the parameters of |dX/dp| times p's standard error, by forward differences of the Monte Carlo, the statistics and the feasible sets; the most the parameters moving within their own allowance can move it"
-        },
-        "parameters": parameters,
-        "anova": f_values,
-        "areas": hulls,
-        "rmse": id["rmse"],
-    }))
+/// The stats stage's ANOVA file of `dir` (DIR/stats/anova.json).
+fn anova_file(dir: &Path) -> Res<AnovaFile> {
+    Ok(files::read_result(&dir.join("stats/anova.json"))?)
 }
 
-/// The ANOVA rows of `anova` (stats/anova.json) that have an F value, as the golden file
-/// records them.
-fn f_rows(anova: &Value) -> Vec<Value> {
-    anova["rows"]
+/// The numbers CI regresses on, with their tolerances.
+fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Golden> {
+    let id = read(&out.join("identification.json"))?;
+    let areas = read(&out.join("feasible/areas.json"))?;
+    let id_path = out.join("identification.json");
+    let parameters = id["parameters"]
         .as_array()
         .into_iter()
         .flatten()
-        .filter(|r| r["f"].is_number())
-        .map(|r| json!({"load_n": r["load_n"], "term": r["term"], "df": r["df"], "f": r["f"]}))
-        .collect()
+        .enumerate()
+        .map(|(i, p)| {
+            Ok(GoldenParameter {
+                name: p["name"].as_str().unwrap_or("?").to_string(),
+                standard_error: p["standard_error"].as_f64(),
+                value: p["value"].as_f64().ok_or_else(|| {
+                    format!(
+                        "{}: key `parameters[{i}].value`: not a number",
+                        id_path.display()
+                    )
+                })?,
+            })
+        })
+        .collect::<Res<Vec<_>>>()?;
+    Ok(Golden::new(
+        &exp.name,
+        parameters,
+        golden::f_rows(&anova_file(out)?.rows),
+        hull_rows(&areas),
+        id["rmse"].as_f64().unwrap_or(f64::NAN),
+    ))
 }
 
 /// The hull records of `areas` (feasible/areas.json), as the golden file records them.
-fn hull_rows(areas: &Value) -> Vec<Value> {
+fn hull_rows(areas: &Value) -> Vec<GoldenArea> {
+    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
     areas["records"]
         .as_array()
         .into_iter()
         .flatten()
-        .map(|r| {
-            json!({"model": r["model"], "posture": r["posture"], "load_n": r["load_n"],
-                   "tendon_area_n2": r["tendon_area_n2"], "fingertip_area_n2": r["fingertip_area_n2"]})
+        .map(|r| GoldenArea {
+            fingertip_area_n2: num(&r["fingertip_area_n2"]),
+            fingertip_change_per_standard_error: None,
+            load_n: num(&r["load_n"]),
+            model: r["model"].as_str().unwrap_or("?").to_string(),
+            posture: r["posture"].as_str().unwrap_or("?").to_string(),
+            tendon_area_n2: num(&r["tendon_area_n2"]),
+            tendon_change_per_standard_error: None,
         })
         .collect()
 }
 
-/// The numbers of a golden record that the identified parameters move, in order: every F
-/// value, then each hull record's tendon and fingertip areas.
-fn parameter_dependent(golden: &Value) -> Vec<f64> {
-    let list = |k: &str| golden[k].as_array().cloned().unwrap_or_default();
-    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
-    let mut out: Vec<f64> = list("anova").iter().map(|r| num(&r["f"])).collect();
-    for r in list("areas") {
-        out.push(num(&r["tendon_area_n2"]));
-        out.push(num(&r["fingertip_area_n2"]));
-    }
-    out
-}
-
-/// How many identified parameters' standard errors a step of the finite differences in
-/// [`changes_per_standard_error`] is: large enough that each F value and area moves well
-/// beyond what the 1e-6 N floor of the solves it comes from moves it (~1e-5 relative for F,
-/// ~1e-6 for an area), small enough that it is linear over the step (a few 1e-3 relative).
-const DIFFERENCE_STEP: f64 = 10.0;
-
 /// How far each number of `golden` that the identified parameters move
-/// ([`parameter_dependent`]: the F values, then the hull areas) can move when every
-/// parameter moves by one of its standard errors, each in the direction that moves it most:
-/// the sum over the parameters of |dX/dp| times p's standard error (linearised, the same box
-/// the parameter check allows, scaled). The derivatives are forward differences: the Monte
-/// Carlo (the same seeds, so the same perturbations of each set), the statistics and the
-/// nominal feasible sets rerun with one parameter moved by [`DIFFERENCE_STEP`] of its
-/// standard errors, in a folder inside `out` that is removed afterwards (kept, and named in
-/// the error, when a rerun fails). It is that box and not the covariance's ellipsoid (the
-/// delta method) because the parameter check accepts every point of the box: any
-/// parameters it passes then move each number by at most its allowance (to first order), so
-/// the checks cannot disagree about one change of path. Seven parameters cost seven reruns
-/// of those stages, so only `--update-golden` calls it. `None` when the identification has
-/// no standard errors (an unrefined one).
+/// ([`Golden::parameter_dependent`]: the F values, then the hull areas) can move when every
+/// parameter moves by one of its standard errors ([`golden::changes_per_standard_error`]).
+/// The derivatives are forward differences: the Monte Carlo (the same seeds, so the same
+/// perturbations of each set), the statistics and the nominal feasible sets rerun with one
+/// parameter moved by [`golden::DIFFERENCE_STEP`] of its standard errors, in a folder inside
+/// `out` that is removed afterwards (kept, and named in the error, when a rerun fails).
+/// Seven parameters cost seven reruns of those stages, so only `--update-golden` calls it.
+/// `None` when the identification has no standard errors (an unrefined one).
 fn changes_per_standard_error(
     out: &Path,
     id_inputs: &super::identify::Inputs,
     mc_exp: &Path,
     feasible_exp: &Path,
-    golden: &Value,
+    golden: &Golden,
 ) -> Res<Option<Vec<f64>>> {
     // The parameters and standard errors golden_numbers took from identification.json.
-    let params = golden["parameters"].as_array().cloned().unwrap_or_default();
     let names = id_inputs.experiment.names();
-    let got: Vec<&str> = params
-        .iter()
-        .map(|p| p["name"].as_str().unwrap_or("?"))
-        .collect();
+    let got: Vec<&str> = golden.parameters.iter().map(|p| p.name.as_str()).collect();
     if got != names {
         return Err(format!(
             "identification.json's parameters {got:?} are not the experiment's {names:?}"
         )
         .into());
     }
-    let value = |p: &Value, k: &str| p[k].as_f64().unwrap_or(f64::NAN);
-    let x: Vec<f64> = params.iter().map(|p| value(p, "value")).collect();
-    let se: Vec<f64> = params.iter().map(|p| value(p, "standard_error")).collect();
-    if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+    let Some((x, se)) = golden.values_and_standard_errors() else {
         return Ok(None);
-    }
-    let base_f = parameter_dependent(golden);
+    };
+    let base_f = golden.parameter_dependent();
     let base_model = id_inputs.base.apply(&id_inputs.model, "base parameters")?;
     let scratch = out.join(".golden-differences");
     let result = (|| -> Res<Vec<Vec<f64>>> {
         let mut gradients = Vec::new();
         for i in 0..x.len() {
-            let h = DIFFERENCE_STEP * se[i];
+            let h = golden::DIFFERENCE_STEP * se[i];
             let mut xi = x.clone();
             xi[i] += h;
             let dir = scratch.join(format!("{i}"));
@@ -732,8 +697,9 @@ fn changes_per_standard_error(
                 (serde_json::to_string_pretty(&params)? + "\n").as_bytes(),
             )?;
             eprintln!(
-                "golden: F values and areas with {} moved by {DIFFERENCE_STEP} standard errors ({}/{})",
+                "golden: F values and areas with {} moved by {} standard errors ({}/{})",
                 names[i],
+                golden::DIFFERENCE_STEP,
                 i + 1,
                 x.len()
             );
@@ -769,161 +735,34 @@ fn changes_per_standard_error(
                 )
                 .into());
             }
-            let moved = parameter_dependent(&json!({
-                "anova": f_rows(&read(&dir.join("stats/anova.json"))?),
-                "areas": hull_rows(&read(&dir.join("feasible/areas.json"))?),
-            }));
+            let moved = Golden::new(
+                "",
+                Vec::new(),
+                golden::f_rows(&anova_file(&dir)?.rows),
+                hull_rows(&read(&dir.join("feasible/areas.json"))?),
+                f64::NAN,
+            )
+            .parameter_dependent();
             if moved.len() != base_f.len() {
                 return Err(
                     format!("{} moved: another number of F values or hulls", names[i]).into(),
                 );
             }
-            gradients.push(
-                moved
-                    .iter()
-                    .zip(&base_f)
-                    .map(|(x, x0)| (x - x0) / h)
-                    .collect(),
-            );
+            gradients.push(golden::forward_difference(&moved, &base_f, h));
         }
         Ok(gradients)
     })();
-    let gradients = match result {
+    match result {
         Ok(g) => {
             let _ = std::fs::remove_dir_all(&scratch);
-            g
+            Ok(Some(golden::changes_per_standard_error(&g, &se)))
         }
-        Err(e) => {
-            return Err(format!(
-                "golden allowances: {e}; the reruns are kept in {} (remove it when done)",
-                scratch.display()
-            )
-            .into());
-        }
-    };
-    Ok(Some(
-        (0..base_f.len())
-            .map(|k| {
-                gradients
-                    .iter()
-                    .zip(&se)
-                    .map(|(g, s)| (g[k] * s).abs())
-                    .sum()
-            })
-            .collect(),
-    ))
-}
-
-/// How many of its standard errors (at the fit, as the golden file records them) an
-/// identified parameter may move before the golden check fails, when that is more than its
-/// relative bound. On the synthetic target the standard error measures how finely the
-/// equilibria's floor resolves a parameter, and a change of the solver's path draws the fit
-/// anew from within that floor: the difference of two such fits has a spread of sqrt(2)
-/// standard errors, so 5 of them are 3.5 of its SDs (for 7 parameters, odds of 0.3 % that a
-/// change of path alone fails). Measured: the Newton shift relaxed by 0.3 instead of 0.1
-/// per iteration (and grown 2x instead of 10x) moved its parameters by 0.2-2.0 standard
-/// errors, up to 9.5e-4 relative (the terminal tendon's rest length, standard error 5.5e-5
-/// mm), and an equivalent reordering of the factor's rows that length by 4e-5 mm. Five
-/// standard errors are 2.4e-3 of that length and at most 1.5e-5 of a modulus; a change of
-/// the model moves parameters by percent (a percent of that length is 20 standard errors).
-const PARAMETER_STANDARD_ERRORS: f64 = 5.0;
-
-/// The differences between two golden records beyond the committed tolerances, readable.
-fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
-    let tol = |k: &str| committed["tolerances"][k].as_f64().unwrap_or(1e-4);
-    let mut out = Vec::new();
-    let mut cmp = |what: String, a: &Value, b: &Value, rel: f64| match (a.as_f64(), b.as_f64()) {
-        (Some(x), Some(y)) => {
-            let d = (x - y).abs() / x.abs().max(1e-12);
-            if d.is_nan() || d > rel {
-                out.push(format!("  {what}: golden {x:.9e}, now {y:.9e} (relative change {d:.2e}, tolerance {rel:.1e})"));
-            }
-        }
-        _ => out.push(format!("  {what}: golden {a}, now {b}")),
-    };
-    // The larger of the relative bound `rel` and `per_se` (a tolerance key) times the change
-    // that `row` records under `change` (both missing, so 0, in golden files from before
-    // they were recorded), relative to `row[value]`.
-    let allowed = |rel: &str, per_se: &str, row: &Value, value: &str, change: &str| {
-        let per_se = committed["tolerances"][per_se].as_f64().unwrap_or(0.0);
-        let v = row[value].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
-        tol(rel).max(per_se * row[change].as_f64().unwrap_or(0.0) / v)
-    };
-    let list = |v: &Value, k: &str| v[k].as_array().cloned().unwrap_or_default();
-    let (gp, np) = (list(committed, "parameters"), list(now, "parameters"));
-    if gp.len() != np.len() {
-        cmp(
-            "number of parameters".into(),
-            &json!(gp.len()),
-            &json!(np.len()),
-            0.0,
-        );
+        Err(e) => Err(format!(
+            "golden allowances: {e}; the reruns are kept in {} (remove it when done)",
+            scratch.display()
+        )
+        .into()),
     }
-    for (g, n) in gp.iter().zip(&np) {
-        cmp(
-            format!("parameter {}", g["name"]),
-            &g["value"],
-            &n["value"],
-            allowed(
-                "parameter_relative",
-                "parameter_standard_errors",
-                g,
-                "value",
-                "standard_error",
-            ),
-        );
-    }
-    let (ga, na) = (list(committed, "anova"), list(now, "anova"));
-    if ga.len() != na.len() {
-        cmp(
-            "number of ANOVA rows".into(),
-            &json!(ga.len()),
-            &json!(na.len()),
-            0.0,
-        );
-    }
-    for (g, n) in ga.iter().zip(&na) {
-        cmp(
-            format!("F of {} at {} N", g["term"], g["load_n"]),
-            &g["f"],
-            &n["f"],
-            allowed(
-                "f_relative",
-                "f_parameter_standard_errors",
-                g,
-                "f",
-                "change_per_standard_error",
-            ),
-        );
-    }
-    let (gh, nh) = (list(committed, "areas"), list(now, "areas"));
-    if gh.len() != nh.len() {
-        cmp(
-            "number of hull records".into(),
-            &json!(gh.len()),
-            &json!(nh.len()),
-            0.0,
-        );
-    }
-    for (g, n) in gh.iter().zip(&nh) {
-        let at = format!("{} {} {} N", g["model"], g["posture"], g["load_n"]);
-        for key in ["tendon", "fingertip"] {
-            let area = format!("{key}_area_n2");
-            cmp(
-                format!("{key} area, {at}"),
-                &g[&area],
-                &n[&area],
-                allowed(
-                    "area_relative",
-                    "area_parameter_standard_errors",
-                    g,
-                    &area,
-                    &format!("{key}_change_per_standard_error"),
-                ),
-            );
-        }
-    }
-    out
 }
 
 /// " The most correlated pair is A and B (r = R): ..." from identification.json's
@@ -983,10 +822,10 @@ fn variants_section(out: &Path, variants: &[String]) -> Res<String> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let main = read(&out.join("stats/anova.json"))?;
-    let others: Vec<Value> = variants
+    let main = anova_file(out)?;
+    let others: Vec<AnovaFile> = variants
         .iter()
-        .map(|v| read(&out.join("variants").join(v).join("stats/anova.json")))
+        .map(|v| anova_file(&out.join("variants").join(v)))
         .collect::<Res<_>>()?;
     let _ = writeln!(
         r,
@@ -998,25 +837,29 @@ fn variants_section(out: &Path, variants: &[String]) -> Res<String> {
             .join(" | "),
         " --- | --- |".repeat(variants.len())
     );
-    let rows = main["rows"].as_array().cloned().unwrap_or_default();
-    for (i, row) in rows.iter().enumerate() {
-        if row["term"] == "residual" {
+    let num = |x: Option<f64>| x.map_or("-".into(), crate::figures::style::short_number);
+    for (i, row) in main.rows.iter().enumerate() {
+        if row.term == Term::Residual {
             continue;
         }
         let cells: Vec<String> = others
             .iter()
             .map(|o| {
-                let x = &o["rows"][i];
-                format!("{} | {}", sig(&x["f"], "-"), sig(&x["p"], "-"))
+                let x = o.rows.get(i);
+                format!(
+                    "{} | {}",
+                    num(x.and_then(|x| x.f)),
+                    num(x.and_then(|x| x.p))
+                )
             })
             .collect();
         let _ = writeln!(
             r,
             "| {} | {} | {} | {} | {} |",
-            row["load_n"],
-            row["term"].as_str().unwrap_or("?"),
-            sig(&row["f"], "-"),
-            sig(&row["p"], "-"),
+            serde_json::to_string(&row.load_n)?,
+            row.term,
+            num(row.f),
+            num(row.p),
             cells.join(" | ")
         );
     }
@@ -1463,91 +1306,4 @@ fn report(
         mc["seed"]
     );
     Ok(r)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn golden() -> Value {
-        json!({
-            "tolerances": {"parameter_relative": 1e-4, "f_relative": 1e-4, "area_relative": 1e-5},
-            "parameters": [{"name": "E(x)", "value": 90.0}],
-            "anova": [{"load_n": 2.9, "term": "bundle", "df": 3.0, "f": 185.0}],
-            "areas": [{"model": "full", "posture": "flexion", "load_n": 2.9,
-                       "tendon_area_n2": 19.1, "fingertip_area_n2": 0.9}],
-        })
-    }
-
-    /// A record compared with itself has no drift; one F value 1 % off, a parameter 0.1 %
-    /// off and an area 1e-4 off are each reported once, naming what moved, by how much and
-    /// the tolerance; changes inside the tolerances are not.
-    #[test]
-    fn golden_drifts_are_named_and_small_changes_pass() {
-        let g = golden();
-        assert!(compare_golden(&g, &g).is_empty());
-        let mut n = g.clone();
-        n["anova"][0]["f"] = json!(185.0 * 1.01);
-        n["parameters"][0]["value"] = json!(90.0 * 1.001);
-        n["areas"][0]["tendon_area_n2"] = json!(19.1 * (1.0 + 1e-4));
-        n["areas"][0]["fingertip_area_n2"] = json!(0.9 * (1.0 + 1e-6));
-        let d = compare_golden(&g, &n);
-        assert_eq!(d.len(), 3, "{d:?}");
-        assert!(
-            d.iter()
-                .any(|l| l.contains("F of \"bundle\" at 2.9 N") && l.contains("tolerance 1.0e-4")),
-            "{d:?}"
-        );
-        assert!(d.iter().any(|l| l.contains("parameter \"E(x)\"")), "{d:?}");
-        assert!(
-            d.iter()
-                .any(|l| l.contains("tendon area, \"full\" \"flexion\" 2.9 N")),
-            "{d:?}"
-        );
-        let mut with_se = g.clone();
-        with_se["tolerances"]["parameter_standard_errors"] = json!(3.0);
-        with_se["parameters"][0]["standard_error"] = json!(0.1);
-        let mut inside = with_se.clone();
-        inside["parameters"][0]["value"] = json!(90.0 + 0.29);
-        assert!(compare_golden(&with_se, &inside).is_empty());
-        let mut outside = with_se.clone();
-        outside["parameters"][0]["value"] = json!(90.0 - 0.31);
-        let d = compare_golden(&with_se, &outside);
-        assert!(
-            d.len() == 1 && d[0].contains("tolerance 3.3e-3"),
-            "3 standard errors of 0.1 about 90 are 3.3e-3 relative: {d:?}"
-        );
-        let mut with_f = g.clone();
-        with_f["tolerances"]["f_parameter_standard_errors"] = json!(5.0);
-        with_f["anova"][0]["change_per_standard_error"] = json!(0.1);
-        let mut inside = with_f.clone();
-        inside["anova"][0]["f"] = json!(185.0 + 0.49);
-        assert!(compare_golden(&with_f, &inside).is_empty());
-        let mut outside = with_f.clone();
-        outside["anova"][0]["f"] = json!(185.0 - 0.51);
-        let d = compare_golden(&with_f, &outside);
-        assert!(
-            d.len() == 1 && d[0].contains("tolerance 2.7e-3"),
-            "5 changes of 0.1 about 185 are 2.7e-3 relative: {d:?}"
-        );
-        let mut with_area = g.clone();
-        with_area["tolerances"]["area_parameter_standard_errors"] = json!(5.0);
-        with_area["areas"][0]["tendon_change_per_standard_error"] = json!(0.001);
-        let mut inside = with_area.clone();
-        inside["areas"][0]["tendon_area_n2"] = json!(19.1 + 0.0049);
-        assert!(compare_golden(&with_area, &inside).is_empty());
-        inside["areas"][0]["fingertip_area_n2"] = json!(0.9 + 0.0049);
-        let d = compare_golden(&with_area, &inside);
-        assert!(
-            d.len() == 1 && d[0].contains("fingertip area") && d[0].contains("tolerance 1.0e-5"),
-            "the fingertip area has no allowance of its own: {d:?}"
-        );
-        let mut m = g.clone();
-        m["areas"] = json!([]);
-        assert!(
-            compare_golden(&g, &m)
-                .iter()
-                .any(|l| l.contains("number of hull records"))
-        );
-    }
 }
