@@ -40,6 +40,13 @@ impl<'a, R> Table<'a, R> {
         self
     }
 
+    /// Adds a column of booleans that may be missing (null in the table).
+    pub fn opt_bool(mut self, name: &str, value: impl Fn(&R) -> Option<bool>) -> Self {
+        let values: Vec<Option<bool>> = self.rows.iter().map(value).collect();
+        self.columns.push(Column::new(name.into(), values));
+        self
+    }
+
     /// Adds a column of strings.
     pub fn str(mut self, name: &str, value: impl Fn(&R) -> String) -> Self {
         let values: Vec<String> = self.rows.iter().map(value).collect();
@@ -130,6 +137,19 @@ impl ReadTable {
                 })
             })
             .collect()
+    }
+
+    /// A boolean column, a missing value `None`.
+    pub fn opt_bools(&self, name: &str) -> Result<Vec<Option<bool>>, Box<dyn std::error::Error>> {
+        let c = self.column(name)?;
+        let b = c.bool().map_err(|_| {
+            format!(
+                "{}: column {name:?} is {}, not boolean",
+                self.path,
+                c.dtype()
+            )
+        })?;
+        Ok(b.iter().collect())
     }
 
     /// Any column as text (numbers formatted as polars does); errors on a missing value.

@@ -10,6 +10,8 @@
 //! - [`progress`]: the progress callback every stage takes;
 //! - [`golden`]: the numbers CI regresses on (parameters, F values, hull areas), their
 //!   tolerances and the comparison of a rerun with the committed file;
+//! - [`montecarlo`]: the Monte Carlo study set up (the geometry rule chosen) and its sets
+//!   solved, progress through a callback;
 //! - [`stats`]: per load, the two-way ANOVA of a Monte Carlo run's bundle means (bundle x
 //!   posture) and every fibre's and bundle's force percentiles over the sets.
 //!
@@ -20,6 +22,7 @@
 
 pub mod files;
 pub mod golden;
+pub mod montecarlo;
 pub mod progress;
 pub mod stats;
 pub mod validation;

@@ -13,19 +13,18 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use extensor_model::SolverOptions;
-use extensor_model::network::{Model, Params};
+use extensor_model::network::Model;
 use extensor_model::scene::Scene;
 use extensor_montecarlo::{
-    BundleMean, CaseFailure, CaseStats, FiberForce, MonteCarloExperiment, Perturbed, Quantity,
-    SetResult, Study,
+    BundleMean, CaseFailure, CaseStats, FiberForce, Perturbed, Quantity, SetResult,
 };
-use serde_json::{Value, json};
+use extensor_study::files;
+use serde_json::json;
 
 use super::CmdResult;
-use super::scene::resolve_posture;
+use super::montecarlo::Summary;
 use crate::paths;
-use crate::provenance::{InputFile, Provenance, write_summary};
+use crate::provenance::{Provenance, write_summary};
 use crate::stage::{Shard, StageDir};
 use crate::tables::ReadTable;
 
@@ -71,46 +70,31 @@ fn shard_dirs(parts: &[PathBuf]) -> Res<Vec<PathBuf>> {
 /// Runs the command.
 pub fn run(a: MergeArgs) -> CmdResult {
     let dirs = shard_dirs(&a.parts)?;
-    let mut manifests = Vec::new();
+    let mut manifests: Vec<Summary> = Vec::new();
     for d in &dirs {
-        let text = paths::read_text(&d.join("summary.json"))?;
-        let v: Value = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: {e}", d.join("summary.json").display()))?;
-        if v["schema"] != "extensor-montecarlo/1" {
-            return Err(format!(
-                "{}: not a Monte Carlo result (schema {})",
-                d.display(),
-                v["schema"]
-            )
-            .into());
-        }
-        manifests.push(v);
+        manifests.push(files::read_result(&d.join("summary.json"))?);
     }
     let first = &manifests[0];
     for (d, m) in dirs.iter().zip(&manifests).skip(1) {
-        for key in [
-            "experiment",
-            "seed",
-            "sets",
-            "base_params",
-            "geometry",
-            "inputs",
-            "revision",
-        ] {
-            if m[key] != first[key] {
-                return Err(format!(
-                    "{}: its {key} differs from that of {}: parts of different runs cannot be merged",
-                    d.display(),
-                    dirs[0].display()
-                )
-                .into());
-            }
+        let differs = [
+            ("experiment", m.experiment != first.experiment),
+            ("seed", m.seed != first.seed),
+            ("sets", m.sets != first.sets),
+            ("base_params", m.base_params != first.base_params),
+            ("geometry", m.geometry != first.geometry),
+            ("inputs", m.inputs != first.inputs),
+            ("revision", m.revision != first.revision),
+        ];
+        if let Some((key, _)) = differs.iter().find(|(_, d)| *d) {
+            return Err(format!(
+                "{}: its {key} differs from that of {}: parts of different runs cannot be merged",
+                d.display(),
+                dirs[0].display()
+            )
+            .into());
         }
     }
-    let shards: Vec<Shard> = manifests
-        .iter()
-        .map(|m| serde_json::from_value(m["shard"].clone()))
-        .collect::<Result<_, _>>()?;
+    let shards: Vec<Shard> = manifests.iter().map(|m| m.shard).collect();
     let n = shards[0].count;
     if let Some((d, s)) = dirs.iter().zip(&shards).find(|(_, s)| s.count != n) {
         return Err(format!(
@@ -142,20 +126,19 @@ pub fn run(a: MergeArgs) -> CmdResult {
         return Err(format!("missing shard(s) {} of {n}", missing.join(", ")).into());
     }
     let mut results: Vec<SetResult> = Vec::new();
-    for d in &dirs {
-        results.extend(read_part(d)?);
+    for (d, m) in dirs.iter().zip(&manifests) {
+        results.extend(read_part(d, m)?);
     }
     results.sort_by_key(|r| r.set_id);
     // The study again (its nominal solves give the summary's nominal figures).
-    let exp: MonteCarloExperiment = serde_json::from_value(first["experiment"].clone())?;
-    let base: Params = serde_json::from_value(first["base_params"].clone())?;
+    let exp = first.experiment.clone();
     let model_path = paths::model(&exp.model);
     let model = Model::load(&model_path)?;
-    let files: Vec<InputFile> = serde_json::from_value(first["inputs"].clone())?;
+    let inputs = &first.inputs;
     // The merge solves the nominal model again: the files it reads for that (the model, its
     // skeleton, the postures) must be those the shards read.
     for now in super::montecarlo::model_inputs(&model_path, &model)? {
-        if let Some(f) = files.iter().find(|f| f.role == now.role)
+        if let Some(f) = inputs.iter().find(|f| f.role == now.role)
             && now.sha256 != f.sha256
         {
             return Err(format!(
@@ -165,23 +148,11 @@ pub fn run(a: MergeArgs) -> CmdResult {
             .into());
         }
     }
-    let mut postures = Vec::new();
-    for p in &exp.postures {
-        postures.push((p.clone(), resolve_posture(p)?));
-    }
-    let (geometry, _) = super::montecarlo::geometry_of(&model);
-    let study = Study::new(
-        model,
-        base,
-        exp,
-        postures,
-        SolverOptions::default(),
-        geometry,
-    )?;
+    let study = super::montecarlo::study_of(model, first.base_params.clone(), exp)?;
     let dir = a.out.join("montecarlo");
     let stage = StageDir::begin(&dir)?;
     let summary =
-        super::montecarlo::write_tables(&study, &results, &files, Shard::ALL, stage.path())?;
+        super::montecarlo::write_tables(&study, &results, inputs, Shard::ALL, stage.path())?;
     write_summary(
         &stage.path().join("run.json"),
         &json!({"provenance": Provenance::now(), "merged_from": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>()}),
@@ -191,17 +162,16 @@ pub fn run(a: MergeArgs) -> CmdResult {
         "merge: {} shards, {} sets, {} solves ({} failed); wrote {}",
         n,
         results.len(),
-        summary["solver"]["solves"],
-        summary["solver"]["failures"],
+        summary.solver.solves,
+        summary.solver.failures,
         dir.display()
     );
     Ok(ExitCode::SUCCESS)
 }
 
 /// A shard's sets, read back from its tables, summary and failed scenes.
-fn read_part(d: &Path) -> Res<Vec<SetResult>> {
-    let summary: Value = serde_json::from_str(&paths::read_text(&d.join("summary.json"))?)?;
-    let ids: Vec<usize> = serde_json::from_value(summary["set_ids"].clone())?;
+fn read_part(d: &Path, summary: &Summary) -> Res<Vec<SetResult>> {
+    let ids = &summary.set_ids;
     let mut by_id: BTreeMap<usize, SetResult> = ids
         .iter()
         .map(|&k| {
@@ -300,7 +270,7 @@ fn read_part(d: &Path) -> Res<Vec<SetResult>> {
         t.f64s("load_n")?,
         t.f64s("iterations")?,
         t.f64s("max_residual_n")?,
-        t.strings("stable")?,
+        t.opt_bools("stable")?,
         t.strings("start")?,
         t.f64s("undetermined_nodes")?,
     );
@@ -311,11 +281,7 @@ fn read_part(d: &Path) -> Res<Vec<SetResult>> {
             load_n: load[i],
             iterations: its[i] as usize,
             max_residual_n: res[i],
-            stable: match stable[i].as_str() {
-                "yes" => Some(true),
-                "no" => Some(false),
-                _ => None,
-            },
+            stable: stable[i],
             start: match start[i].as_str() {
                 "drape" => extensor_model::Start::Drape,
                 _ => extensor_model::Start::Given,
@@ -323,15 +289,13 @@ fn read_part(d: &Path) -> Res<Vec<SetResult>> {
             undetermined_nodes: undetermined[i] as usize,
         });
     }
-    for f in summary["failures"].as_array().into_iter().flatten() {
-        let k = f["set_id"].as_u64().unwrap_or(u64::MAX) as usize;
-        let scene_path = d.join(f["scene"].as_str().unwrap_or(""));
-        let (scene, _): (Scene, _) = Scene::read(&scene_path)?;
-        get(&mut by_id, d, k)?.failures.push(CaseFailure {
-            set_id: k,
-            posture: f["posture"].as_str().unwrap_or("").to_string(),
-            load_n: f["load_n"].as_f64().unwrap_or(f64::NAN),
-            reason: f["reason"].as_str().unwrap_or("").to_string(),
+    for f in &summary.failures {
+        let (scene, _): (Scene, _) = Scene::read(&d.join(&f.scene))?;
+        get(&mut by_id, d, f.set_id)?.failures.push(CaseFailure {
+            set_id: f.set_id,
+            posture: f.posture.clone(),
+            load_n: f.load_n,
+            reason: f.reason.clone(),
             scene: Box::new(scene),
         });
     }

@@ -2,10 +2,11 @@
 //! loads, every fibre's force read out.
 //!
 //! Writes DIR/montecarlo/ (or DIR/montecarlo-shard-K-of-N/ with `--shard`), complete or not
-//! at all: fiber_forces.parquet, bundle_means.parquet (DESIGN.md "Results"), sets.parquet
+//! at all: fiber_forces.parquet, bundle_means.parquet, sets.parquet
 //! (every perturbed value of every set), solves.parquet (the solver's figures of every
 //! solve), summary.json (experiment, seed, inputs with their hashes, revision, how the sets
-//! follow their bones (`geometry`: rebuilt or morphed, and why: [`geometry_of`]), nominal
+//! follow their bones (`geometry`: rebuilt or morphed, and why:
+//! [`extensor_study::montecarlo::geometry_of`]), nominal
 //! forces, solver figures, failures; nothing that changes from run to run), run.json (the
 //! command line, wall time, threads) and failed/ (the scene of every solve that failed, its
 //! positions the drape the rule starts from: `cargo xtask solve FILE` reruns it).
@@ -15,9 +16,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use extensor_model::SolverOptions;
-use extensor_model::network::{Model, ModelFile, Params};
-use extensor_montecarlo::{Geometry, MonteCarloExperiment, SetResult, Study};
+use extensor_model::network::{Model, Params};
+use extensor_montecarlo::{MonteCarloExperiment, SetResult, Study};
+use extensor_study::files::{self, ResultFile};
+use extensor_study::montecarlo;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::CmdResult;
@@ -63,7 +66,7 @@ pub struct Outcome {
     /// Failed solves.
     pub failures: usize,
     /// The summary.
-    pub summary: serde_json::Value,
+    pub summary: Summary,
 }
 
 /// Runs the command.
@@ -145,77 +148,26 @@ pub fn model_inputs(
     ])
 }
 
-/// How the perturbed sets of `model` (as loaded from its file) follow their bones, and
-/// why: rebuilt by the anatomy crate when the file is exactly what it builds, under the
-/// file's `name`, on the file's own skeleton (a built-in model: data/models/full.json,
-/// trivial.json, demo.json, or an unchanged copy, whatever path it gives its skeleton);
-/// otherwise morphed (a user's own model, or a built-in one edited by hand, which a rebuild
-/// would silently undo).
-pub fn geometry_of(model: &Model) -> (Geometry, String) {
-    use extensor_anatomy::compare::{Json, first_difference};
-    use extensor_anatomy::models::{NAMES, build, file_text};
-    let name = model.file.name.clone();
-    // Results name files relative to the repository (paths::shown).
-    let source = paths::shown(Path::new(&model.source));
-    let morphed = |why: String| {
-        (
-            Geometry::Morphed,
-            format!(
-                "morphed: {why}, so each set's nodes keep their fraction along their bone and \
-                 their distance from its surface, and its rest lengths stay those of the \
-                 model's own skeleton"
-            ),
-        )
-    };
-    let built = match build(&name, &model.skeleton) {
-        None => {
-            return morphed(format!(
-                "{} is not a model the anatomy crate builds (its name {name:?} is none of {})",
-                source,
-                NAMES.join(", ")
-            ));
-        }
-        Some(Err(e)) => {
-            return morphed(format!(
-                "the anatomy crate's {name:?} does not build on the skeleton of {}: {e}",
-                source
-            ));
-        }
-        // The skeleton file's path is not geometry (the model's skeleton is what it was
-        // built on): a copy of a built-in model elsewhere names it otherwise.
-        Some(Ok(built)) => ModelFile {
-            skeleton: model.file.skeleton.clone(),
-            ..built
-        },
-    };
-    if built != model.file {
-        let difference = match (
-            Json::parse(&file_text(&model.file)),
-            Json::parse(&file_text(&built)),
-        ) {
-            (Ok(a), Ok(b)) => first_difference(&a, &b).map_or(String::new(), |d| format!(" ({d})")),
-            _ => String::new(),
-        };
-        return morphed(format!(
-            "{} is not what the anatomy crate's {name:?} builds on its skeleton{difference}",
-            source
-        ));
+/// How the perturbed sets of `model` follow their bones, and why
+/// ([`montecarlo::geometry_of`]), the model's file named relative to the repository.
+pub fn geometry_of(model: &Model) -> (extensor_montecarlo::Geometry, String) {
+    montecarlo::geometry_of(model, &paths::shown(Path::new(&model.source)))
+}
+
+/// The study of `exp` on `model` about `base` (nominal solves included), its postures
+/// resolved by name or angles: what a run and a merge of its shards both prepare.
+pub fn study_of(
+    model: Model,
+    base: Params,
+    exp: MonteCarloExperiment,
+) -> Result<Study, Box<dyn std::error::Error>> {
+    let mut postures = Vec::new();
+    for p in &exp.postures {
+        postures.push((p.clone(), resolve_posture(p)?));
     }
-    let rebuild: extensor_montecarlo::Rebuilder = std::sync::Arc::new(move |skeleton| {
-        build(&name, skeleton)
-            .expect("a name the anatomy crate builds")
-            .map_err(|e| e.to_string())
-    });
-    (
-        Geometry::Rebuilt(rebuild),
-        format!(
-            "rebuilt: {} is the anatomy crate's {:?}, built again on each set's skeleton, \
-             its nodes at their landmarks and its pre-strain rest lengths measured there, with \
-             the nominal model's element counts; parameter rest lengths are carried as their \
-             change from the model's own",
-            source, model.file.name
-        ),
-    )
+    // Results name files relative to the repository.
+    let source = paths::shown(Path::new(&model.source));
+    Ok(montecarlo::study(model, base, exp, postures, &source)?)
 }
 
 /// Prepares the study (nominal solves included) of `a`.
@@ -232,20 +184,7 @@ pub fn study(a: &MonteCarloArgs) -> Result<(Study, Vec<InputFile>), Box<dyn std:
         }
         None => Params::none(),
     };
-    let mut postures = Vec::new();
-    for p in &exp.postures {
-        postures.push((p.clone(), resolve_posture(p)?));
-    }
-    let (geometry, _) = geometry_of(&model);
-    let study = Study::new(
-        model,
-        base,
-        exp,
-        postures,
-        SolverOptions::default(),
-        geometry,
-    )?;
-    Ok((study, files))
+    Ok((study_of(model, base, exp)?, files))
 }
 
 /// Runs the Monte Carlo of `a` and writes its folder.
@@ -257,7 +196,7 @@ pub fn execute(a: &MonteCarloArgs) -> Result<Outcome, Box<dyn std::error::Error>
         .filter(|&k| shard.owns(k))
         .collect();
     let bar = progress::bar("montecarlo", ids.len() as u64);
-    let results = study.run(&ids, &|| bar.inc(1))?;
+    let results = montecarlo::run(&study, &ids, &|done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
     let dir = a.out.join(match a.shard {
         Some(s) => format!("montecarlo-{}", s.name()),
@@ -274,20 +213,10 @@ pub fn execute(a: &MonteCarloArgs) -> Result<Outcome, Box<dyn std::error::Error>
     stage.commit()?;
     Ok(Outcome {
         dir,
-        solves: summary["solver"]["solves"].as_u64().unwrap_or(0) as usize,
-        failures: summary["solver"]["failures"].as_u64().unwrap_or(0) as usize,
+        solves: summary.solver.solves,
+        failures: summary.solver.failures,
         summary,
     })
-}
-
-/// What `study`'s geometry rule is and why it was chosen, in words.
-fn geometry_rule(study: &Study) -> String {
-    let (rule, why) = geometry_of(&study.model);
-    if rule.name() == study.geometry.name() {
-        why
-    } else {
-        format!("{}: chosen by the caller", study.geometry.name())
-    }
 }
 
 /// Writes the tables, failed scenes and summary of `results` into `dir`; returns the summary.
@@ -297,7 +226,7 @@ pub fn write_tables(
     files: &[InputFile],
     shard: Shard,
     dir: &Path,
-) -> Result<serde_json::Value, Box<dyn std::error::Error>> {
+) -> Result<Summary, Box<dyn std::error::Error>> {
     let fibers: Vec<_> = results.iter().flat_map(|r| r.fibers.iter()).collect();
     Table::of(&fibers)
         .u64("set_id", |f| f.set_id as u64)
@@ -334,11 +263,7 @@ pub fn write_tables(
         .f64("load_n", |s| s.load_n)
         .u64("iterations", |s| s.iterations as u64)
         .f64("max_residual_n", |s| s.max_residual_n)
-        .str("stable", |s| match s.stable {
-            Some(true) => "yes".into(),
-            Some(false) => "no".into(),
-            None => "-".into(),
-        })
+        .opt_bool("stable", |s| s.stable)
         .str("start", |s| s.start.name().to_string())
         .u64("undetermined_nodes", |s| s.undetermined_nodes as u64)
         .write_parquet(&dir.join("solves.parquet"))?;
@@ -347,48 +272,257 @@ pub fn write_tables(
         let name = format!("set-{}_{}_{}N.json", f.set_id, f.posture, f.load_n);
         let path = dir.join("failed").join(&name);
         f.scene.write(&path, None)?;
-        failures.push(json!({
-            "set_id": f.set_id, "posture": f.posture, "load_n": f.load_n,
-            "reason": f.reason, "scene": format!("failed/{name}"),
-        }));
+        failures.push(FailureRecord {
+            set_id: f.set_id,
+            posture: f.posture.clone(),
+            load_n: f.load_n,
+            reason: f.reason.clone(),
+            scene: format!("failed/{name}"),
+        });
     }
     let iterations: Vec<usize> = solves.iter().map(|s| s.iterations).collect();
-    let (nominal_fibers, nominal_bundles) = study.nominal_forces();
-    let _ = nominal_fibers;
-    let summary = json!({
-        "schema": "extensor-montecarlo/1",
-        "experiment": study.experiment,
-        "seed": study.experiment.seed,
-        "sets": study.experiment.sets,
-        "shard": shard,
-        "set_ids": results.iter().map(|r| r.set_id).collect::<Vec<_>>(),
-        "inputs": files,
-        "base_params": study.base,
-        "geometry": study.geometry.name(),
-        "geometry_rule": geometry_rule(study),
-        "revision": revision(),
-        "fiber_force_definition": "tension of the fibre string's middle element (the one whose midpoint is nearest the string's middle by rest length; the mean of two for an even count)",
-        "nominal_bundle_means": nominal_bundles.iter().map(|b| json!({
-            "posture": b.posture, "load_n": b.load_n, "bundle": b.bundle, "mean_force_n": b.mean_force_n
-        })).collect::<Vec<_>>(),
-        "nominal_solver": study.nominal.iter().flatten().map(|e| json!({
-            "iterations": e.minimum.iterations, "max_residual_n": e.minimum.max_residual
-        })).collect::<Vec<_>>(),
-        "solver": {
-            "method": "newton",
-            "tolerance_n": study.opts.tolerance,
-            "equilibrium_rule": "each (set, posture, load) is the equilibrium reached from the set's own drape (a cold solve, whatever the other sets; extensor_model::equilibrium); only where that did not converge, from the nominal model's solution of the same posture and load carried over to the set's bones (counted in from_fallback)",
-            "from_fallback": solves.iter().filter(|s| s.start != extensor_model::Start::Drape).count(),
-            "most_undetermined_nodes": solves.iter().map(|s| s.undetermined_nodes).max().unwrap_or(0),
-            "solves": solves.len(),
-            "failures": failures.len(),
-            "mean_iterations": iterations.iter().sum::<usize>() as f64 / iterations.len().max(1) as f64,
-            "max_iterations": iterations.iter().copied().max().unwrap_or(0),
-            "worst_residual_n": solves.iter().map(|s| s.max_residual_n).fold(0.0, f64::max),
-            "unstable": solves.iter().filter(|s| s.stable == Some(false)).count(),
+    let (_, nominal_bundles) = study.nominal_forces();
+    let source = paths::shown(Path::new(&study.model.source));
+    let summary = Summary {
+        schema: Summary::SCHEMA.into(),
+        experiment: study.experiment.clone(),
+        seed: study.experiment.seed,
+        sets: study.experiment.sets,
+        shard,
+        set_ids: results.iter().map(|r| r.set_id).collect(),
+        inputs: files.to_vec(),
+        base_params: study.base.clone(),
+        geometry: study.geometry.name().to_string(),
+        geometry_rule: montecarlo::geometry_rule(study, &source),
+        revision: revision(),
+        fiber_force_definition: FIBER_FORCE_DEFINITION.into(),
+        nominal_bundle_means: nominal_bundles
+            .iter()
+            .map(|b| NominalBundleMean {
+                posture: b.posture.clone(),
+                load_n: b.load_n,
+                bundle: b.bundle.clone(),
+                mean_force_n: b.mean_force_n,
+            })
+            .collect(),
+        nominal_solver: study
+            .nominal
+            .iter()
+            .flatten()
+            .map(|e| NominalSolve {
+                iterations: e.minimum.iterations,
+                max_residual_n: e.minimum.max_residual,
+            })
+            .collect(),
+        solver: SolverSummary {
+            method: "newton".into(),
+            tolerance_n: study.opts.tolerance,
+            equilibrium_rule: EQUILIBRIUM_RULE.into(),
+            from_fallback: solves
+                .iter()
+                .filter(|s| s.start != extensor_model::Start::Drape)
+                .count(),
+            most_undetermined_nodes: solves
+                .iter()
+                .map(|s| s.undetermined_nodes)
+                .max()
+                .unwrap_or(0),
+            solves: solves.len(),
+            failures: failures.len(),
+            mean_iterations: iterations.iter().sum::<usize>() as f64
+                / iterations.len().max(1) as f64,
+            max_iterations: iterations.iter().copied().max().unwrap_or(0),
+            worst_residual_n: solves.iter().map(|s| s.max_residual_n).fold(0.0, f64::max),
+            unstable: solves.iter().filter(|s| s.stable == Some(false)).count(),
         },
-        "failures": failures,
-    });
-    write_summary(&dir.join("summary.json"), &summary)?;
+        failures,
+    };
+    files::write_result(&dir.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// How a fibre's force is read, as the summary records it.
+const FIBER_FORCE_DEFINITION: &str = "tension of the fibre string's middle element (the one whose midpoint is nearest the string's middle by rest length; the mean of two for an even count)";
+
+/// Which equilibrium each solve is, as the summary records it.
+const EQUILIBRIUM_RULE: &str = "each (set, posture, load) is the equilibrium reached from the set's own drape (a cold solve, whatever the other sets; extensor_model::equilibrium); only where that did not converge, from the nominal model's solution of the same posture and load carried over to the set's bones (counted in from_fallback)";
+
+/// DIR/montecarlo/summary.json: what the run was (experiment, seed, inputs, revision, the
+/// geometry rule) and what it gave (nominal forces, solver figures, failures); nothing that
+/// changes from run to run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Summary {
+    /// `extensor-montecarlo/1`.
+    pub schema: String,
+    /// The experiment, with the command line's overrides.
+    pub experiment: MonteCarloExperiment,
+    /// Its seed.
+    pub seed: u64,
+    /// Its number of sets.
+    pub sets: usize,
+    /// The shard this folder holds (1/1 for a whole run).
+    pub shard: Shard,
+    /// The sets it holds, ascending.
+    pub set_ids: Vec<usize>,
+    /// The input files and their hashes.
+    pub inputs: Vec<InputFile>,
+    /// The base parameters the sets were drawn about.
+    pub base_params: Params,
+    /// How the sets follow their bones: `rebuilt` or `morphed`.
+    pub geometry: String,
+    /// That rule and why it was chosen, in words.
+    pub geometry_rule: String,
+    /// The code revision.
+    pub revision: String,
+    /// How a fibre's force is read.
+    pub fiber_force_definition: String,
+    /// The nominal model's bundle means.
+    pub nominal_bundle_means: Vec<NominalBundleMean>,
+    /// The nominal solves' figures, posture by posture, load by load.
+    pub nominal_solver: Vec<NominalSolve>,
+    /// The sets' solver figures.
+    pub solver: SolverSummary,
+    /// The solves that failed.
+    pub failures: Vec<FailureRecord>,
+}
+
+impl ResultFile for Summary {
+    const SCHEMA: &'static str = "extensor-montecarlo/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
+}
+
+/// A bundle's mean force in the nominal model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NominalBundleMean {
+    /// Posture name.
+    pub posture: String,
+    /// Load on each muscle (N).
+    pub load_n: f64,
+    /// The bundle.
+    pub bundle: String,
+    /// Mean over its fibres (N).
+    pub mean_force_n: f64,
+}
+
+/// A nominal solve's figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NominalSolve {
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Largest residual force at the end (N).
+    pub max_residual_n: f64,
+}
+
+/// The sets' solver figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSummary {
+    /// `newton`.
+    pub method: String,
+    /// The residual tolerance (N).
+    pub tolerance_n: f64,
+    /// Which equilibrium each solve is.
+    pub equilibrium_rule: String,
+    /// Solves that started from the nominal solution (their drape did not converge).
+    pub from_fallback: usize,
+    /// The most nodes of one solve the forces did not determine.
+    pub most_undetermined_nodes: usize,
+    /// Solves that converged.
+    pub solves: usize,
+    /// Solves that failed.
+    pub failures: usize,
+    /// Mean Newton iterations per solve.
+    pub mean_iterations: f64,
+    /// Most Newton iterations of one solve.
+    pub max_iterations: usize,
+    /// Largest residual of any solve (N).
+    pub worst_residual_n: f64,
+    /// Equilibria found unstable.
+    pub unstable: usize,
+}
+
+/// A solve that failed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FailureRecord {
+    /// The set.
+    pub set_id: usize,
+    /// Posture name.
+    pub posture: String,
+    /// Load (N).
+    pub load_n: f64,
+    /// Why it failed.
+    pub reason: String,
+    /// Its scene, relative to the folder (`failed/NAME.json`).
+    pub scene: String,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_summary_round_trips() {
+        let exp_path = paths::root().join("experiments/ci/montecarlo.json");
+        let experiment =
+            MonteCarloExperiment::parse(&paths::read_text(&exp_path).unwrap(), "ci").unwrap();
+        let summary = Summary {
+            schema: Summary::SCHEMA.into(),
+            seed: experiment.seed,
+            sets: experiment.sets,
+            experiment,
+            shard: Shard { index: 2, count: 3 },
+            set_ids: vec![1, 4],
+            inputs: vec![InputFile {
+                role: "experiment".into(),
+                path: "experiments/ci/montecarlo.json".into(),
+                sha256: "00".into(),
+            }],
+            base_params: Params::none(),
+            geometry: "rebuilt".into(),
+            geometry_rule: "rebuilt: because".into(),
+            revision: "abc".into(),
+            fiber_force_definition: FIBER_FORCE_DEFINITION.into(),
+            nominal_bundle_means: vec![NominalBundleMean {
+                posture: "flexion".into(),
+                load_n: 2.9,
+                bundle: "extensor_lateral".into(),
+                mean_force_n: 0.25,
+            }],
+            nominal_solver: vec![NominalSolve {
+                iterations: 30,
+                max_residual_n: 1e-9,
+            }],
+            solver: SolverSummary {
+                method: "newton".into(),
+                tolerance_n: 1e-6,
+                equilibrium_rule: EQUILIBRIUM_RULE.into(),
+                from_fallback: 0,
+                most_undetermined_nodes: 11,
+                solves: 11,
+                failures: 1,
+                mean_iterations: 41.5,
+                max_iterations: 60,
+                worst_residual_n: 9e-7,
+                unstable: 0,
+            },
+            failures: vec![FailureRecord {
+                set_id: 4,
+                posture: "flexion".into(),
+                load_n: 5.9,
+                reason: "did not converge".into(),
+                scene: "failed/set-4_flexion_5.9N.json".into(),
+            }],
+        };
+        let dir = std::env::temp_dir().join(format!("xtask-mc-summary-{}", std::process::id()));
+        let path = dir.join("summary.json");
+        files::write_result(&path, &summary).unwrap();
+        assert_eq!(files::read_result::<Summary>(&path).unwrap(), summary);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }

@@ -231,10 +231,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
                 o.solves,
                 format!(
                     "{} solves, mean {:.0} Newton iterations",
-                    o.solves,
-                    o.summary["solver"]["mean_iterations"]
-                        .as_f64()
-                        .unwrap_or(f64::NAN)
+                    o.solves, o.summary.solver.mean_iterations
                 ),
             ))
         },
@@ -414,10 +411,13 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     for name in &exp.variants {
         let dir = out.join("variants").join(name);
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let mut mc: Value = read(&mc_exp)?;
-        mc["model"] = Value::String(name.clone());
+        let mut mc = extensor_montecarlo::MonteCarloExperiment::parse(
+            &paths::read_text(&mc_exp)?,
+            &mc_exp.display().to_string(),
+        )?;
+        mc.model = name.clone();
         let variant_exp = dir.join("montecarlo_experiment.json");
-        write_summary(&variant_exp, &mc)?;
+        write_summary(&variant_exp, &serde_json::to_value(&mc)?)?;
         let v_hash = hash_inputs(
             &[
                 InputFile::of("experiment", &variant_exp)?,
@@ -1042,7 +1042,7 @@ fn report(
     rev: &str,
 ) -> Res<String> {
     let id = read(&out.join("identification.json"))?;
-    let mc = read(&out.join("montecarlo/summary.json"))?;
+    let mc: super::montecarlo::Summary = files::read_result(&out.join("montecarlo/summary.json"))?;
     let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
     let areas = read(&out.join("feasible/areas.json"))?;
     let synthetic = id["data"]["synthetic"].as_bool() == Some(true);
@@ -1137,33 +1137,23 @@ fn report(
     }
     let _ = writeln!(r, "\n![strain fit](figures/strain_fit.png)\n");
     let _ = writeln!(r, "## Monte Carlo and the two-way ANOVA\n");
-    if let Some(g) = mc["geometry"].as_str() {
-        let _ = writeln!(
-            r,
-            "Each set's geometry is **{g}** on its bones: {}.\n",
-            mc["geometry_rule"]
-                .as_str()
-                .unwrap_or("")
-                .trim_start_matches(&format!("{g}: "))
-        );
-    }
+    let g = &mc.geometry;
+    let _ = writeln!(
+        r,
+        "Each set's geometry is **{g}** on its bones: {}.\n",
+        mc.geometry_rule.trim_start_matches(&format!("{g}: "))
+    );
     let _ = writeln!(
         r,
         "{} parameter sets about the identified parameters (seed {}), each in {} postures at {} loads: {} solves, mean {:.0} Newton iterations, worst residual {:.2e} N, {} failures. Mean force of each bundle over its fibres, two-way ANOVA (bundle x posture with interaction), as R prints `summary(aov(mean_force_n ~ bundle * posture))`:\n",
-        mc["sets"],
-        mc["seed"],
-        mc["experiment"]["postures"]
-            .as_array()
-            .map_or(0, |v| v.len()),
-        mc["experiment"]["loads_n"]
-            .as_array()
-            .map_or(0, |v| v.len()),
-        mc["solver"]["solves"],
-        mc["solver"]["mean_iterations"].as_f64().unwrap_or(f64::NAN),
-        mc["solver"]["worst_residual_n"]
-            .as_f64()
-            .unwrap_or(f64::NAN),
-        mc["solver"]["failures"]
+        mc.sets,
+        mc.seed,
+        mc.experiment.postures.len(),
+        mc.experiment.loads_n.len(),
+        mc.solver.solves,
+        mc.solver.mean_iterations,
+        mc.solver.worst_residual_n,
+        mc.solver.failures
     );
     let _ = writeln!(r, "```text\n{}```\n", anova_txt);
     let _ = writeln!(r, "![fibre forces](figures/fiber_forces.png)\n");
@@ -1303,7 +1293,7 @@ fn report(
             .as_f64()
             .unwrap_or(f64::NAN),
         id["seed"],
-        mc["seed"]
+        mc.seed
     );
     Ok(r)
 }
