@@ -171,3 +171,115 @@ impl std::str::FromStr for Shard {
         Ok(Shard { index, count })
     }
 }
+
+/// A stage of `reproduce-paper`, as its records (DIR/.stages/NAME.json) and the report name
+/// it: `identify`, `montecarlo`, `stats`, `feasible`, `sensitivity`, `draw`, `validate`,
+/// `variant NAME`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Stage {
+    /// The identification.
+    Identify,
+    /// The Monte Carlo.
+    MonteCarlo,
+    /// The statistics.
+    Stats,
+    /// The feasible sets.
+    Feasible,
+    /// The sensitivities.
+    Sensitivity,
+    /// The pictures of the models.
+    Draw,
+    /// The validation against the cadaver experiments.
+    Validate,
+    /// The Monte Carlo and ANOVA of a variant model (its name).
+    Variant(String),
+}
+
+impl Stage {
+    /// The stages with fixed names, in the order they run.
+    pub const FIXED: [Stage; 7] = [
+        Stage::Identify,
+        Stage::MonteCarlo,
+        Stage::Stats,
+        Stage::Feasible,
+        Stage::Sensitivity,
+        Stage::Draw,
+        Stage::Validate,
+    ];
+
+    fn fixed_name(&self) -> Option<&'static str> {
+        Some(match self {
+            Stage::Identify => "identify",
+            Stage::MonteCarlo => "montecarlo",
+            Stage::Stats => "stats",
+            Stage::Feasible => "feasible",
+            Stage::Sensitivity => "sensitivity",
+            Stage::Draw => "draw",
+            Stage::Validate => "validate",
+            Stage::Variant(_) => return None,
+        })
+    }
+}
+
+impl std::fmt::Display for Stage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // `pad`, so that a width (`{:>12}`) lines the stages up.
+        match self {
+            Stage::Variant(name) => f.pad(&format!("variant {name}")),
+            s => f.pad(s.fixed_name().unwrap_or_default()),
+        }
+    }
+}
+
+impl std::str::FromStr for Stage {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Stage, String> {
+        if let Some(name) = s.strip_prefix("variant ").filter(|n| !n.is_empty()) {
+            return Ok(Stage::Variant(name.to_string()));
+        }
+        Stage::FIXED
+            .into_iter()
+            .find(|st| st.fixed_name() == Some(s))
+            .ok_or_else(|| {
+                format!(
+                    "{s:?} is not a stage (expected one of {}, or `variant NAME`)",
+                    Stage::FIXED.map(|st| st.to_string()).join(", ")
+                )
+            })
+    }
+}
+
+impl serde::Serialize for Stage {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Stage {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Stage, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stages_print_and_parse_by_one_name() {
+        let mut all = Stage::FIXED.to_vec();
+        all.push(Stage::Variant("full_p1".into()));
+        for s in all {
+            assert_eq!(s.to_string().parse::<Stage>().unwrap(), s);
+            let json = serde_json::to_string(&s).unwrap();
+            assert_eq!(serde_json::from_str::<Stage>(&json).unwrap(), s);
+        }
+        assert_eq!(Stage::MonteCarlo.to_string(), "montecarlo");
+        assert_eq!(Stage::Variant("x".into()).to_string(), "variant x");
+        assert_eq!(format!("{:>6}", Stage::Draw), "  draw");
+        assert!("montecarl".parse::<Stage>().is_err());
+        assert!("variant ".parse::<Stage>().is_err());
+    }
+}

@@ -24,13 +24,14 @@ use super::CmdResult;
 use super::identify::IdentifyArgs;
 use super::montecarlo::MonteCarloArgs;
 use super::scene::NetworkArgs;
-use extensor_study::files;
+use extensor_study::files::{self, ResultFile};
 use extensor_study::golden::{self, Golden, GoldenArea, GoldenParameter};
 use extensor_study::stats::Term;
 
 use super::stats::AnovaFile;
 use crate::paths;
 use crate::provenance::{InputFile, Provenance, revision, sha256_hex, write_summary};
+use crate::stage::Stage;
 
 /// Arguments of `cargo xtask reproduce-paper`.
 #[derive(Args)]
@@ -124,15 +125,31 @@ impl Default for ValidationSpec {
     }
 }
 
-/// A finished stage's record (DIR/.stages/NAME.json).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// A finished stage's record (DIR/.stages/NAME.json), which `--resume` reads back.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct StageRecord {
-    stage: String,
+    /// `extensor-stage/1`.
+    schema: String,
+    /// The stage.
+    stage: Stage,
+    /// The hash of its inputs and the code revision.
     inputs_sha256: String,
+    /// Solves (or other units of work) it did.
     solves: usize,
+    /// Its wall time (s).
     wall_s: f64,
+    /// Its summary line.
     line: String,
+    /// Whether this run reused it from an earlier one.
     reused: bool,
+}
+
+impl ResultFile for StageRecord {
+    const SCHEMA: &'static str = "extensor-stage/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
 }
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
@@ -144,7 +161,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         .experiment
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/paper.json"));
-    let exp: PaperExperiment = paths::read_experiment(&exp_path, |e: &PaperExperiment| &e.schema)?;
+    let exp: PaperExperiment = files::read_experiment(&exp_path, |e: &PaperExperiment| &e.schema)?;
     let out = a.out.clone().unwrap_or_else(|| paths::in_repo(&exp.out));
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let identify_exp = paths::in_repo(&exp.identify);
@@ -172,7 +189,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         super::identify::inputs(&id_args).map_err(|e| format!("stage identify: {e}"))?;
     let id_hash = hash_inputs(&id_inputs.files, &[])?;
     records.push(runner.stage(
-        "identify",
+        Stage::Identify,
         &id_hash,
         &[out.join("identification.json"), params_path.clone()],
         || {
@@ -213,7 +230,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         &[&id_hash],
     )?;
     records.push(runner.stage(
-        "montecarlo",
+        Stage::MonteCarlo,
         &mc_hash,
         &[out.join("montecarlo/summary.json")],
         || {
@@ -246,7 +263,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         &[],
     )?;
     records.push(runner.stage(
-        "stats",
+        Stage::Stats,
         &stats_hash,
         &[out.join("stats/anova.json")],
         || {
@@ -274,7 +291,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         &[&format!("sets {}", exp.feasible_sets)],
     )?;
     records.push(runner.stage(
-        "feasible",
+        Stage::Feasible,
         &fs_hash,
         &[out.join("feasible/areas.json")],
         || {
@@ -307,28 +324,30 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         .iter()
         .map(|p| out.join(format!("sensitivity/{}_{p}.json", exp.sensitivity.model)))
         .collect();
-    records.push(runner.stage("sensitivity", &sens_hash, &sens_outputs, || {
-        let mut n = 0;
-        let mut ms = 0.0;
-        for p in &exp.sensitivity.postures {
-            let o = super::sensitivity::execute(&super::sensitivity::SensitivityArgs {
-                network: network(
-                    &exp.sensitivity.model,
-                    p,
-                    exp.sensitivity.load_n,
-                    &params_path,
-                ),
-                wrt: None,
-                out: out.clone(),
-            })?;
-            n += 1;
-            ms += o.derivative_ms;
-        }
-        Ok((
-            n,
-            format!("{n} equilibria, derivatives in {ms:.1} ms in all"),
-        ))
-    })?);
+    records.push(
+        runner.stage(Stage::Sensitivity, &sens_hash, &sens_outputs, || {
+            let mut n = 0;
+            let mut ms = 0.0;
+            for p in &exp.sensitivity.postures {
+                let o = super::sensitivity::execute(&super::sensitivity::SensitivityArgs {
+                    network: network(
+                        &exp.sensitivity.model,
+                        p,
+                        exp.sensitivity.load_n,
+                        &params_path,
+                    ),
+                    wrt: None,
+                    out: out.clone(),
+                })?;
+                n += 1;
+                ms += o.derivative_ms;
+            }
+            Ok((
+                n,
+                format!("{n} equilibria, derivatives in {ms:.1} ms in all"),
+            ))
+        })?,
+    );
 
     // 6. Pictures of the models.
     let draw_hash = hash_inputs(
@@ -342,7 +361,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         .flat_map(|m| exp.draw.postures.iter().map(move |p| (m, p)))
         .map(|(m, p)| out.join(format!("figures/models/{m}_{p}.png")))
         .collect();
-    records.push(runner.stage("draw", &draw_hash, &draw_outputs, || {
+    records.push(runner.stage(Stage::Draw, &draw_hash, &draw_outputs, || {
         let mut n = 0;
         for m in &exp.draw.models {
             for p in &exp.draw.postures {
@@ -370,7 +389,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     }
     let val_hash = hash_inputs(&val_files, &[&serde_json::to_string(&exp.validation)?])?;
     records.push(runner.stage(
-        "validate",
+        Stage::Validate,
         &val_hash,
         &[out.join("validation/summary.json")],
         || {
@@ -436,7 +455,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
             shard: None,
         };
         records.push(runner.stage(
-            &format!("variant {name}"),
+            Stage::Variant(name.clone()),
             &v_hash,
             &[dir.join("stats/anova.json")],
             || {
@@ -551,18 +570,19 @@ impl Runner {
     /// has the same inputs hash and revision and its outputs exist).
     fn stage(
         &mut self,
-        name: &str,
+        name: Stage,
         inputs: &str,
         outputs: &[PathBuf],
         body: impl FnOnce() -> Res<(usize, String)>,
     ) -> Res<StageRecord> {
         let key = sha256_hex(format!("{name} {inputs} {}", self.revision).as_bytes());
         let record_path = self.out.join(".stages").join(format!("{name}.json"));
+        // A record this version cannot read (another schema, or none) is not reused.
         if self.resume
             && !self.revision.ends_with("-dirty")
             && outputs.iter().all(|p| p.exists())
-            && let Ok(text) = std::fs::read_to_string(&record_path)
-            && let Ok(mut r) = serde_json::from_str::<StageRecord>(&text)
+            && let Ok(mut r) = files::read_result::<StageRecord>(&record_path)
+            && r.stage == name
             && r.inputs_sha256 == key
         {
             eprintln!(
@@ -575,7 +595,8 @@ impl Runner {
         let start = Instant::now();
         let (solves, line) = body().map_err(|e| format!("stage {name} failed: {e}"))?;
         let r = StageRecord {
-            stage: name.to_string(),
+            schema: StageRecord::SCHEMA.into(),
+            stage: name.clone(),
             inputs_sha256: key,
             solves,
             wall_s: start.elapsed().as_secs_f64(),
@@ -583,7 +604,7 @@ impl Runner {
             reused: false,
         };
         eprintln!("{name:>12}: {} ({:.1} s)", r.line, r.wall_s);
-        write_summary(&record_path, &serde_json::to_value(&r)?)?;
+        files::write_result(&record_path, &r)?;
         Ok(r)
     }
 }
@@ -1296,4 +1317,55 @@ fn report(
         mc.seed
     );
     Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stage_record_round_trips() {
+        let dir = std::env::temp_dir().join(format!("xtask-stage-{}", std::process::id()));
+        let r = StageRecord {
+            schema: StageRecord::SCHEMA.into(),
+            stage: Stage::Variant("full_p1".into()),
+            inputs_sha256: "ab".into(),
+            solves: 36,
+            wall_s: 2.5,
+            line: "36 solves".into(),
+            reused: false,
+        };
+        let path = dir.join("variant full_p1.json");
+        files::write_result(&path, &r).unwrap();
+        assert_eq!(files::read_result::<StageRecord>(&path).unwrap(), r);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    /// Every study file reads, and an unknown key in one is rejected naming the file and the
+    /// key.
+    #[test]
+    fn an_unknown_key_in_a_study_file_is_named() {
+        let dir = std::env::temp_dir().join(format!("xtask-paper-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for file in ["experiments/paper.json", "experiments/ci/paper.json"] {
+            let path = paths::root().join(file);
+            files::read_experiment(&path, |e: &PaperExperiment| &e.schema).unwrap();
+            let text = paths::read_text(&path).unwrap();
+            let at = text.find('{').unwrap() + 1;
+            let bad = dir.join("paper.json");
+            std::fs::write(
+                &bad,
+                format!("{}\"bogus_key\": 1,{}", &text[..at], &text[at..]),
+            )
+            .unwrap();
+            let e = files::read_experiment(&bad, |e: &PaperExperiment| &e.schema)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("paper.json") && e.contains("bogus_key"),
+                "{file}: {e}"
+            );
+        }
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }

@@ -62,7 +62,8 @@ pub fn run(a: SynthArgs) -> CmdResult {
         .experiment
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/synthetic_strains.json"));
-    let exp: SynthExperiment = paths::read_experiment(&exp_path, |e: &SynthExperiment| &e.schema)?;
+    let exp: SynthExperiment =
+        extensor_study::files::read_experiment(&exp_path, |e: &SynthExperiment| &e.schema)?;
     let truth_path = a
         .truth
         .clone()
@@ -128,4 +129,34 @@ pub fn run(a: SynthArgs) -> CmdResult {
         data.conditions.len()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An unknown key in the protocol is rejected, naming the file and the key.
+    #[test]
+    fn an_unknown_key_in_the_protocol_is_named() {
+        let file = paths::root().join("experiments/synthetic_strains.json");
+        let text = paths::read_text(&file).unwrap();
+        let at = text.find('{').unwrap() + 1;
+        let dir = std::env::temp_dir().join(format!("xtask-synth-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bad = dir.join("synthetic_strains.json");
+        std::fs::write(
+            &bad,
+            format!("{}\"bogus_key\": 1,{}", &text[..at], &text[at..]),
+        )
+        .unwrap();
+        extensor_study::files::read_experiment(&file, |e: &SynthExperiment| &e.schema).unwrap();
+        let e = extensor_study::files::read_experiment(&bad, |e: &SynthExperiment| &e.schema)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("synthetic_strains.json") && e.contains("bogus_key"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }
