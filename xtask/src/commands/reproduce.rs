@@ -1053,48 +1053,10 @@ fn f3(v: &Value) -> String {
     v.as_f64().map_or("-".into(), |x| format!("{x:.3}"))
 }
 
-/// report.md: every headline number in one place.
-fn report(
-    out: &Path,
-    exp: &PaperExperiment,
-    exp_path: &Path,
-    stages: &[StageRecord],
-    wall: f64,
-    rev: &str,
-) -> Res<String> {
-    let id = read(&out.join("identification.json"))?;
-    let mc: super::montecarlo::Summary = files::read_result(&out.join("montecarlo/summary.json"))?;
-    let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
-    let areas = read(&out.join("feasible/areas.json"))?;
-    let synthetic = id["data"]["synthetic"].as_bool() == Some(true);
+/// The report's section "Identification": the fit, every parameter with its standard error,
+/// and the figure.
+fn identification_section(id: &Value) -> String {
     let mut r = String::new();
-    let _ = writeln!(r, "# extensor: the study, reproduced\n");
-    let _ = writeln!(
-        r,
-        "Experiment `{}` ({}), revision `{rev}`, {} in {:.0} s.\n",
-        exp.name,
-        paths::shown(exp_path),
-        Provenance::now().command,
-        wall
-    );
-    let _ = writeln!(r, "## What differs from the study\n");
-    if synthetic {
-        let _ = writeln!(
-            r,
-            "- **The strain target is SYNTHETIC** ({}): the study fitted the cadaver strains of Hurlbut and Adams (1995), which this project does not have. The target was made by the model itself from known parameters (data/strains/README.md), so the identification below recovers those, not the study's. Give a lab's own data with `cargo xtask identify --data FILE`.",
-            id["data"]["path"].as_str().unwrap_or("?")
-        );
-    } else {
-        let _ = writeln!(
-            r,
-            "- The strain target is the user's data file {}.",
-            id["data"]["path"].as_str().unwrap_or("?")
-        );
-    }
-    let _ = writeln!(
-        r,
-        "- The networks are this project's models (data/models/README.md), built from the study's description and the authors' 2017 simulator, not the study's own files; the solver is a Newton method to a residual of 1e-6 N (the swarm ranks its particles by equilibria solved to 1e-3 N, ~1e-6 in strain), not the study's L-BFGS.\n- The models were revised against published cadaver experiments (section \"Validation against cadaver experiments\" below; data/models/README.md, \"Revised against cadaver experiments\"), and depart from the study's description there: each intercrossing fibre has 0.08 mm² (extensor lateral) or 0.15 mm² (interosseous medial), not the study's 0.01 mm², so that a bundle's stiffness relative to the lateral band is the cadavers' (Garcia-Elias et al. 1991b); the central slip is 2.3 mm slacker than the other strings, the one number calibrated to a force measurement (Lee et al. 2008's terminal share 0.60 with every joint extended, EDC 11.8 N alone), so that the EDC's force reaches the distal phalanx as in cadaver fingers; the transverse retinacular ligaments are ligaments from the lateral bands to the flexor sheath. The study's model sent almost all of the EDC's force to the middle phalanx, and its extensor lateral fibres carried nothing. Sagittal bands, midline restraints and the flexor sheath remain modelling devices (elements to far anchors that hold a band on its line and let it glide; data/models/README.md, \"Restraints\").\n- The Monte Carlo rebuilds each parameter set's model on its perturbed bones (nodes and the rest lengths set by pre-strains follow the bones), where the study perturbed the bones under a fixed network.\n- The swarm is followed by a Levenberg-Marquardt refinement with the exact Jacobian (the study's swarm alone: `cargo xtask identify --no-refine`).\n"
-    );
     let _ = writeln!(r, "## Identification\n");
     let _ = writeln!(
         r,
@@ -1153,10 +1115,17 @@ fn report(
             } else {
                 ""
             },
-            strongest_correlation(&id)
+            strongest_correlation(id)
         );
     }
     let _ = writeln!(r, "\n![strain fit](figures/strain_fit.png)\n");
+    r
+}
+
+/// The report's section "Monte Carlo and the two-way ANOVA", from the Monte Carlo's summary
+/// and the stats stage's anova.txt.
+fn montecarlo_section(mc: &super::montecarlo::Summary, anova_txt: &str) -> String {
+    let mut r = String::new();
     let _ = writeln!(r, "## Monte Carlo and the two-way ANOVA\n");
     let g = &mc.geometry;
     let _ = writeln!(
@@ -1178,6 +1147,53 @@ fn report(
     );
     let _ = writeln!(r, "```text\n{}```\n", anova_txt);
     let _ = writeln!(r, "![fibre forces](figures/fiber_forces.png)\n");
+    r
+}
+
+/// report.md: every headline number in one place.
+fn report(
+    out: &Path,
+    exp: &PaperExperiment,
+    exp_path: &Path,
+    stages: &[StageRecord],
+    wall: f64,
+    rev: &str,
+) -> Res<String> {
+    let id = read(&out.join("identification.json"))?;
+    let mc: super::montecarlo::Summary = files::read_result(&out.join("montecarlo/summary.json"))?;
+    let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
+    let areas = read(&out.join("feasible/areas.json"))?;
+    let synthetic = id["data"]["synthetic"].as_bool() == Some(true);
+    let mut r = String::new();
+    let _ = writeln!(r, "# extensor: the study, reproduced\n");
+    let _ = writeln!(
+        r,
+        "Experiment `{}` ({}), revision `{rev}`, {} in {:.0} s.\n",
+        exp.name,
+        paths::shown(exp_path),
+        Provenance::now().command,
+        wall
+    );
+    let _ = writeln!(r, "## What differs from the study\n");
+    if synthetic {
+        let _ = writeln!(
+            r,
+            "- **The strain target is SYNTHETIC** ({}): the study fitted the cadaver strains of Hurlbut and Adams (1995), which this project does not have. The target was made by the model itself from known parameters (data/strains/README.md), so the identification below recovers those, not the study's. Give a lab's own data with `cargo xtask identify --data FILE`.",
+            id["data"]["path"].as_str().unwrap_or("?")
+        );
+    } else {
+        let _ = writeln!(
+            r,
+            "- The strain target is the user's data file {}.",
+            id["data"]["path"].as_str().unwrap_or("?")
+        );
+    }
+    let _ = writeln!(
+        r,
+        "- The networks are this project's models (data/models/README.md), built from the study's description and the authors' 2017 simulator, not the study's own files; the solver is a Newton method to a residual of 1e-6 N (the swarm ranks its particles by equilibria solved to 1e-3 N, ~1e-6 in strain), not the study's L-BFGS.\n- The models were revised against published cadaver experiments (section \"Validation against cadaver experiments\" below; data/models/README.md, \"Revised against cadaver experiments\"), and depart from the study's description there: each intercrossing fibre has 0.08 mm² (extensor lateral) or 0.15 mm² (interosseous medial), not the study's 0.01 mm², so that a bundle's stiffness relative to the lateral band is the cadavers' (Garcia-Elias et al. 1991b); the central slip is 2.3 mm slacker than the other strings, the one number calibrated to a force measurement (Lee et al. 2008's terminal share 0.60 with every joint extended, EDC 11.8 N alone), so that the EDC's force reaches the distal phalanx as in cadaver fingers; the transverse retinacular ligaments are ligaments from the lateral bands to the flexor sheath. The study's model sent almost all of the EDC's force to the middle phalanx, and its extensor lateral fibres carried nothing. Sagittal bands, midline restraints and the flexor sheath remain modelling devices (elements to far anchors that hold a band on its line and let it glide; data/models/README.md, \"Restraints\").\n- The Monte Carlo rebuilds each parameter set's model on its perturbed bones (nodes and the rest lengths set by pre-strains follow the bones), where the study perturbed the bones under a fixed network.\n- The swarm is followed by a Levenberg-Marquardt refinement with the exact Jacobian (the study's swarm alone: `cargo xtask identify --no-refine`).\n"
+    );
+    r.push_str(&identification_section(&id));
+    r.push_str(&montecarlo_section(&mc, &anova_txt));
     let _ = writeln!(r, "## Feasible force sets\n");
     let sets = areas["sets"].as_u64().unwrap_or(0);
     let _ = writeln!(
