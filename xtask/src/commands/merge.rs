@@ -18,13 +18,12 @@ use extensor_model::scene::Scene;
 use extensor_montecarlo::{
     BundleMean, CaseFailure, CaseStats, FiberForce, Perturbed, Quantity, SetResult,
 };
-use extensor_study::files;
-use serde_json::json;
+use extensor_study::files::{self, ResultFile};
 
 use super::CmdResult;
-use super::montecarlo::Summary;
+use super::montecarlo::{RunFile, Summary};
 use crate::paths;
-use crate::provenance::{Provenance, write_summary};
+use crate::provenance::Provenance;
 use crate::stage::{Shard, StageDir};
 use crate::tables::ReadTable;
 
@@ -153,9 +152,15 @@ pub fn run(a: MergeArgs) -> CmdResult {
     let stage = StageDir::begin(&dir)?;
     let summary =
         super::montecarlo::write_tables(&study, &results, inputs, Shard::ALL, stage.path())?;
-    write_summary(
+    files::write_result(
         &stage.path().join("run.json"),
-        &json!({"provenance": Provenance::now(), "merged_from": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>()}),
+        &RunFile {
+            schema: RunFile::SCHEMA.into(),
+            provenance: Provenance::now(),
+            wall_s: None,
+            threads: None,
+            merged_from: Some(dirs.iter().map(|d| d.display().to_string()).collect()),
+        },
     )?;
     stage.commit()?;
     eprintln!(

@@ -21,13 +21,12 @@ use extensor_montecarlo::{MonteCarloExperiment, SetResult, Study};
 use extensor_study::files::{self, ResultFile};
 use extensor_study::montecarlo;
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 
 use super::CmdResult;
 use super::scene::resolve_posture;
 use crate::paths;
 use crate::progress;
-use crate::provenance::{InputFile, Provenance, revision, write_summary};
+use crate::provenance::{InputFile, Provenance, revision};
 use crate::stage::{Shard, StageDir};
 use crate::tables::Table;
 
@@ -204,12 +203,16 @@ pub fn execute(a: &MonteCarloArgs) -> Result<Outcome, Box<dyn std::error::Error>
     });
     let stage = StageDir::begin(&dir)?;
     let summary = write_tables(&study, &results, &files, shard, stage.path())?;
-    let run = json!({
-        "provenance": Provenance::now(),
-        "wall_s": start.elapsed().as_secs_f64(),
-        "threads": rayon::current_num_threads(),
-    });
-    write_summary(&stage.path().join("run.json"), &run)?;
+    files::write_result(
+        &stage.path().join("run.json"),
+        &RunFile {
+            schema: RunFile::SCHEMA.into(),
+            provenance: Provenance::now(),
+            wall_s: Some(start.elapsed().as_secs_f64()),
+            threads: Some(rayon::current_num_threads()),
+            merged_from: None,
+        },
+    )?;
     stage.commit()?;
     Ok(Outcome {
         dir,
@@ -339,6 +342,30 @@ pub fn write_tables(
     };
     files::write_result(&dir.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// DIR/montecarlo/run.json: what changes from run to run (the command, its wall time and
+/// threads; for a merge, the shard folders it joined).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFile {
+    /// `extensor-montecarlo-run/1`.
+    pub schema: String,
+    /// How it was made.
+    pub provenance: Provenance,
+    /// Wall time (s); `None` for a merge.
+    pub wall_s: Option<f64>,
+    /// Threads the sets were solved on; `None` for a merge.
+    pub threads: Option<usize>,
+    /// The shard folders a merge joined; `None` for a run.
+    pub merged_from: Option<Vec<String>>,
+}
+
+impl ResultFile for RunFile {
+    const SCHEMA: &'static str = "extensor-montecarlo-run/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
 }
 
 /// How a fibre's force is read, as the summary records it.
@@ -523,6 +550,21 @@ mod tests {
         let path = dir.join("summary.json");
         files::write_result(&path, &summary).unwrap();
         assert_eq!(files::read_result::<Summary>(&path).unwrap(), summary);
+        let run = RunFile {
+            schema: RunFile::SCHEMA.into(),
+            provenance: Provenance {
+                git_revision: "abc".into(),
+                command: "xtask merge a b".into(),
+            },
+            wall_s: None,
+            threads: None,
+            merged_from: Some(vec!["a".into(), "b".into()]),
+        };
+        files::write_result(&dir.join("run.json"), &run).unwrap();
+        assert_eq!(
+            files::read_result::<RunFile>(&dir.join("run.json")).unwrap(),
+            run
+        );
         std::fs::remove_dir_all(dir).unwrap();
     }
 }
