@@ -253,24 +253,6 @@ pub fn read_text(path: &Path) -> Result<String, String> {
     })
 }
 
-/// Reads an experiment file (schema `extensor-experiment/1`) into `T`, whose schema key
-/// `schema` returns: errors name the file and, for malformed JSON or a bad value, the line
-/// and column.
-pub fn read_experiment<T: serde::de::DeserializeOwned>(
-    path: &Path,
-    schema: fn(&T) -> &str,
-) -> Result<T, String> {
-    let exp: T =
-        serde_json::from_str(&read_text(path)?).map_err(|e| format!("{}: {e}", path.display()))?;
-    if schema(&exp) != "extensor-experiment/1" {
-        return Err(format!(
-            "{}: key `schema`: expected \"extensor-experiment/1\"",
-            path.display()
-        ));
-    }
-    Ok(exp)
-}
-
 /// The path `key` of experiment file `file` names (relative to the file's folder), checked
 /// to exist: an error names the file, the key and the path it resolves to.
 pub fn named_in(file: &Path, key: &str, relative: &str) -> Result<PathBuf, String> {
@@ -303,6 +285,12 @@ pub fn shown(path: &Path) -> String {
         Some(rel) if !rel.as_os_str().is_empty() => rel.display().to_string(),
         _ => normalize(path).display().to_string(),
     }
+}
+
+/// The checkout this binary was built from, for tests that read its committed files.
+#[cfg(test)]
+pub fn checkout() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
 #[cfg(test)]

@@ -13,7 +13,13 @@
 //!   in the Monte Carlo's ranges and in wider ones;
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
-//! - [`progress`]: the progress callback every stage takes.
+//! - [`progress`]: the progress callback every stage takes;
+//! - [`golden`]: the numbers CI regresses on (parameters, F values, hull areas), their
+//!   tolerances and the comparison of a rerun with the committed file;
+//! - [`montecarlo`]: the Monte Carlo study set up (the geometry rule chosen) and its sets
+//!   solved, progress through a callback;
+//! - [`stats`]: per load, the two-way ANOVA of a Monte Carlo run's bundle means (bundle x
+//!   posture) and every fibre's and bundle's force percentiles over the sets.
 //!
 //! Units are the model crate's: mm, N, MPa, N·mm, degrees in files; flexion and flexing
 //! torques positive (see `extensor_model`'s crate docs for the frames).
@@ -22,7 +28,10 @@
 
 pub mod feasible;
 pub mod files;
+pub mod golden;
+pub mod montecarlo;
 pub mod progress;
 pub mod robustness;
 pub mod sensitivity;
+pub mod stats;
 pub mod validation;

@@ -27,8 +27,14 @@ use super::CmdResult;
 use super::identify::IdentifyArgs;
 use super::montecarlo::MonteCarloArgs;
 use super::scene::NetworkArgs;
+use extensor_study::files::{self, ResultFile};
+use extensor_study::golden::{self, Golden, GoldenArea, GoldenParameter};
+use extensor_study::stats::Term;
+
+use super::stats::AnovaFile;
 use crate::paths;
 use crate::provenance::{InputFile, Provenance, revision, sha256_hex, write_summary};
+use crate::stage::Stage;
 
 /// Arguments of `cargo xtask reproduce-paper`.
 #[derive(Args)]
@@ -123,15 +129,31 @@ impl Default for ValidationSpec {
     }
 }
 
-/// A finished stage's record (DIR/.stages/NAME.json).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// A finished stage's record (DIR/.stages/NAME.json), which `--resume` reads back.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct StageRecord {
-    stage: String,
+    /// `extensor-stage/1`.
+    schema: String,
+    /// The stage.
+    stage: Stage,
+    /// The hash of its inputs and the code revision.
     inputs_sha256: String,
+    /// Solves (or other units of work) it did.
     solves: usize,
+    /// Its wall time (s).
     wall_s: f64,
+    /// Its summary line.
     line: String,
+    /// Whether this run reused it from an earlier one.
     reused: bool,
+}
+
+impl ResultFile for StageRecord {
+    const SCHEMA: &'static str = "extensor-stage/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
 }
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
@@ -143,7 +165,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         .experiment
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/paper.json"));
-    let exp: PaperExperiment = paths::read_experiment(&exp_path, |e: &PaperExperiment| &e.schema)?;
+    let exp: PaperExperiment = files::read_experiment(&exp_path, |e: &PaperExperiment| &e.schema)?;
     let out = a
         .out
         .clone()
@@ -174,7 +196,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         super::identify::inputs(&id_args).map_err(|e| format!("stage identify: {e}"))?;
     let id_hash = hash_inputs(&id_inputs.files, &[])?;
     records.push(runner.stage(
-        "identify",
+        Stage::Identify,
         &id_hash,
         &[out.join("identification.json"), params_path.clone()],
         || {
@@ -215,7 +237,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         &[&id_hash],
     )?;
     records.push(runner.stage(
-        "montecarlo",
+        Stage::MonteCarlo,
         &mc_hash,
         &[out.join("montecarlo/summary.json")],
         || {
@@ -233,10 +255,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
                 o.solves,
                 format!(
                     "{} solves, mean {:.0} Newton iterations",
-                    o.solves,
-                    o.summary["solver"]["mean_iterations"]
-                        .as_f64()
-                        .unwrap_or(f64::NAN)
+                    o.solves, o.summary.solver.mean_iterations
                 ),
             ))
         },
@@ -251,12 +270,15 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         &[],
     )?;
     records.push(runner.stage(
-        "stats",
+        Stage::Stats,
         &stats_hash,
         &[out.join("stats/anova.json")],
         || {
             let o = super::stats::execute(&out)?;
-            Ok((0, format!("two-way ANOVA per load; {}", f_values(&o))))
+            Ok((
+                0,
+                format!("two-way ANOVA per load; {}", o.stats.f_summary()),
+            ))
         },
     )?);
 
@@ -276,7 +298,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         &[&format!("sets {}", exp.feasible_sets)],
     )?;
     records.push(runner.stage(
-        "feasible",
+        Stage::Feasible,
         &fs_hash,
         &[out.join("feasible/areas.json")],
         || {
@@ -310,28 +332,30 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         .iter()
         .map(|p| out.join(format!("sensitivity/{}_{p}.json", exp.sensitivity.model)))
         .collect();
-    records.push(runner.stage("sensitivity", &sens_hash, &sens_outputs, || {
-        let mut n = 0;
-        let mut ms = 0.0;
-        for p in &exp.sensitivity.postures {
-            let o = super::sensitivity::execute(&super::sensitivity::SensitivityArgs {
-                network: network(
-                    &exp.sensitivity.model,
-                    p,
-                    exp.sensitivity.load_n,
-                    &params_path,
-                ),
-                wrt: None,
-                out: out.clone(),
-            })?;
-            n += 1;
-            ms += o.derivative_ms;
-        }
-        Ok((
-            n,
-            format!("{n} equilibria, derivatives in {ms:.1} ms in all"),
-        ))
-    })?);
+    records.push(
+        runner.stage(Stage::Sensitivity, &sens_hash, &sens_outputs, || {
+            let mut n = 0;
+            let mut ms = 0.0;
+            for p in &exp.sensitivity.postures {
+                let o = super::sensitivity::execute(&super::sensitivity::SensitivityArgs {
+                    network: network(
+                        &exp.sensitivity.model,
+                        p,
+                        exp.sensitivity.load_n,
+                        &params_path,
+                    ),
+                    wrt: None,
+                    out: out.clone(),
+                })?;
+                n += 1;
+                ms += o.derivative_ms;
+            }
+            Ok((
+                n,
+                format!("{n} equilibria, derivatives in {ms:.1} ms in all"),
+            ))
+        })?,
+    );
 
     // 6. Pictures of the models.
     let draw_hash = hash_inputs(
@@ -345,7 +369,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         .flat_map(|m| exp.draw.postures.iter().map(move |p| (m, p)))
         .map(|(m, p)| out.join(format!("figures/models/{m}_{p}.png")))
         .collect();
-    records.push(runner.stage("draw", &draw_hash, &draw_outputs, || {
+    records.push(runner.stage(Stage::Draw, &draw_hash, &draw_outputs, || {
         let mut n = 0;
         for m in &exp.draw.models {
             for p in &exp.draw.postures {
@@ -377,7 +401,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     }
     let val_hash = hash_inputs(&val_files, &[&serde_json::to_string(&exp.validation)?])?;
     records.push(runner.stage(
-        "validate",
+        Stage::Validate,
         &val_hash,
         &[out.join("validation/summary.json")],
         || {
@@ -418,10 +442,13 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     for name in &exp.variants {
         let dir = out.join("variants").join(name);
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let mut mc: Value = read(&mc_exp)?;
-        mc["model"] = Value::String(name.clone());
+        let mut mc = extensor_montecarlo::MonteCarloExperiment::parse(
+            &paths::read_text(&mc_exp)?,
+            &mc_exp.display().to_string(),
+        )?;
+        mc.model = name.clone();
         let variant_exp = dir.join("montecarlo_experiment.json");
-        write_summary(&variant_exp, &mc)?;
+        write_summary(&variant_exp, &serde_json::to_value(&mc)?)?;
         let v_hash = hash_inputs(
             &[
                 InputFile::of("experiment", &variant_exp)?,
@@ -440,7 +467,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
             shard: None,
         };
         records.push(runner.stage(
-            &format!("variant {name}"),
+            Stage::Variant(name.clone()),
             &v_hash,
             &[dir.join("stats/anova.json")],
             || {
@@ -457,7 +484,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
                 let st = super::stats::execute(&dir)?;
                 Ok((
                     o.solves,
-                    format!("{name}: Monte Carlo and ANOVA; {}", f_values(&st)),
+                    format!("{name}: Monte Carlo and ANOVA; {}", st.stats.f_summary()),
                 ))
             },
         )?);
@@ -465,7 +492,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
 
     // 8. The regression numbers and the report.
     let golden = golden_numbers(&out, &exp)?;
-    write_summary(&out.join("golden.json"), &golden)?;
+    files::write_result(&out.join("golden.json"), &golden)?;
     let report = report(
         &out,
         &exp,
@@ -491,27 +518,19 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
                  values and areas get their relative bounds alone"
             );
         }
-        let mut changes = changes.into_iter().flatten();
-        for row in g["anova"].as_array_mut().into_iter().flatten() {
-            row["change_per_standard_error"] = json!(changes.next());
-        }
-        for row in g["areas"].as_array_mut().into_iter().flatten() {
-            row["tendon_change_per_standard_error"] = json!(changes.next());
-            row["fingertip_change_per_standard_error"] = json!(changes.next());
-        }
-        g["how_made"] = json!(format!(
+        g.set_changes(changes);
+        g.how_made = Some(format!(
             "cargo xtask reproduce-paper --experiment {} --update-golden, at revision {rev}",
             golden_path
                 .file_stem()
                 .map_or(String::new(), |s| s.to_string_lossy().into_owned())
         ));
-        write_summary(&golden_path, &g)?;
+        files::write_result(&golden_path, &g)?;
         eprintln!("wrote {}", golden_path.display());
     }
     if a.check_golden {
-        let committed: Value = serde_json::from_str(&paths::read_text(&golden_path)?)
-            .map_err(|e| format!("{}: {e}", golden_path.display()))?;
-        let drift = compare_golden(&committed, &golden);
+        let committed: Golden = files::read_result(&golden_path)?;
+        let drift = golden::compare(&committed, &golden);
         if !drift.is_empty() {
             eprintln!(
                 "golden check FAILED against {} ({} differences beyond tolerance):\n{}",
@@ -563,18 +582,19 @@ impl Runner {
     /// has the same inputs hash and revision and its outputs exist).
     fn stage(
         &mut self,
-        name: &str,
+        name: Stage,
         inputs: &str,
         outputs: &[PathBuf],
         body: impl FnOnce() -> Res<(usize, String)>,
     ) -> Res<StageRecord> {
         let key = sha256_hex(format!("{name} {inputs} {}", self.revision).as_bytes());
         let record_path = self.out.join(".stages").join(format!("{name}.json"));
+        // A record this version cannot read (another schema, or none) is not reused.
         if self.resume
             && !self.revision.ends_with("-dirty")
             && outputs.iter().all(|p| p.exists())
-            && let Ok(text) = std::fs::read_to_string(&record_path)
-            && let Ok(mut r) = serde_json::from_str::<StageRecord>(&text)
+            && let Ok(mut r) = files::read_result::<StageRecord>(&record_path)
+            && r.stage == name
             && r.inputs_sha256 == key
         {
             eprintln!(
@@ -587,7 +607,8 @@ impl Runner {
         let start = Instant::now();
         let (solves, line) = body().map_err(|e| format!("stage {name} failed: {e}"))?;
         let r = StageRecord {
-            stage: name.to_string(),
+            schema: StageRecord::SCHEMA.into(),
+            stage: name.clone(),
             inputs_sha256: key,
             solves,
             wall_s: start.elapsed().as_secs_f64(),
@@ -595,7 +616,7 @@ impl Runner {
             reused: false,
         };
         eprintln!("{name:>12}: {} ({:.1} s)", r.line, r.wall_s);
-        write_summary(&record_path, &serde_json::to_value(&r)?)?;
+        files::write_result(&record_path, &r)?;
         Ok(r)
     }
 }
@@ -605,128 +626,95 @@ fn read(path: &Path) -> Res<Value> {
         .map_err(|e| format!("{}: {e}", path.display()))?)
 }
 
-/// The numbers CI regresses on, with their tolerances.
-fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Value> {
-    let id = read(&out.join("identification.json"))?;
-    let anova = read(&out.join("stats/anova.json"))?;
-    let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
-    let parameters: Vec<Value> = id["parameters"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .map(|p| json!({"name": p["name"], "value": p["value"], "standard_error": p["standard_error"]}))
-        .collect();
-    let f_values = f_rows(&anova);
-    let hulls = hull_rows(&areas);
-    Ok(json!({
-        "schema": "extensor-golden/1",
-        "experiment": exp.name,
-        "tolerances": {
-            "parameter_relative": 1e-4,
-            "parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
-            "f_relative": 1e-4,
-            "f_parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
-            "area_parameter_standard_errors": PARAMETER_STANDARD_ERRORS,
-            "area_relative": 1e-5,
-            "why": "every stage is deterministic bit for bit on one build; these bounds absorb the solver's 1e-6 N tolerance (a change of convergence path moves forces by ~1e-6 N, areas by ~1e-6 relative, F by up to ~1e-5 at the same parameters, but up to ~2e-4 through the identified parameters it also moves: see results/golden/README.md) and are far below what a change of the model does (percent); a parameter may move by the larger of its relative bound and `parameter_standard_errors` of its standard error at the fit, which on the synthetic target is how finely the solver's floor resolves it, and an F value or a hull area by the larger of its relative bound and `f_parameter_standard_errors` (`area_parameter_standard_errors`) of its `change_per_standard_error` (`tendon_`/`fingertip_change_per_standard_error`), written by --update-golden: the sum over the parameters of |dX/dp| times p's standard error, by forward differences of the Monte Carlo, the statistics and the feasible sets; the most the parameters moving within their own allowance can move it"
-        },
-        "parameters": parameters,
-        "anova": f_values,
-        "areas": hulls,
-        "rmse": id["rmse"],
-    }))
+/// The stats stage's ANOVA file of `dir` (DIR/stats/anova.json).
+fn anova_file(dir: &Path) -> Res<AnovaFile> {
+    Ok(files::read_result(&dir.join("stats/anova.json"))?)
 }
 
-/// The ANOVA rows of `anova` (stats/anova.json) that have an F value, as the golden file
-/// records them.
-fn f_rows(anova: &Value) -> Vec<Value> {
-    anova["rows"]
+/// The numbers CI regresses on, with their tolerances.
+fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Golden> {
+    let id = read(&out.join("identification.json"))?;
+    let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
+    let id_path = out.join("identification.json");
+    let parameters = id["parameters"]
         .as_array()
         .into_iter()
         .flatten()
-        .filter(|r| r["f"].is_number())
-        .map(|r| json!({"load_n": r["load_n"], "term": r["term"], "df": r["df"], "f": r["f"]}))
-        .collect()
+        .enumerate()
+        .map(|(i, p)| {
+            Ok(GoldenParameter {
+                name: p["name"].as_str().unwrap_or("?").to_string(),
+                standard_error: p["standard_error"].as_f64(),
+                value: p["value"].as_f64().ok_or_else(|| {
+                    format!(
+                        "{}: key `parameters[{i}].value`: not a number",
+                        id_path.display()
+                    )
+                })?,
+            })
+        })
+        .collect::<Res<Vec<_>>>()?;
+    Ok(Golden::new(
+        &exp.name,
+        parameters,
+        golden::f_rows(&anova_file(out)?.rows),
+        hull_rows(&areas),
+        id["rmse"].as_f64().unwrap_or(f64::NAN),
+    ))
 }
 
 /// The hull records of `areas` (feasible/areas.json), as the golden file records them.
-fn hull_rows(areas: &FeasibleSummary) -> Vec<Value> {
+fn hull_rows(areas: &FeasibleSummary) -> Vec<GoldenArea> {
     areas
         .records
         .iter()
-        .map(|r| {
-            json!({"model": r.model, "posture": r.posture, "load_n": r.load_n,
-                   "tendon_area_n2": r.tendon_area_n2, "fingertip_area_n2": r.fingertip_area_n2})
+        .map(|r| GoldenArea {
+            fingertip_area_n2: r.fingertip_area_n2,
+            fingertip_change_per_standard_error: None,
+            load_n: r.load_n,
+            model: r.model.clone(),
+            posture: r.posture.clone(),
+            tendon_area_n2: r.tendon_area_n2,
+            tendon_change_per_standard_error: None,
         })
         .collect()
 }
 
-/// The numbers of a golden record that the identified parameters move, in order: every F
-/// value, then each hull record's tendon and fingertip areas.
-fn parameter_dependent(golden: &Value) -> Vec<f64> {
-    let list = |k: &str| golden[k].as_array().cloned().unwrap_or_default();
-    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
-    let mut out: Vec<f64> = list("anova").iter().map(|r| num(&r["f"])).collect();
-    for r in list("areas") {
-        out.push(num(&r["tendon_area_n2"]));
-        out.push(num(&r["fingertip_area_n2"]));
-    }
-    out
-}
-
-/// How many identified parameters' standard errors a step of the finite differences in
-/// [`changes_per_standard_error`] is: large enough that each F value and area moves well
-/// beyond what the 1e-6 N floor of the solves it comes from moves it (~1e-5 relative for F,
-/// ~1e-6 for an area), small enough that it is linear over the step (a few 1e-3 relative).
-const DIFFERENCE_STEP: f64 = 10.0;
-
 /// How far each number of `golden` that the identified parameters move
-/// ([`parameter_dependent`]: the F values, then the hull areas) can move when every
-/// parameter moves by one of its standard errors, each in the direction that moves it most:
-/// the sum over the parameters of |dX/dp| times p's standard error (linearised, the same box
-/// the parameter check allows, scaled). The derivatives are forward differences: the Monte
-/// Carlo (the same seeds, so the same perturbations of each set), the statistics and the
-/// nominal feasible sets rerun with one parameter moved by [`DIFFERENCE_STEP`] of its
-/// standard errors, in a folder inside `out` that is removed afterwards (kept, and named in
-/// the error, when a rerun fails). It is that box and not the covariance's ellipsoid (the
-/// delta method) because the parameter check accepts every point of the box: any
-/// parameters it passes then move each number by at most its allowance (to first order), so
-/// the checks cannot disagree about one change of path. Seven parameters cost seven reruns
-/// of those stages, so only `--update-golden` calls it. `None` when the identification has
-/// no standard errors (an unrefined one).
+/// ([`Golden::parameter_dependent`]: the F values, then the hull areas) can move when every
+/// parameter moves by one of its standard errors ([`golden::changes_per_standard_error`]).
+/// The derivatives are forward differences: the Monte Carlo (the same seeds, so the same
+/// perturbations of each set), the statistics and the nominal feasible sets rerun with one
+/// parameter moved by [`golden::DIFFERENCE_STEP`] of its standard errors, in a folder inside
+/// `out` that is removed afterwards (kept, and named in the error, when a rerun fails).
+/// Seven parameters cost seven reruns of those stages, so only `--update-golden` calls it.
+/// `None` when the identification has no standard errors (an unrefined one).
 fn changes_per_standard_error(
     out: &Path,
     id_inputs: &super::identify::Inputs,
     mc_exp: &Path,
     feasible_exp: &Path,
-    golden: &Value,
+    golden: &Golden,
 ) -> Res<Option<Vec<f64>>> {
     // The parameters and standard errors golden_numbers took from identification.json.
-    let params = golden["parameters"].as_array().cloned().unwrap_or_default();
     let names = id_inputs.experiment.names();
-    let got: Vec<&str> = params
-        .iter()
-        .map(|p| p["name"].as_str().unwrap_or("?"))
-        .collect();
+    let got: Vec<&str> = golden.parameters.iter().map(|p| p.name.as_str()).collect();
     if got != names {
         return Err(format!(
             "identification.json's parameters {got:?} are not the experiment's {names:?}"
         )
         .into());
     }
-    let value = |p: &Value, k: &str| p[k].as_f64().unwrap_or(f64::NAN);
-    let x: Vec<f64> = params.iter().map(|p| value(p, "value")).collect();
-    let se: Vec<f64> = params.iter().map(|p| value(p, "standard_error")).collect();
-    if se.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+    let Some((x, se)) = golden.values_and_standard_errors() else {
         return Ok(None);
-    }
-    let base_f = parameter_dependent(golden);
+    };
+    let base_f = golden.parameter_dependent();
     let base_model = id_inputs.base.apply(&id_inputs.model, "base parameters")?;
     let scratch = out.join(".golden-differences");
     let result = (|| -> Res<Vec<Vec<f64>>> {
         let mut gradients = Vec::new();
         for i in 0..x.len() {
-            let h = DIFFERENCE_STEP * se[i];
+            let h = golden::DIFFERENCE_STEP * se[i];
             let mut xi = x.clone();
             xi[i] += h;
             let dir = scratch.join(format!("{i}"));
@@ -740,8 +728,9 @@ fn changes_per_standard_error(
                 (serde_json::to_string_pretty(&params)? + "\n").as_bytes(),
             )?;
             eprintln!(
-                "golden: F values and areas with {} moved by {DIFFERENCE_STEP} standard errors ({}/{})",
+                "golden: F values and areas with {} moved by {} standard errors ({}/{})",
                 names[i],
+                golden::DIFFERENCE_STEP,
                 i + 1,
                 x.len()
             );
@@ -777,161 +766,34 @@ fn changes_per_standard_error(
                 )
                 .into());
             }
-            let moved = parameter_dependent(&json!({
-                "anova": f_rows(&read(&dir.join("stats/anova.json"))?),
-                "areas": hull_rows(&read_result(&dir.join("feasible/areas.json"))?),
-            }));
+            let moved = Golden::new(
+                "",
+                Vec::new(),
+                golden::f_rows(&anova_file(&dir)?.rows),
+                hull_rows(&read_result(&dir.join("feasible/areas.json"))?),
+                f64::NAN,
+            )
+            .parameter_dependent();
             if moved.len() != base_f.len() {
                 return Err(
                     format!("{} moved: another number of F values or hulls", names[i]).into(),
                 );
             }
-            gradients.push(
-                moved
-                    .iter()
-                    .zip(&base_f)
-                    .map(|(x, x0)| (x - x0) / h)
-                    .collect(),
-            );
+            gradients.push(golden::forward_difference(&moved, &base_f, h));
         }
         Ok(gradients)
     })();
-    let gradients = match result {
+    match result {
         Ok(g) => {
             let _ = std::fs::remove_dir_all(&scratch);
-            g
+            Ok(Some(golden::changes_per_standard_error(&g, &se)))
         }
-        Err(e) => {
-            return Err(format!(
-                "golden allowances: {e}; the reruns are kept in {} (remove it when done)",
-                scratch.display()
-            )
-            .into());
-        }
-    };
-    Ok(Some(
-        (0..base_f.len())
-            .map(|k| {
-                gradients
-                    .iter()
-                    .zip(&se)
-                    .map(|(g, s)| (g[k] * s).abs())
-                    .sum()
-            })
-            .collect(),
-    ))
-}
-
-/// How many of its standard errors (at the fit, as the golden file records them) an
-/// identified parameter may move before the golden check fails, when that is more than its
-/// relative bound. On the synthetic target the standard error measures how finely the
-/// equilibria's floor resolves a parameter, and a change of the solver's path draws the fit
-/// anew from within that floor: the difference of two such fits has a spread of sqrt(2)
-/// standard errors, so 5 of them are 3.5 of its SDs (for 7 parameters, odds of 0.3 % that a
-/// change of path alone fails). Measured: the Newton shift relaxed by 0.3 instead of 0.1
-/// per iteration (and grown 2x instead of 10x) moved its parameters by 0.2-2.0 standard
-/// errors, up to 9.5e-4 relative (the terminal tendon's rest length, standard error 5.5e-5
-/// mm), and an equivalent reordering of the factor's rows that length by 4e-5 mm. Five
-/// standard errors are 2.4e-3 of that length and at most 1.5e-5 of a modulus; a change of
-/// the model moves parameters by percent (a percent of that length is 20 standard errors).
-const PARAMETER_STANDARD_ERRORS: f64 = 5.0;
-
-/// The differences between two golden records beyond the committed tolerances, readable.
-fn compare_golden(committed: &Value, now: &Value) -> Vec<String> {
-    let tol = |k: &str| committed["tolerances"][k].as_f64().unwrap_or(1e-4);
-    let mut out = Vec::new();
-    let mut cmp = |what: String, a: &Value, b: &Value, rel: f64| match (a.as_f64(), b.as_f64()) {
-        (Some(x), Some(y)) => {
-            let d = (x - y).abs() / x.abs().max(1e-12);
-            if d.is_nan() || d > rel {
-                out.push(format!("  {what}: golden {x:.9e}, now {y:.9e} (relative change {d:.2e}, tolerance {rel:.1e})"));
-            }
-        }
-        _ => out.push(format!("  {what}: golden {a}, now {b}")),
-    };
-    // The larger of the relative bound `rel` and `per_se` (a tolerance key) times the change
-    // that `row` records under `change` (both missing, so 0, in golden files from before
-    // they were recorded), relative to `row[value]`.
-    let allowed = |rel: &str, per_se: &str, row: &Value, value: &str, change: &str| {
-        let per_se = committed["tolerances"][per_se].as_f64().unwrap_or(0.0);
-        let v = row[value].as_f64().unwrap_or(f64::NAN).abs().max(1e-12);
-        tol(rel).max(per_se * row[change].as_f64().unwrap_or(0.0) / v)
-    };
-    let list = |v: &Value, k: &str| v[k].as_array().cloned().unwrap_or_default();
-    let (gp, np) = (list(committed, "parameters"), list(now, "parameters"));
-    if gp.len() != np.len() {
-        cmp(
-            "number of parameters".into(),
-            &json!(gp.len()),
-            &json!(np.len()),
-            0.0,
-        );
+        Err(e) => Err(format!(
+            "golden allowances: {e}; the reruns are kept in {} (remove it when done)",
+            scratch.display()
+        )
+        .into()),
     }
-    for (g, n) in gp.iter().zip(&np) {
-        cmp(
-            format!("parameter {}", g["name"]),
-            &g["value"],
-            &n["value"],
-            allowed(
-                "parameter_relative",
-                "parameter_standard_errors",
-                g,
-                "value",
-                "standard_error",
-            ),
-        );
-    }
-    let (ga, na) = (list(committed, "anova"), list(now, "anova"));
-    if ga.len() != na.len() {
-        cmp(
-            "number of ANOVA rows".into(),
-            &json!(ga.len()),
-            &json!(na.len()),
-            0.0,
-        );
-    }
-    for (g, n) in ga.iter().zip(&na) {
-        cmp(
-            format!("F of {} at {} N", g["term"], g["load_n"]),
-            &g["f"],
-            &n["f"],
-            allowed(
-                "f_relative",
-                "f_parameter_standard_errors",
-                g,
-                "f",
-                "change_per_standard_error",
-            ),
-        );
-    }
-    let (gh, nh) = (list(committed, "areas"), list(now, "areas"));
-    if gh.len() != nh.len() {
-        cmp(
-            "number of hull records".into(),
-            &json!(gh.len()),
-            &json!(nh.len()),
-            0.0,
-        );
-    }
-    for (g, n) in gh.iter().zip(&nh) {
-        let at = format!("{} {} {} N", g["model"], g["posture"], g["load_n"]);
-        for key in ["tendon", "fingertip"] {
-            let area = format!("{key}_area_n2");
-            cmp(
-                format!("{key} area, {at}"),
-                &g[&area],
-                &n[&area],
-                allowed(
-                    "area_relative",
-                    "area_parameter_standard_errors",
-                    g,
-                    &area,
-                    &format!("{key}_change_per_standard_error"),
-                ),
-            );
-        }
-    }
-    out
 }
 
 /// " The most correlated pair is A and B (r = R): ..." from identification.json's
@@ -972,24 +834,6 @@ fn sig(v: &Value, open: &str) -> String {
     }
 }
 
-/// The stats stage's summary line: each load's F of the bundle, the posture and their
-/// interaction.
-fn f_values(o: &super::stats::Outcome) -> String {
-    o.anovas
-        .iter()
-        .map(|l| {
-            format!(
-                "{} N: F(bundle) {:.1}, F(posture) {:.1}, F(interaction) {:.1}",
-                l.load_n,
-                l.anova.rows[0].f.unwrap_or(f64::NAN),
-                l.anova.rows[1].f.unwrap_or(f64::NAN),
-                l.anova.rows[2].f.unwrap_or(f64::NAN)
-            )
-        })
-        .collect::<Vec<_>>()
-        .join("; ")
-}
-
 /// The report's section on the variants: each term's F and p of the study's ANOVA beside
 /// each variant's (DIR/stats/anova.json, DIR/variants/NAME/stats/anova.json), and the
 /// bundles' mean forces per posture (the Monte Carlo summaries' bundle means).
@@ -1009,10 +853,10 @@ fn variants_section(out: &Path, variants: &[String]) -> Res<String> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let main = read(&out.join("stats/anova.json"))?;
-    let others: Vec<Value> = variants
+    let main = anova_file(out)?;
+    let others: Vec<AnovaFile> = variants
         .iter()
-        .map(|v| read(&out.join("variants").join(v).join("stats/anova.json")))
+        .map(|v| anova_file(&out.join("variants").join(v)))
         .collect::<Res<_>>()?;
     let _ = writeln!(
         r,
@@ -1024,25 +868,29 @@ fn variants_section(out: &Path, variants: &[String]) -> Res<String> {
             .join(" | "),
         " --- | --- |".repeat(variants.len())
     );
-    let rows = main["rows"].as_array().cloned().unwrap_or_default();
-    for (i, row) in rows.iter().enumerate() {
-        if row["term"] == "residual" {
+    let num = |x: Option<f64>| x.map_or("-".into(), crate::figures::style::short_number);
+    for (i, row) in main.rows.iter().enumerate() {
+        if row.term == Term::Residual {
             continue;
         }
         let cells: Vec<String> = others
             .iter()
             .map(|o| {
-                let x = &o["rows"][i];
-                format!("{} | {}", sig(&x["f"], "-"), sig(&x["p"], "-"))
+                let x = o.rows.get(i);
+                format!(
+                    "{} | {}",
+                    num(x.and_then(|x| x.f)),
+                    num(x.and_then(|x| x.p))
+                )
             })
             .collect();
         let _ = writeln!(
             r,
             "| {} | {} | {} | {} | {} |",
-            row["load_n"],
-            row["term"].as_str().unwrap_or("?"),
-            sig(&row["f"], "-"),
-            sig(&row["p"], "-"),
+            serde_json::to_string(&row.load_n)?,
+            row.term,
+            num(row.f),
+            num(row.p),
             cells.join(" | ")
         );
     }
@@ -1221,48 +1069,10 @@ fn f3_of(x: Option<f64>) -> String {
         .map_or("-".into(), |x| format!("{x:.3}"))
 }
 
-/// report.md: every headline number in one place.
-fn report(
-    out: &Path,
-    exp: &PaperExperiment,
-    exp_path: &Path,
-    stages: &[StageRecord],
-    wall: f64,
-    rev: &str,
-) -> Res<String> {
-    let id = read(&out.join("identification.json"))?;
-    let mc = read(&out.join("montecarlo/summary.json"))?;
-    let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
-    let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
-    let synthetic = id["data"]["synthetic"].as_bool() == Some(true);
+/// The report's section "Identification": the fit, every parameter with its standard error,
+/// and the figure.
+fn identification_section(id: &Value) -> String {
     let mut r = String::new();
-    let _ = writeln!(r, "# extensor: the study, reproduced\n");
-    let _ = writeln!(
-        r,
-        "Experiment `{}` ({}), revision `{rev}`, {} in {:.0} s.\n",
-        exp.name,
-        paths::shown(exp_path),
-        Provenance::now().command,
-        wall
-    );
-    let _ = writeln!(r, "## What differs from the study\n");
-    if synthetic {
-        let _ = writeln!(
-            r,
-            "- **The strain target is SYNTHETIC** ({}): the study fitted the cadaver strains of Hurlbut and Adams (1995), which this project does not have. The target was made by the model itself from known parameters (data/strains/README.md), so the identification below recovers those, not the study's. Give a lab's own data with `cargo xtask identify --data FILE`.",
-            id["data"]["path"].as_str().unwrap_or("?")
-        );
-    } else {
-        let _ = writeln!(
-            r,
-            "- The strain target is the user's data file {}.",
-            id["data"]["path"].as_str().unwrap_or("?")
-        );
-    }
-    let _ = writeln!(
-        r,
-        "- The networks are this project's models (data/models/README.md), built from the study's description and the authors' 2017 simulator, not the study's own files; the solver is a Newton method to a residual of 1e-6 N (the swarm ranks its particles by equilibria solved to 1e-3 N, ~1e-6 in strain), not the study's L-BFGS.\n- The models were revised against published cadaver experiments (section \"Validation against cadaver experiments\" below; data/models/README.md, \"Revised against cadaver experiments\"), and depart from the study's description there: each intercrossing fibre has 0.08 mm² (extensor lateral) or 0.15 mm² (interosseous medial), not the study's 0.01 mm², so that a bundle's stiffness relative to the lateral band is the cadavers' (Garcia-Elias et al. 1991b); the central slip is 2.3 mm slacker than the other strings, the one number calibrated to a force measurement (Lee et al. 2008's terminal share 0.60 with every joint extended, EDC 11.8 N alone), so that the EDC's force reaches the distal phalanx as in cadaver fingers; the transverse retinacular ligaments are ligaments from the lateral bands to the flexor sheath. The study's model sent almost all of the EDC's force to the middle phalanx, and its extensor lateral fibres carried nothing. Sagittal bands, midline restraints and the flexor sheath remain modelling devices (elements to far anchors that hold a band on its line and let it glide; data/models/README.md, \"Restraints\").\n- The Monte Carlo rebuilds each parameter set's model on its perturbed bones (nodes and the rest lengths set by pre-strains follow the bones), where the study perturbed the bones under a fixed network.\n- The swarm is followed by a Levenberg-Marquardt refinement with the exact Jacobian (the study's swarm alone: `cargo xtask identify --no-refine`).\n"
-    );
     let _ = writeln!(r, "## Identification\n");
     let _ = writeln!(
         r,
@@ -1321,41 +1131,85 @@ fn report(
             } else {
                 ""
             },
-            strongest_correlation(&id)
+            strongest_correlation(id)
         );
     }
     let _ = writeln!(r, "\n![strain fit](figures/strain_fit.png)\n");
+    r
+}
+
+/// The report's section "Monte Carlo and the two-way ANOVA", from the Monte Carlo's summary
+/// and the stats stage's anova.txt.
+fn montecarlo_section(mc: &super::montecarlo::Summary, anova_txt: &str) -> String {
+    let mut r = String::new();
     let _ = writeln!(r, "## Monte Carlo and the two-way ANOVA\n");
-    if let Some(g) = mc["geometry"].as_str() {
+    let g = &mc.geometry;
+    let _ = writeln!(
+        r,
+        "Each set's geometry is **{g}** on its bones: {}.\n",
+        mc.geometry_rule.trim_start_matches(&format!("{g}: "))
+    );
+    let _ = writeln!(
+        r,
+        "{} parameter sets about the identified parameters (seed {}), each in {} postures at {} loads: {} solves, mean {:.0} Newton iterations, worst residual {:.2e} N, {} failures. Mean force of each bundle over its fibres, two-way ANOVA (bundle x posture with interaction), as R prints `summary(aov(mean_force_n ~ bundle * posture))`:\n",
+        mc.sets,
+        mc.seed,
+        mc.experiment.postures.len(),
+        mc.experiment.loads_n.len(),
+        mc.solver.solves,
+        mc.solver.mean_iterations,
+        mc.solver.worst_residual_n,
+        mc.solver.failures
+    );
+    let _ = writeln!(r, "```text\n{}```\n", anova_txt);
+    let _ = writeln!(r, "![fibre forces](figures/fiber_forces.png)\n");
+    r
+}
+
+/// report.md: every headline number in one place.
+fn report(
+    out: &Path,
+    exp: &PaperExperiment,
+    exp_path: &Path,
+    stages: &[StageRecord],
+    wall: f64,
+    rev: &str,
+) -> Res<String> {
+    let id = read(&out.join("identification.json"))?;
+    let mc: super::montecarlo::Summary = files::read_result(&out.join("montecarlo/summary.json"))?;
+    let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
+    let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
+    let synthetic = id["data"]["synthetic"].as_bool() == Some(true);
+    let mut r = String::new();
+    let _ = writeln!(r, "# extensor: the study, reproduced\n");
+    let _ = writeln!(
+        r,
+        "Experiment `{}` ({}), revision `{rev}`, {} in {:.0} s.\n",
+        exp.name,
+        paths::shown(exp_path),
+        Provenance::now().command,
+        wall
+    );
+    let _ = writeln!(r, "## What differs from the study\n");
+    if synthetic {
         let _ = writeln!(
             r,
-            "Each set's geometry is **{g}** on its bones: {}.\n",
-            mc["geometry_rule"]
-                .as_str()
-                .unwrap_or("")
-                .trim_start_matches(&format!("{g}: "))
+            "- **The strain target is SYNTHETIC** ({}): the study fitted the cadaver strains of Hurlbut and Adams (1995), which this project does not have. The target was made by the model itself from known parameters (data/strains/README.md), so the identification below recovers those, not the study's. Give a lab's own data with `cargo xtask identify --data FILE`.",
+            id["data"]["path"].as_str().unwrap_or("?")
+        );
+    } else {
+        let _ = writeln!(
+            r,
+            "- The strain target is the user's data file {}.",
+            id["data"]["path"].as_str().unwrap_or("?")
         );
     }
     let _ = writeln!(
         r,
-        "{} parameter sets about the identified parameters (seed {}), each in {} postures at {} loads: {} solves, mean {:.0} Newton iterations, worst residual {:.2e} N, {} failures. Mean force of each bundle over its fibres, two-way ANOVA (bundle x posture with interaction), as R prints `summary(aov(mean_force_n ~ bundle * posture))`:\n",
-        mc["sets"],
-        mc["seed"],
-        mc["experiment"]["postures"]
-            .as_array()
-            .map_or(0, |v| v.len()),
-        mc["experiment"]["loads_n"]
-            .as_array()
-            .map_or(0, |v| v.len()),
-        mc["solver"]["solves"],
-        mc["solver"]["mean_iterations"].as_f64().unwrap_or(f64::NAN),
-        mc["solver"]["worst_residual_n"]
-            .as_f64()
-            .unwrap_or(f64::NAN),
-        mc["solver"]["failures"]
+        "- The networks are this project's models (data/models/README.md), built from the study's description and the authors' 2017 simulator, not the study's own files; the solver is a Newton method to a residual of 1e-6 N (the swarm ranks its particles by equilibria solved to 1e-3 N, ~1e-6 in strain), not the study's L-BFGS.\n- The models were revised against published cadaver experiments (section \"Validation against cadaver experiments\" below; data/models/README.md, \"Revised against cadaver experiments\"), and depart from the study's description there: each intercrossing fibre has 0.08 mm² (extensor lateral) or 0.15 mm² (interosseous medial), not the study's 0.01 mm², so that a bundle's stiffness relative to the lateral band is the cadavers' (Garcia-Elias et al. 1991b); the central slip is 2.3 mm slacker than the other strings, the one number calibrated to a force measurement (Lee et al. 2008's terminal share 0.60 with every joint extended, EDC 11.8 N alone), so that the EDC's force reaches the distal phalanx as in cadaver fingers; the transverse retinacular ligaments are ligaments from the lateral bands to the flexor sheath. The study's model sent almost all of the EDC's force to the middle phalanx, and its extensor lateral fibres carried nothing. Sagittal bands, midline restraints and the flexor sheath remain modelling devices (elements to far anchors that hold a band on its line and let it glide; data/models/README.md, \"Restraints\").\n- The Monte Carlo rebuilds each parameter set's model on its perturbed bones (nodes and the rest lengths set by pre-strains follow the bones), where the study perturbed the bones under a fixed network.\n- The swarm is followed by a Levenberg-Marquardt refinement with the exact Jacobian (the study's swarm alone: `cargo xtask identify --no-refine`).\n"
     );
-    let _ = writeln!(r, "```text\n{}```\n", anova_txt);
-    let _ = writeln!(r, "![fibre forces](figures/fiber_forces.png)\n");
+    r.push_str(&identification_section(&id));
+    r.push_str(&montecarlo_section(&mc, &anova_txt));
     let _ = writeln!(r, "## Feasible force sets\n");
     let sets = areas.sets;
     let _ = writeln!(
@@ -1484,7 +1338,7 @@ fn report(
             .as_f64()
             .unwrap_or(f64::NAN),
         id["seed"],
-        mc["seed"]
+        mc.seed
     );
     Ok(r)
 }
@@ -1493,85 +1347,49 @@ fn report(
 mod tests {
     use super::*;
 
-    fn golden() -> Value {
-        json!({
-            "tolerances": {"parameter_relative": 1e-4, "f_relative": 1e-4, "area_relative": 1e-5},
-            "parameters": [{"name": "E(x)", "value": 90.0}],
-            "anova": [{"load_n": 2.9, "term": "bundle", "df": 3.0, "f": 185.0}],
-            "areas": [{"model": "full", "posture": "flexion", "load_n": 2.9,
-                       "tendon_area_n2": 19.1, "fingertip_area_n2": 0.9}],
-        })
+    #[test]
+    fn a_stage_record_round_trips() {
+        let dir = std::env::temp_dir().join(format!("xtask-stage-{}", std::process::id()));
+        let r = StageRecord {
+            schema: StageRecord::SCHEMA.into(),
+            stage: Stage::Variant("full_p1".into()),
+            inputs_sha256: "ab".into(),
+            solves: 36,
+            wall_s: 2.5,
+            line: "36 solves".into(),
+            reused: false,
+        };
+        let path = dir.join("variant full_p1.json");
+        files::write_result(&path, &r).unwrap();
+        assert_eq!(files::read_result::<StageRecord>(&path).unwrap(), r);
+        std::fs::remove_dir_all(dir).unwrap();
     }
 
-    /// A record compared with itself has no drift; one F value 1 % off, a parameter 0.1 %
-    /// off and an area 1e-4 off are each reported once, naming what moved, by how much and
-    /// the tolerance; changes inside the tolerances are not.
+    /// Every study file reads, and an unknown key in one is rejected naming the file and the
+    /// key.
     #[test]
-    fn golden_drifts_are_named_and_small_changes_pass() {
-        let g = golden();
-        assert!(compare_golden(&g, &g).is_empty());
-        let mut n = g.clone();
-        n["anova"][0]["f"] = json!(185.0 * 1.01);
-        n["parameters"][0]["value"] = json!(90.0 * 1.001);
-        n["areas"][0]["tendon_area_n2"] = json!(19.1 * (1.0 + 1e-4));
-        n["areas"][0]["fingertip_area_n2"] = json!(0.9 * (1.0 + 1e-6));
-        let d = compare_golden(&g, &n);
-        assert_eq!(d.len(), 3, "{d:?}");
-        assert!(
-            d.iter()
-                .any(|l| l.contains("F of \"bundle\" at 2.9 N") && l.contains("tolerance 1.0e-4")),
-            "{d:?}"
-        );
-        assert!(d.iter().any(|l| l.contains("parameter \"E(x)\"")), "{d:?}");
-        assert!(
-            d.iter()
-                .any(|l| l.contains("tendon area, \"full\" \"flexion\" 2.9 N")),
-            "{d:?}"
-        );
-        let mut with_se = g.clone();
-        with_se["tolerances"]["parameter_standard_errors"] = json!(3.0);
-        with_se["parameters"][0]["standard_error"] = json!(0.1);
-        let mut inside = with_se.clone();
-        inside["parameters"][0]["value"] = json!(90.0 + 0.29);
-        assert!(compare_golden(&with_se, &inside).is_empty());
-        let mut outside = with_se.clone();
-        outside["parameters"][0]["value"] = json!(90.0 - 0.31);
-        let d = compare_golden(&with_se, &outside);
-        assert!(
-            d.len() == 1 && d[0].contains("tolerance 3.3e-3"),
-            "3 standard errors of 0.1 about 90 are 3.3e-3 relative: {d:?}"
-        );
-        let mut with_f = g.clone();
-        with_f["tolerances"]["f_parameter_standard_errors"] = json!(5.0);
-        with_f["anova"][0]["change_per_standard_error"] = json!(0.1);
-        let mut inside = with_f.clone();
-        inside["anova"][0]["f"] = json!(185.0 + 0.49);
-        assert!(compare_golden(&with_f, &inside).is_empty());
-        let mut outside = with_f.clone();
-        outside["anova"][0]["f"] = json!(185.0 - 0.51);
-        let d = compare_golden(&with_f, &outside);
-        assert!(
-            d.len() == 1 && d[0].contains("tolerance 2.7e-3"),
-            "5 changes of 0.1 about 185 are 2.7e-3 relative: {d:?}"
-        );
-        let mut with_area = g.clone();
-        with_area["tolerances"]["area_parameter_standard_errors"] = json!(5.0);
-        with_area["areas"][0]["tendon_change_per_standard_error"] = json!(0.001);
-        let mut inside = with_area.clone();
-        inside["areas"][0]["tendon_area_n2"] = json!(19.1 + 0.0049);
-        assert!(compare_golden(&with_area, &inside).is_empty());
-        inside["areas"][0]["fingertip_area_n2"] = json!(0.9 + 0.0049);
-        let d = compare_golden(&with_area, &inside);
-        assert!(
-            d.len() == 1 && d[0].contains("fingertip area") && d[0].contains("tolerance 1.0e-5"),
-            "the fingertip area has no allowance of its own: {d:?}"
-        );
-        let mut m = g.clone();
-        m["areas"] = json!([]);
-        assert!(
-            compare_golden(&g, &m)
-                .iter()
-                .any(|l| l.contains("number of hull records"))
-        );
+    fn an_unknown_key_in_a_study_file_is_named() {
+        let dir = std::env::temp_dir().join(format!("xtask-paper-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for file in ["experiments/paper.json", "experiments/ci/paper.json"] {
+            let path = paths::checkout().join(file);
+            files::read_experiment(&path, |e: &PaperExperiment| &e.schema).unwrap();
+            let text = paths::read_text(&path).unwrap();
+            let at = text.find('{').unwrap() + 1;
+            let bad = dir.join("paper.json");
+            std::fs::write(
+                &bad,
+                format!("{}\"bogus_key\": 1,{}", &text[..at], &text[at..]),
+            )
+            .unwrap();
+            let e = files::read_experiment(&bad, |e: &PaperExperiment| &e.schema)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("paper.json") && e.contains("bogus_key"),
+                "{file}: {e}"
+            );
+        }
+        std::fs::remove_dir_all(dir).unwrap();
     }
 }
