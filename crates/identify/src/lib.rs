@@ -38,7 +38,7 @@ pub use swarm::{IterationRecord, SwarmResult, SwarmSettings};
 pub use uncertainty::Uncertainty;
 
 /// A particle's evaluation that failed.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FailureRecord {
     /// Swarm iteration (0 = the initial evaluation).
     pub iteration: usize,

@@ -165,7 +165,7 @@ pub struct Problem {
 }
 
 /// Solver figures of a batch of solves.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct SolveStats {
     /// Equilibria solved (converged).
     pub solves: usize,

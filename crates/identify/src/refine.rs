@@ -25,7 +25,7 @@ use crate::experiment::RefineSettings;
 use crate::problem::{Prediction, Problem, SolveStats};
 
 /// Why the refinement stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RefineStop {
     /// An accepted step lowered the cost by less than the relative tolerance.

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use super::CmdResult;
-use super::identify::IdentifyArgs;
+use super::identify::{IdentificationFile, IdentifyArgs};
 use super::montecarlo::MonteCarloArgs;
 use super::scene::NetworkArgs;
 use extensor_study::files::{self, ResultFile};
@@ -206,10 +206,10 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
                 format!(
                     "{} solves; RMSE {:.3e} (swarm {:.3e}); data {}{}",
                     o.solves,
-                    o.summary["rmse"].as_f64().unwrap_or(f64::NAN),
-                    o.summary["swarm"]["rmse"].as_f64().unwrap_or(f64::NAN),
-                    o.summary["data"]["path"].as_str().unwrap_or("?"),
-                    if o.summary["data"]["synthetic"].as_bool() == Some(true) {
+                    o.summary.rmse,
+                    o.summary.swarm.rmse,
+                    o.summary.data.path,
+                    if o.summary.data.synthetic {
                         " (synthetic)"
                     } else {
                         ""
@@ -633,33 +633,23 @@ fn anova_file(dir: &Path) -> Res<AnovaFile> {
 
 /// The numbers CI regresses on, with their tolerances.
 fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Golden> {
-    let id = read(&out.join("identification.json"))?;
+    let id: IdentificationFile = read_result(&out.join("identification.json"))?;
     let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
-    let id_path = out.join("identification.json");
-    let parameters = id["parameters"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .enumerate()
-        .map(|(i, p)| {
-            Ok(GoldenParameter {
-                name: p["name"].as_str().unwrap_or("?").to_string(),
-                standard_error: p["standard_error"].as_f64(),
-                value: p["value"].as_f64().ok_or_else(|| {
-                    format!(
-                        "{}: key `parameters[{i}].value`: not a number",
-                        id_path.display()
-                    )
-                })?,
-            })
+    let parameters = id
+        .parameters
+        .iter()
+        .map(|p| GoldenParameter {
+            name: p.name.clone(),
+            standard_error: p.standard_error,
+            value: p.value,
         })
-        .collect::<Res<Vec<_>>>()?;
+        .collect();
     Ok(Golden::new(
         &exp.name,
         parameters,
         golden::f_rows(&anova_file(out)?.rows),
         hull_rows(&areas),
-        id["rmse"].as_f64().unwrap_or(f64::NAN),
+        id.rmse,
     ))
 }
 
@@ -798,18 +788,15 @@ fn changes_per_standard_error(
 
 /// " The most correlated pair is A and B (r = R): ..." from identification.json's
 /// correlation matrix, or nothing without one.
-fn strongest_correlation(id: &Value) -> String {
-    let names: Vec<&str> = id["parameters"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .map(|p| p["name"].as_str().unwrap_or("?"))
-        .collect();
-    let corr = &id["uncertainty"]["correlation"];
+fn strongest_correlation(id: &IdentificationFile) -> String {
+    let names: Vec<&str> = id.parameters.iter().map(|p| p.name.as_str()).collect();
+    let Some(corr) = id.uncertainty.as_ref().map(|u| &u.correlation) else {
+        return String::new();
+    };
     let mut best: Option<(usize, usize, f64)> = None;
     for k in 0..names.len() {
         for l in k + 1..names.len() {
-            if let Some(r) = corr[k][l].as_f64()
+            if let Some(&r) = corr.get(k).and_then(|row| row.get(l))
                 && best.is_none_or(|(_, _, b)| r.abs() > b.abs())
             {
                 best = Some((k, l, r));
@@ -1059,11 +1046,7 @@ fn validation_section(out: &Path) -> Res<String> {
     Ok(r)
 }
 
-fn f3(v: &Value) -> String {
-    v.as_f64().map_or("-".into(), |x| format!("{x:.3}"))
-}
-
-/// `x` to three decimals, `-` when missing or not finite (as [`f3`] shows a JSON null).
+/// `x` to three decimals, `-` when missing or not finite.
 fn f3_of(x: Option<f64>) -> String {
     x.filter(|x| x.is_finite())
         .map_or("-".into(), |x| format!("{x:.3}"))
@@ -1071,26 +1054,21 @@ fn f3_of(x: Option<f64>) -> String {
 
 /// The report's section "Identification": the fit, every parameter with its standard error,
 /// and the figure.
-fn identification_section(id: &Value) -> String {
+fn identification_section(id: &IdentificationFile) -> String {
     let mut r = String::new();
     let _ = writeln!(r, "## Identification\n");
     let _ = writeln!(
         r,
         "Seed {}; swarm of {} particles x {} iterations; RMSE of the strains: swarm **{:.3e}**, refined **{:.3e}** ({} rows, {} conditions).\n",
-        id["seed"],
-        id["swarm"]["particles"],
-        id["swarm"]["iterations"],
-        id["swarm"]["rmse"].as_f64().unwrap_or(f64::NAN),
-        id["rmse"].as_f64().unwrap_or(f64::NAN),
-        id["data"]["rows"],
-        id["data"]["conditions"]
+        id.seed,
+        id.swarm.particles,
+        id.swarm.iterations,
+        id.swarm.rmse,
+        id.rmse,
+        id.data.rows,
+        id.data.conditions
     );
-    let cuts: u64 = id["swarm"]["cut_evaluations_per_iteration"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter_map(|c| c.as_u64())
-        .sum();
+    let cuts: usize = id.swarm.cut_evaluations_per_iteration.iter().sum();
     if cuts > 0 {
         let _ = writeln!(
             r,
@@ -1101,32 +1079,32 @@ fn identification_section(id: &Value) -> String {
         r,
         "| parameter | unit | model | swarm | refined | standard error | bounds |\n| --- | --- | --- | --- | --- | --- | --- |"
     );
-    for p in id["parameters"].as_array().into_iter().flatten() {
+    for p in &id.parameters {
         let _ = writeln!(
             r,
             "| {} | {} | {} | {} | {} | {} | {} |",
-            p["name"].as_str().unwrap_or("?"),
-            p["unit"].as_str().unwrap_or(""),
-            f3(&p["nominal"]),
-            f3(&p["swarm_value"]),
-            f3(&p["value"]),
-            p["standard_error"].as_f64().map_or("-".into(), |e| format!(
+            p.name,
+            p.unit,
+            f3_of(Some(p.nominal)),
+            f3_of(Some(p.swarm_value)),
+            f3_of(Some(p.value)),
+            p.standard_error.map_or("-".into(), |e| format!(
                 "{e:.1e}{}",
-                if p["at_bound"].as_bool() == Some(true) {
+                if p.at_bound {
                     " (at its bound: the cost's curvature there, not a spread)"
                 } else {
                     ""
                 }
             )),
-            p["bounds"]
+            json!(p.bounds)
         );
     }
-    let dof = &id["uncertainty"]["degrees_of_freedom"];
-    if dof.is_u64() {
+    if let Some(u) = &id.uncertainty {
         let _ = writeln!(
             r,
-            "\nThe standard errors are the linearised ones, s^2 (J^T J)^-1 from the exact Jacobian at the refined point and the residuals of the reported fit ({dof} degrees of freedom){}.{}",
-            if id["data"]["synthetic"].as_bool() == Some(true) {
+            "\nThe standard errors are the linearised ones, s^2 (J^T J)^-1 from the exact Jacobian at the refined point and the residuals of the reported fit ({} degrees of freedom){}.{}",
+            u.degrees_of_freedom,
+            if id.data.synthetic {
                 ": the target is synthetic and fitted to the solver's floor, so they say how finely that floor resolves each parameter, not how well cadaver data would pin it down"
             } else {
                 ""
@@ -1175,11 +1153,11 @@ fn report(
     wall: f64,
     rev: &str,
 ) -> Res<String> {
-    let id = read(&out.join("identification.json"))?;
+    let id: IdentificationFile = read_result(&out.join("identification.json"))?;
     let mc: super::montecarlo::Summary = files::read_result(&out.join("montecarlo/summary.json"))?;
     let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
     let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
-    let synthetic = id["data"]["synthetic"].as_bool() == Some(true);
+    let synthetic = id.data.synthetic;
     let mut r = String::new();
     let _ = writeln!(r, "# extensor: the study, reproduced\n");
     let _ = writeln!(
@@ -1195,13 +1173,13 @@ fn report(
         let _ = writeln!(
             r,
             "- **The strain target is SYNTHETIC** ({}): the study fitted the cadaver strains of Hurlbut and Adams (1995), which this project does not have. The target was made by the model itself from known parameters (data/strains/README.md), so the identification below recovers those, not the study's. Give a lab's own data with `cargo xtask identify --data FILE`.",
-            id["data"]["path"].as_str().unwrap_or("?")
+            id.data.path
         );
     } else {
         let _ = writeln!(
             r,
             "- The strain target is the user's data file {}.",
-            id["data"]["path"].as_str().unwrap_or("?")
+            id.data.path
         );
     }
     let _ = writeln!(
@@ -1331,13 +1309,11 @@ fn report(
     let _ = writeln!(
         r,
         "\nIdentification solver: {} solves, {} iterations in all (at most {} in one), worst residual {:.2e} N. Inputs and their SHA-256: identification.json `inputs`, montecarlo/summary.json `inputs`, feasible/areas.json `inputs`. Seeds: identification {}, Monte Carlo {}.",
-        id["solver"]["solves"],
-        id["solver"]["iterations"],
-        id["solver"]["max_iterations"],
-        id["solver"]["worst_residual_n"]
-            .as_f64()
-            .unwrap_or(f64::NAN),
-        id["seed"],
+        id.solver.solves,
+        id.solver.iterations,
+        id.solver.max_iterations,
+        id.solver.worst_residual_n,
+        id.seed,
         mc.seed
     );
     Ok(r)
