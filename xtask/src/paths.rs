@@ -31,6 +31,7 @@ use std::path::{Component, Path, PathBuf};
 use extensor_model::network::Model;
 use extensor_model::skeleton::{PostureFile, SkeletonSpec};
 
+use crate::provenance;
 use crate::provenance::InputFile;
 
 /// A model carried in the binary.
@@ -117,7 +118,7 @@ impl ModelRef {
     pub fn input(&self, role: &str) -> Result<InputFile, Box<dyn std::error::Error>> {
         match self {
             ModelRef::BuiltIn(b) => Ok(InputFile::of_text(role, b.path, b.text)),
-            ModelRef::File(p) => InputFile::of(role, p),
+            ModelRef::File(p) => provenance::input_file(role, p),
             ModelRef::Unknown(name) => Err(unknown(name).into()),
         }
     }
@@ -134,7 +135,7 @@ impl ModelRef {
         };
         Ok(Some(match self {
             ModelRef::BuiltIn(_) => InputFile::of_text("skeleton", SKELETON_PATH, SKELETON_TEXT),
-            ModelRef::File(p) => InputFile::of("skeleton", &beside(p, rel))?,
+            ModelRef::File(p) => provenance::input_file("skeleton", &beside(p, rel))?,
             ModelRef::Unknown(name) => return Err(unknown(name).into()),
         }))
     }

@@ -73,6 +73,55 @@ pub enum FileError {
     },
 }
 
+/// How a result was made: the code revision and the command line.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Provenance {
+    /// `git rev-parse HEAD` of the checkout the code was built from, `-dirty` appended when
+    /// a tracked file differed, `unknown` outside a checkout.
+    pub git_revision: String,
+    /// The command line.
+    pub command: String,
+}
+
+/// An input file a result was made from.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputFile {
+    /// Its role: `experiment`, `data`, `model`, `params`, ...
+    pub role: String,
+    /// Its path as the result records it.
+    pub path: String,
+    /// SHA-256 of its contents (lowercase hex).
+    pub sha256: String,
+}
+
+impl InputFile {
+    /// The record of a file in role `role`, shown as `path`, whose contents are `bytes`.
+    pub fn of_bytes(role: &str, path: &str, bytes: &[u8]) -> InputFile {
+        InputFile {
+            role: role.to_string(),
+            path: path.to_string(),
+            sha256: sha256_hex(bytes),
+        }
+    }
+
+    /// The record of a text the binary carries (a built-in model, its skeleton, the
+    /// postures), shown as its repository path `path`.
+    pub fn of_text(role: &str, path: &str, text: &str) -> InputFile {
+        InputFile::of_bytes(role, path, text.as_bytes())
+    }
+}
+
+/// SHA-256 of `bytes`, as lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 /// A result the pipeline writes as one JSON file, read back into the same type.
 pub trait ResultFile: Serialize + DeserializeOwned {
     /// The schema tag written into the file and checked on read, `NAME/VERSION`.

@@ -321,11 +321,11 @@ pub struct RobustnessSummary {
     /// How each set's model follows its bones.
     pub geometry: GeometryRule,
     /// The input files (role, path, SHA-256) as the runner records them.
-    pub inputs: serde_json::Value,
+    pub inputs: Vec<crate::files::InputFile>,
     /// Wall time of the run (s).
     pub wall_s: f64,
     /// The runner's record of the code revision and command.
-    pub provenance: serde_json::Value,
+    pub provenance: crate::files::Provenance,
 }
 
 impl ResultFile for RobustnessSummary {
@@ -356,9 +356,9 @@ impl Robustness {
     /// The summary file, with the runner's `inputs`, wall time (s) and `provenance`.
     pub fn summary(
         &self,
-        inputs: serde_json::Value,
+        inputs: Vec<crate::files::InputFile>,
         wall_s: f64,
-        provenance: serde_json::Value,
+        provenance: crate::files::Provenance,
     ) -> RobustnessSummary {
         RobustnessSummary {
             schema: RobustnessSummary::SCHEMA.into(),

@@ -326,7 +326,7 @@ impl Sensitivity {
         model: String,
         posture: Posture,
         loads: Loads,
-        provenance: serde_json::Value,
+        provenance: crate::files::Provenance,
     ) -> SensitivitySummary {
         SensitivitySummary {
             schema: SensitivitySummary::SCHEMA.into(),
@@ -372,7 +372,7 @@ pub struct SensitivitySummary {
     /// The 30 largest elasticities ([`Sensitivity::largest`]).
     pub largest: Vec<Row>,
     /// The runner's record of the code revision and command.
-    pub provenance: serde_json::Value,
+    pub provenance: crate::files::Provenance,
 }
 
 impl ResultFile for SensitivitySummary {

@@ -122,8 +122,13 @@ fn sets_with_failed_patterns_are_listed_and_left_out_of_the_bands() {
     let s = result.summary(
         &exp,
         BTreeMap::new(),
-        serde_json::Value::Null,
-        serde_json::Value::Null,
+        vec![extensor_study::files::InputFile::of_text(
+            "model", "full", "{}",
+        )],
+        extensor_study::files::Provenance {
+            git_revision: "test".into(),
+            command: "test".into(),
+        },
     );
     assert_eq!((s.sets, s.sets_left_out), (3, 1));
     assert_eq!(s.set_failed_patterns.len(), 1);
@@ -170,8 +175,15 @@ fn the_summary_round_trips() {
     let s = result.summary(
         &exp,
         geometry,
-        serde_json::json!([{"role": "experiment", "path": "x", "sha256": "0"}]),
-        serde_json::json!({"git_revision": "r", "command": "c"}),
+        vec![extensor_study::files::InputFile::of_text(
+            "experiment",
+            "x",
+            "",
+        )],
+        extensor_study::files::Provenance {
+            git_revision: "r".into(),
+            command: "c".into(),
+        },
     );
     let d = temp_dir("roundtrip");
     let p = d.join("areas.json");

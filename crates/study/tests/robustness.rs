@@ -77,7 +77,16 @@ fn a_small_run_converges_and_its_summary_round_trips() {
         assert_eq!(g.solves.len(), 2, "{:?}", g.refused);
         assert!(g.solves.iter().all(|s| s.converged && s.reason.is_none()));
     }
-    let s = r.summary(serde_json::json!([]), 1.5, serde_json::json!({}));
+    let s = r.summary(
+        vec![extensor_study::files::InputFile::of_text(
+            "model", "full", "{}",
+        )],
+        1.5,
+        extensor_study::files::Provenance {
+            git_revision: "test".into(),
+            command: "test".into(),
+        },
+    );
     assert_eq!(s.groups[1].range, RangeName::Wider(2.0));
     assert_eq!(s.groups[0].converged, 2);
     let d = std::env::temp_dir().join(format!("extensor-robustness-{}", std::process::id()));

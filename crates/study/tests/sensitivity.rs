@@ -75,7 +75,10 @@ fn the_summary_round_trips() {
         "data/models/trivial.json".into(),
         posture,
         loads,
-        serde_json::json!({"git_revision": "r", "command": "c"}),
+        extensor_study::files::Provenance {
+            git_revision: "r".into(),
+            command: "c".into(),
+        },
     );
     assert!(!summary.largest.is_empty());
     let d = std::env::temp_dir().join(format!("extensor-sensitivity-{}", std::process::id()));

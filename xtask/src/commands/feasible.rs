@@ -33,7 +33,8 @@ use super::scene::resolve_posture;
 use crate::figures;
 use crate::paths;
 use crate::progress;
-use crate::provenance::{InputFile, Provenance};
+use crate::provenance;
+
 use crate::stage::StageDir;
 use crate::tables::Table;
 
@@ -113,10 +114,10 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
         )
         .into());
     }
-    let mut files = vec![InputFile::of("experiment", &exp_path)?];
+    let mut files = vec![provenance::input_file("experiment", &exp_path)?];
     let base = match &a.params {
         Some(p) => {
-            files.push(InputFile::of("params", p)?);
+            files.push(provenance::input_file("params", p)?);
             Params::read(p)?
         }
         None => Params::none(),
@@ -146,7 +147,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
     let montecarlo = match a.sets {
         Some(n) => {
             let mc_path = paths::named_in(&exp_path, "montecarlo", &exp.montecarlo)?;
-            files.push(InputFile::of("montecarlo experiment", &mc_path)?);
+            files.push(provenance::input_file("montecarlo experiment", &mc_path)?);
             let mut mc = MonteCarloExperiment::parse(
                 &paths::read_text(&mc_path)?,
                 &mc_path.display().to_string(),
@@ -183,12 +184,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
             &stage.path().join("set_points.parquet"),
         )?;
     }
-    let summary = o.summary(
-        &exp,
-        geometry,
-        serde_json::to_value(&files)?,
-        serde_json::to_value(Provenance::now())?,
-    );
+    let summary = o.summary(&exp, geometry, files, provenance::now());
     write_result(&stage.path().join("areas.json"), &summary)?;
     stage.commit()?;
     draw(&a.out.join("figures"), &exp, &o.nominal)?;

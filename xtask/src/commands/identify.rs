@@ -27,6 +27,7 @@ use super::CmdResult;
 use crate::figures;
 use crate::paths;
 use crate::progress;
+use crate::provenance;
 use crate::provenance::{InputFile, Provenance};
 
 /// Arguments of `cargo xtask identify`.
@@ -153,12 +154,12 @@ pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
         &muscles,
     )?;
     let mut files = vec![
-        InputFile::of("experiment", &exp_path)?,
+        provenance::input_file("experiment", &exp_path)?,
         model_path.input("model")?,
-        InputFile::of("data", &data_path)?,
+        provenance::input_file("data", &data_path)?,
     ];
     if let Some(p) = &params_path {
-        files.push(InputFile::of("params", p)?);
+        files.push(provenance::input_file("params", p)?);
     }
     Ok(Inputs {
         experiment,
@@ -625,7 +626,7 @@ fn summary(
             worst_residual_n: stats.worst_residual_n,
         },
         timing: Timing { wall_s: wall },
-        provenance: Provenance::now(),
+        provenance: provenance::now(),
     }
 }
 
@@ -683,7 +684,7 @@ mod tests {
                 unit: "MPa".into(),
                 value: 100.2,
             }],
-            provenance: Provenance::now(),
+            provenance: provenance::now(),
             refinement: None,
             rmse: 1e-4,
             schema: IdentificationFile::SCHEMA.into(),

@@ -22,7 +22,7 @@ use extensor_study::files::{self, ResultFile};
 use super::CmdResult;
 use super::montecarlo::{RunFile, Summary};
 use crate::paths;
-use crate::provenance::Provenance;
+use crate::provenance;
 use crate::stage::{Shard, StageDir};
 use crate::tables::ReadTable;
 
@@ -155,7 +155,7 @@ pub fn run(a: MergeArgs) -> CmdResult {
         &stage.path().join("run.json"),
         &RunFile {
             schema: RunFile::SCHEMA.into(),
-            provenance: Provenance::now(),
+            provenance: provenance::now(),
             wall_s: None,
             threads: None,
             merged_from: Some(dirs.iter().map(|d| d.display().to_string()).collect()),

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use super::CmdResult;
 use super::scene::{load_model, resolve_posture};
-use crate::provenance::Provenance;
+use crate::provenance;
 use crate::tables::Table;
 
 /// Arguments of `cargo xtask moment-arms`.
@@ -129,7 +129,7 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
         "rows": rows.len(),
         "failed": failed,
         "max_abs_difference_torque_vs_excursion_mm": rows.iter().map(|r| (r.by_torque_mm - r.by_excursion_mm).abs()).fold(0.0, f64::max),
-        "provenance": Provenance::now(),
+        "provenance": provenance::now(),
     });
     crate::provenance::write_summary(
         &a.out.join(format!("{}_moment_arms.json", model.file.name)),

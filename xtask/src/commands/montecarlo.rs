@@ -26,6 +26,7 @@ use super::CmdResult;
 use super::scene::resolve_posture;
 use crate::paths;
 use crate::progress;
+use crate::provenance;
 use crate::provenance::{InputFile, Provenance, revision};
 use crate::stage::{Shard, StageDir};
 use crate::tables::Table;
@@ -157,11 +158,11 @@ pub fn study(a: &MonteCarloArgs) -> Result<(Study, Vec<InputFile>), Box<dyn std:
     let (exp, exp_path) = experiment(a)?;
     let model_path = paths::model_in(&exp_path, "model", &exp.model)?;
     let model = model_path.load()?;
-    let mut files = vec![InputFile::of("experiment", &exp_path)?];
+    let mut files = vec![provenance::input_file("experiment", &exp_path)?];
     files.extend(model_inputs(&model_path, &model)?);
     let base = match &a.params {
         Some(p) => {
-            files.push(InputFile::of("params", p)?);
+            files.push(provenance::input_file("params", p)?);
             Params::read(p)?
         }
         None => Params::none(),
@@ -190,7 +191,7 @@ pub fn execute(a: &MonteCarloArgs) -> Result<Outcome, Box<dyn std::error::Error>
         &stage.path().join("run.json"),
         &RunFile {
             schema: RunFile::SCHEMA.into(),
-            provenance: Provenance::now(),
+            provenance: provenance::now(),
             wall_s: Some(start.elapsed().as_secs_f64()),
             threads: Some(rayon::current_num_threads()),
             merged_from: None,

@@ -33,7 +33,8 @@ use extensor_study::stats::Term;
 
 use super::stats::AnovaFile;
 use crate::paths;
-use crate::provenance::{InputFile, Provenance, revision, sha256_hex, write_summary};
+use crate::provenance;
+use crate::provenance::{InputFile, revision, sha256_hex, write_summary};
 use crate::stage::Stage;
 
 /// Arguments of `cargo xtask reproduce-paper`.
@@ -231,8 +232,8 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     };
     let mc_hash = hash_inputs(
         &[
-            InputFile::of("experiment", &mc_exp)?,
-            InputFile::of("params", &params_path)?,
+            provenance::input_file("experiment", &mc_exp)?,
+            provenance::input_file("params", &params_path)?,
         ],
         &[&id_hash],
     )?;
@@ -264,8 +265,8 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     // 3. Statistics.
     let stats_hash = hash_inputs(
         &[
-            InputFile::of("bundle means", &out.join("montecarlo/bundle_means.parquet"))?,
-            InputFile::of("fibre forces", &out.join("montecarlo/fiber_forces.parquet"))?,
+            provenance::input_file("bundle means", &out.join("montecarlo/bundle_means.parquet"))?,
+            provenance::input_file("fibre forces", &out.join("montecarlo/fiber_forces.parquet"))?,
         ],
         &[],
     )?;
@@ -291,9 +292,9 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
     };
     let fs_hash = hash_inputs(
         &[
-            InputFile::of("experiment", &feasible_exp)?,
-            InputFile::of("montecarlo experiment", &mc_exp)?,
-            InputFile::of("params", &params_path)?,
+            provenance::input_file("experiment", &feasible_exp)?,
+            provenance::input_file("montecarlo experiment", &mc_exp)?,
+            provenance::input_file("params", &params_path)?,
         ],
         &[&format!("sets {}", exp.feasible_sets)],
     )?;
@@ -323,7 +324,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
 
     // 5. Sensitivities.
     let sens_hash = hash_inputs(
-        &[InputFile::of("params", &params_path)?],
+        &[provenance::input_file("params", &params_path)?],
         &[&serde_json::to_string(&exp.sensitivity)?],
     )?;
     let sens_outputs: Vec<PathBuf> = exp
@@ -359,7 +360,7 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
 
     // 6. Pictures of the models.
     let draw_hash = hash_inputs(
-        &[InputFile::of("params", &params_path)?],
+        &[provenance::input_file("params", &params_path)?],
         &[&serde_json::to_string(&exp.draw)?],
     )?;
     let draw_outputs: Vec<PathBuf> = exp
@@ -392,9 +393,9 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         "validation.experiments",
         &exp.validation.experiments,
     )?;
-    let mut val_files = vec![InputFile::of("params", &params_path)?];
+    let mut val_files = vec![provenance::input_file("params", &params_path)?];
     for f in super::validate::experiment_files(&val_dir)? {
-        val_files.push(InputFile::of("experiment", &f)?);
+        val_files.push(provenance::input_file("experiment", &f)?);
     }
     for m in &exp.validation.models {
         val_files.push(paths::model_in(&exp_path, "validation.models", m)?.input("model")?);
@@ -451,8 +452,8 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         write_summary(&variant_exp, &serde_json::to_value(&mc)?)?;
         let v_hash = hash_inputs(
             &[
-                InputFile::of("experiment", &variant_exp)?,
-                InputFile::of("params", &params_path)?,
+                provenance::input_file("experiment", &variant_exp)?,
+                provenance::input_file("params", &params_path)?,
                 paths::model_in(&exp_path, "variants", name)?.input("model")?,
             ],
             &[&id_hash],
@@ -1165,7 +1166,7 @@ fn report(
         "Experiment `{}` ({}), revision `{rev}`, {} in {:.0} s.\n",
         exp.name,
         paths::shown(exp_path),
-        Provenance::now().command,
+        provenance::now().command,
         wall
     );
     let _ = writeln!(r, "## What differs from the study\n");

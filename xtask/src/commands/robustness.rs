@@ -26,7 +26,7 @@ use super::CmdResult;
 use super::montecarlo::MonteCarloArgs;
 use crate::figures;
 use crate::progress;
-use crate::provenance::Provenance;
+use crate::provenance;
 use crate::stage::StageDir;
 use crate::tables::Table;
 
@@ -101,11 +101,7 @@ pub fn run(a: RobustnessArgs) -> CmdResult {
         f.scene.write(&stage.path().join(&f.file), None)?;
     }
     write_solves(&o.solve_rows(), &stage.path().join("solves.parquet"))?;
-    let summary = o.summary(
-        serde_json::to_value(&files)?,
-        start.elapsed().as_secs_f64(),
-        serde_json::to_value(Provenance::now())?,
-    );
+    let summary = o.summary(files, start.elapsed().as_secs_f64(), provenance::now());
     write_result(&stage.path().join("summary.json"), &summary)?;
     stage.commit()?;
     let figdir = a.out.join("figures");

@@ -21,7 +21,7 @@ use extensor_study::sensitivity::{Row, SensitivityInputs, sensitivity};
 use super::CmdResult;
 use super::scene::{NetworkArgs, load_model, parse_loads, resolve_posture};
 use crate::figures;
-use crate::provenance::Provenance;
+use crate::provenance;
 use crate::tables::Table;
 
 /// Arguments of `cargo xtask sensitivity`.
@@ -120,7 +120,7 @@ pub fn execute(a: &SensitivityArgs) -> Result<Outcome, Box<dyn std::error::Error
         crate::paths::shown(Path::new(&model.source)),
         posture,
         loads,
-        serde_json::to_value(Provenance::now())?,
+        provenance::now(),
     );
     write_result(&dir.join(format!("{stem}.json")), &summary)?;
     let figdir = a.out.join("figures");

@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
 use crate::figures;
+use crate::provenance;
 use crate::provenance::Provenance;
 use crate::stage::StageDir;
 use crate::tables::{
@@ -193,7 +194,7 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
                 .join(Source::BundleMeans.file_name())
                 .display()
                 .to_string(),
-            provenance: Provenance::now(),
+            provenance: provenance::now(),
         },
     )?;
     stage.commit()?;

@@ -14,7 +14,7 @@ use serde::Deserialize;
 use super::CmdResult;
 use super::scene::resolve_posture;
 use crate::paths;
-use crate::provenance::InputFile;
+use crate::provenance;
 
 /// Arguments of `cargo xtask synth-strains`.
 #[derive(Args)]
@@ -96,7 +96,7 @@ pub fn run(a: SynthArgs) -> CmdResult {
         loads_n: exp.loads_n.clone(),
         structures: exp.structures.clone(),
     };
-    let truth_file = InputFile::of("truth", &truth_path)?;
+    let truth_file = provenance::input_file("truth", &truth_path)?;
     let comments = vec![
         format!(
             "source: synthetic strains made by the model itself ({}), not cadaver measurements",

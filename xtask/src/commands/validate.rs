@@ -33,7 +33,8 @@ use super::CmdResult;
 use crate::figures;
 use crate::paths;
 use crate::progress;
-use crate::provenance::{InputFile, Provenance, write_summary};
+use crate::provenance;
+use crate::provenance::write_summary;
 use crate::stage::StageDir;
 use crate::tables::Table;
 
@@ -192,11 +193,11 @@ pub fn execute(a: &ValidateArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     }
     let mut inputs = Vec::new();
     for (f, _) in &exps {
-        inputs.push(InputFile::of("experiment", f)?);
+        inputs.push(provenance::input_file("experiment", f)?);
     }
     let params = match &a.params {
         Some(p) => {
-            inputs.push(InputFile::of("params", p)?);
+            inputs.push(provenance::input_file("params", p)?);
             Some(Params::read(p)?)
         }
         None => None,
@@ -243,7 +244,7 @@ pub fn execute(a: &ValidateArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
             "excursion_step_deg": options.excursion_step_deg,
         },
         "inputs": inputs,
-        "provenance": Provenance::now(),
+        "provenance": provenance::now(),
     });
     write_summary(&stage.path().join("summary.json"), &summary)?;
     figures::validation::draw(

@@ -401,13 +401,13 @@ pub struct FeasibleSummary {
     /// Per nominal record, its bands over the perturbed sets (empty without sets).
     pub bands: Vec<RecordBands>,
     /// The input files (role, path, SHA-256) as the runner records them.
-    pub inputs: serde_json::Value,
+    pub inputs: Vec<crate::files::InputFile>,
     /// How the patterns' equilibria are chosen ([`EQUILIBRIUM_RULE`]).
     pub equilibrium_rule: String,
     /// What the full-loading angle is ([`ANGLE_DEFINITION`]).
     pub angle_definition: String,
     /// The runner's record of the code revision and command.
-    pub provenance: serde_json::Value,
+    pub provenance: crate::files::Provenance,
     /// Per model, how its perturbed sets follow their bones.
     pub geometry: BTreeMap<String, ModelGeometry>,
 }
@@ -535,8 +535,8 @@ impl FeasibleResult {
         &self,
         exp: &FeasibleExperiment,
         geometry: BTreeMap<String, ModelGeometry>,
-        inputs: serde_json::Value,
-        provenance: serde_json::Value,
+        inputs: Vec<crate::files::InputFile>,
+        provenance: crate::files::Provenance,
     ) -> FeasibleSummary {
         FeasibleSummary {
             schema: FeasibleSummary::SCHEMA.into(),
