@@ -21,15 +21,18 @@ use extensor_study::feasible::{Band, FeasibleSummary};
 use extensor_study::files::read_result;
 use extensor_study::sensitivity::SensitivitySummary;
 use serde::{Deserialize, Serialize};
-use serde_json::{Value, json};
+use serde_json::json;
 
 use super::CmdResult;
 use super::identify::{IdentificationFile, IdentifyArgs};
 use super::montecarlo::MonteCarloArgs;
 use super::scene::NetworkArgs;
+use super::validate::ValidationSummary;
 use extensor_study::files::{self, ResultFile};
 use extensor_study::golden::{self, Golden, GoldenArea, GoldenParameter};
 use extensor_study::stats::Term;
+use extensor_study::validation::experiment::Spread;
+use extensor_study::validation::{Outcome, Tests};
 
 use super::stats::AnovaFile;
 use crate::paths;
@@ -622,11 +625,6 @@ impl Runner {
     }
 }
 
-fn read(path: &Path) -> Res<Value> {
-    Ok(serde_json::from_str(&paths::read_text(path)?)
-        .map_err(|e| format!("{}: {e}", path.display()))?)
-}
-
 /// The stats stage's ANOVA file of `dir` (DIR/stats/anova.json).
 fn anova_file(dir: &Path) -> Res<AnovaFile> {
     Ok(files::read_result(&dir.join("stats/anova.json"))?)
@@ -812,13 +810,12 @@ fn strongest_correlation(id: &IdentificationFile) -> String {
     })
 }
 
-/// A number of a validation row for the report: 3 significant digits, `-` when missing,
-/// `-inf`/`inf` for an open end of a band.
-fn sig(v: &Value, open: &str) -> String {
-    match v.as_f64() {
-        Some(x) => crate::figures::style::short_number(x),
-        None if v.is_null() => open.to_string(),
-        None => "-".into(),
+/// A number of a validation row for the report: 3 significant digits; `open` when missing
+/// (`-` for a value, `-inf`/`inf` for an open end of a band).
+fn sig_of(v: Option<f64>, open: &str) -> String {
+    match v {
+        Some(x) if x.is_finite() => crate::figures::style::short_number(x),
+        _ => open.to_string(),
     }
 }
 
@@ -891,20 +888,15 @@ fn variants_section(out: &Path, variants: &[String]) -> Res<String> {
 /// model, then every row (cadaver mean and spread, band, each model's value and whether it is
 /// within), and the figure.
 fn validation_section(out: &Path) -> Res<String> {
-    let v = read(&out.join("validation/summary.json"))?;
-    let models = v["models"].as_array().cloned().unwrap_or_default();
-    let names: Vec<&str> = models
-        .iter()
-        .map(|m| m["model"].as_str().unwrap_or("?"))
-        .collect();
+    let v: ValidationSummary = read_result(&out.join("validation/summary.json"))?;
+    let models = &v.models;
+    let names: Vec<&str> = models.iter().map(|m| m.model.as_str()).collect();
     let mut r = String::new();
     let _ = writeln!(r, "## Validation against cadaver experiments\n");
     let _ = writeln!(
         r,
         "Each file of `{}` is one published experiment: what was loaded, in which postures, what was measured, the cadavers' mean and spread and the acceptance band with the reason for it (every number tagged with where it was read: the abstract, a secondary transcription, derived or our choice). The models run with the identified parameters. A value outside its band is a failure of the model against that experiment, shown here, not hidden; `n/a` marks a quantity that needs a structure the model does not have (the transmission c of Lee et al. 2008 needs a structure that takes force off the slips: only the P1 variants full_p1 and trivial_p1 have one, the hood's connection to the dorsal P1 neck, which the study left out). Rows marked (skeleton) test only a joint head's radius or shape in the study's skeleton, which this validation does not change; they are shown and not counted in the models' revision. Solver figures, inputs and their SHA-256: validation/summary.json; the table: validation/quantities.parquet.\n",
-        v["experiments_dir"]
-            .as_str()
-            .unwrap_or("experiments/validation")
+        v.experiments_dir
     );
     let _ = writeln!(
         r,
@@ -916,21 +908,13 @@ fn validation_section(out: &Path) -> Res<String> {
             .join(" | "),
         " --- |".repeat(names.len())
     );
-    let exps = v["experiments"].as_array().cloned().unwrap_or_default();
-    for (k, e) in exps.iter().enumerate() {
+    for (k, e) in v.experiments.iter().enumerate() {
         let counts: Vec<String> = models
             .iter()
             .map(|m| {
-                let rows = m["experiments"][k]["rows"]
-                    .as_array()
-                    .cloned()
-                    .unwrap_or_default();
-                let applies = |row: &&Value| row["outcome"]["status"] != "not_applicable";
-                let n = rows.iter().filter(applies).count();
-                let within = rows
-                    .iter()
-                    .filter(|row| row["outcome"]["status"] == "within")
-                    .count();
+                let rows = m.experiments.get(k).map_or(&[][..], |e| &e.rows[..]);
+                let n = rows.iter().filter(|row| row.outcome.applies()).count();
+                let within = rows.iter().filter(|row| row.outcome.is_within()).count();
                 let na = rows.len() - n;
                 if na > 0 {
                     format!("{within}/{n} ({na} n/a)")
@@ -942,8 +926,8 @@ fn validation_section(out: &Path) -> Res<String> {
         let _ = writeln!(
             r,
             "| `{}` | {} | {} |",
-            e["name"].as_str().unwrap_or("?"),
-            e["citation"].as_str().unwrap_or("?"),
+            e.name,
+            e.citation,
             counts.join(" | ")
         );
     }
@@ -953,26 +937,20 @@ fn validation_section(out: &Path) -> Res<String> {
         names.join(" | "),
         " --- |".repeat(names.len())
     );
-    let first = models.first().cloned().unwrap_or(Value::Null);
-    for (k, e) in first["experiments"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .enumerate()
-    {
-        for (i, row) in e["rows"].as_array().into_iter().flatten().enumerate() {
-            let spread = match (
-                &row["cadaver_spread"]["sd"],
-                &row["cadaver_spread"]["range"],
-            ) {
-                (s, _) if s.is_number() => format!(" (SD {})", sig(s, "-")),
-                (_, Value::Array(a)) if a.len() == 2 => {
-                    format!(" (range {} to {})", sig(&a[0], "-"), sig(&a[1], "-"))
-                }
-                _ => String::new(),
+    let first = models.first().map_or(&[][..], |m| &m.experiments[..]);
+    for (k, e) in first.iter().enumerate() {
+        for (i, row) in e.rows.iter().enumerate() {
+            let spread = match row.cadaver_spread {
+                Some(Spread::Sd(s)) => format!(" (SD {})", sig_of(Some(s), "-")),
+                Some(Spread::Range([lo, hi])) => format!(
+                    " (range {} to {})",
+                    sig_of(Some(lo), "-"),
+                    sig_of(Some(hi), "-")
+                ),
+                None => String::new(),
             };
-            let cadaver = if row["cadaver_mean"].is_number() {
-                format!("{}{spread}", sig(&row["cadaver_mean"], "-"))
+            let cadaver = if let Some(mean) = row.cadaver_mean {
+                format!("{}{spread}", sig_of(Some(mean), "-"))
             } else if spread.is_empty() {
                 "stated".into()
             } else {
@@ -981,17 +959,21 @@ fn validation_section(out: &Path) -> Res<String> {
             let values: Vec<String> = models
                 .iter()
                 .map(|m| {
-                    let mr = &m["experiments"][k]["rows"][i];
-                    match mr["outcome"]["status"].as_str() {
-                        Some("within") => format!("{} within", sig(&mr["model_value"], "-")),
-                        Some("outside") => format!("**{} outside**", sig(&mr["model_value"], "-")),
-                        Some("not_applicable") => "n/a".into(),
-                        Some(s) => format!("**{}**", s.replace('_', " ")),
-                        None => "-".into(),
+                    let Some(mr) = m.experiments.get(k).and_then(|e| e.rows.get(i)) else {
+                        return "-".into();
+                    };
+                    match &mr.outcome {
+                        Outcome::Within => format!("{} within", sig_of(mr.model_value, "-")),
+                        Outcome::Outside => {
+                            format!("**{} outside**", sig_of(mr.model_value, "-"))
+                        }
+                        Outcome::NotApplicable(_) => "n/a".into(),
+                        Outcome::Undefined(_) => "**undefined**".into(),
+                        Outcome::Failed(_) => "**failed**".into(),
                     }
                 })
                 .collect();
-            let skeleton = if row["tests"] == "skeleton" {
+            let skeleton = if row.tests == Tests::Skeleton {
                 " (skeleton)"
             } else {
                 ""
@@ -999,38 +981,29 @@ fn validation_section(out: &Path) -> Res<String> {
             let _ = writeln!(
                 r,
                 "| `{}` | {}{skeleton} | {} | {} | {} | [{}, {}] | {} |",
-                row["experiment"].as_str().unwrap_or("?"),
-                row["quantity"].as_str().unwrap_or("?"),
-                row["posture"].as_str().unwrap_or("?"),
-                row["unit"].as_str().unwrap_or("?"),
+                row.experiment,
+                row.quantity,
+                row.posture,
+                row.unit,
                 cadaver,
-                sig(&row["band_lo"], "-inf"),
-                sig(&row["band_hi"], "inf"),
+                sig_of(row.band_lo, "-inf"),
+                sig_of(row.band_hi, "inf"),
                 values.join(" | ")
             );
         }
     }
     let mut unjudged = Vec::new();
-    for m in &models {
-        for e in m["experiments"].as_array().into_iter().flatten() {
-            for row in e["rows"].as_array().into_iter().flatten() {
-                let status = row["outcome"]["status"].as_str().unwrap_or("?");
-                if matches!(status, "failed" | "undefined") {
-                    unjudged.push(format!(
-                        "- {} model, `{}` {} [{}]: {}: {}",
-                        m["model"].as_str().unwrap_or("?"),
-                        row["experiment"].as_str().unwrap_or("?"),
-                        row["quantity"].as_str().unwrap_or("?"),
-                        row["posture"].as_str().unwrap_or("?"),
-                        if status == "failed" {
-                            "a solve did not converge"
-                        } else {
-                            "undefined"
-                        },
-                        row["outcome"]["reason"].as_str().unwrap_or("?")
-                    ));
-                }
-            }
+    for m in models {
+        for row in m.rows() {
+            let (what, reason) = match &row.outcome {
+                Outcome::Failed(reason) => ("a solve did not converge", reason),
+                Outcome::Undefined(reason) => ("undefined", reason),
+                _ => continue,
+            };
+            unjudged.push(format!(
+                "- {} model, `{}` {} [{}]: {what}: {reason}",
+                m.model, row.experiment, row.quantity, row.posture
+            ));
         }
     }
     if !unjudged.is_empty() {

@@ -24,17 +24,18 @@ use std::time::Instant;
 
 use clap::Args;
 use extensor_model::network::Params;
+use extensor_study::files::{self, ResultFile};
 use extensor_study::validation::{
     Experiment, ModelValidation, Row, RunOptions, validate, with_params,
 };
-use serde_json::json;
+use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
 use crate::figures;
 use crate::paths;
 use crate::progress;
 use crate::provenance;
-use crate::provenance::write_summary;
+use crate::provenance::{InputFile, Provenance};
 use crate::stage::StageDir;
 use crate::tables::Table;
 
@@ -229,24 +230,30 @@ pub fn execute(a: &ValidateArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     let out_dir = a.out.join("validation");
     let stage = StageDir::begin(&out_dir)?;
     write_table(&validations, &stage.path().join("quantities.parquet"))?;
-    let summary = json!({
-        "schema": "extensor-validation-summary/1",
-        "experiments_dir": paths::shown(&dir),
-        "experiments": exps.iter().map(|(f, e)| json!({
-            "name": e.name, "file": paths::shown(f), "title": e.title,
-            "citation": e.citation.short(), "checked": e.checked,
-        })).collect::<Vec<_>>(),
-        "models": validations,
-        "seed": null,
-        "seed_note": "no random numbers: every equilibrium is solved cold from the model's drape, so the same inputs give the same numbers bit for bit whatever the number of threads",
-        "solver": {
-            "tolerance_n": options.solver.tolerance,
-            "excursion_step_deg": options.excursion_step_deg,
+    let summary = ValidationSummary {
+        schema: ValidationSummary::SCHEMA.into(),
+        experiments_dir: paths::shown(&dir),
+        experiments: exps
+            .iter()
+            .map(|(f, e)| ExperimentRecord {
+                name: e.name.clone(),
+                file: paths::shown(f),
+                title: e.title.clone(),
+                citation: e.citation.short(),
+                checked: e.checked.clone(),
+            })
+            .collect(),
+        models: validations.clone(),
+        seed: None,
+        seed_note: "no random numbers: every equilibrium is solved cold from the model's drape, so the same inputs give the same numbers bit for bit whatever the number of threads".into(),
+        solver: ValidationSolver {
+            tolerance_n: options.solver.tolerance,
+            excursion_step_deg: options.excursion_step_deg,
         },
-        "inputs": inputs,
-        "provenance": provenance::now(),
-    });
-    write_summary(&stage.path().join("summary.json"), &summary)?;
+        inputs,
+        provenance: provenance::now(),
+    };
+    files::write_result(&stage.path().join("summary.json"), &summary)?;
     figures::validation::draw(
         &stage.path().join("model_vs_cadaver"),
         &figure_input(&exps, &validations),
@@ -355,5 +362,118 @@ pub fn figure_input(
     figures::validation::ValidationFigure {
         title: "The models against published cadaver experiments".into(),
         panels,
+    }
+}
+
+/// validation/summary.json: the experiments, every model's rows, the solver's settings and
+/// the inputs. Fields in alphabetical order, as the file lists its keys.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationSummary {
+    /// The experiments, in the order of every model's `experiments`.
+    pub experiments: Vec<ExperimentRecord>,
+    /// The folder the experiment files were read from.
+    pub experiments_dir: String,
+    /// The input files with their SHA-256.
+    pub inputs: Vec<InputFile>,
+    /// Every model's rows, experiment by experiment.
+    pub models: Vec<ModelValidation>,
+    /// How the file was made.
+    pub provenance: Provenance,
+    /// `extensor-validation-summary/1`.
+    pub schema: String,
+    /// Always `null`: the validation draws no random numbers.
+    pub seed: Option<u64>,
+    /// Why there is no seed.
+    pub seed_note: String,
+    /// The solver's settings.
+    pub solver: ValidationSolver,
+}
+
+impl ResultFile for ValidationSummary {
+    const SCHEMA: &'static str = "extensor-validation-summary/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
+}
+
+/// One experiment file of the validation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentRecord {
+    /// Where its numbers were checked.
+    pub checked: String,
+    /// Its short citation.
+    pub citation: String,
+    /// The file.
+    pub file: String,
+    /// Its name.
+    pub name: String,
+    /// The paper's title.
+    pub title: String,
+}
+
+/// The validation's solver settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationSolver {
+    /// The step of the tendon-excursion cross-check (deg).
+    pub excursion_step_deg: f64,
+    /// The equilibrium tolerance (N).
+    pub tolerance_n: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// validation/summary.json reads back into the struct it was written from (compared as
+    /// JSON: an undefined sample is NaN in memory and null in the file).
+    #[test]
+    fn the_validation_summary_round_trips() {
+        let file = paths::checkout().join("experiments/validation/lee2008_slip_forces.json");
+        let exp = Experiment::parse(&paths::read_text(&file).unwrap(), "lee2008").unwrap();
+        let model = paths::model("trivial").load().unwrap();
+        let v = validate(
+            std::slice::from_ref(&exp),
+            &model,
+            None,
+            &RunOptions::default(),
+            &|_, _| {},
+        )
+        .unwrap();
+        let summary = ValidationSummary {
+            experiments: vec![ExperimentRecord {
+                checked: exp.checked.clone(),
+                citation: exp.citation.short(),
+                file: "experiments/validation/lee2008_slip_forces.json".into(),
+                name: exp.name.clone(),
+                title: exp.title.clone(),
+            }],
+            experiments_dir: "experiments/validation".into(),
+            inputs: vec![InputFile::of_text("model", "trivial", "{}")],
+            models: vec![v],
+            provenance: provenance::now(),
+            schema: ValidationSummary::SCHEMA.into(),
+            seed: None,
+            seed_note: "none".into(),
+            solver: ValidationSolver {
+                excursion_step_deg: 0.5,
+                tolerance_n: 1e-6,
+            },
+        };
+        let dir = std::env::temp_dir().join(format!("xtask-validation-{}", std::process::id()));
+        let path = dir.join("summary.json");
+        files::write_result(&path, &summary).unwrap();
+        let back: ValidationSummary = files::read_result(&path).unwrap();
+        assert_eq!(
+            serde_json::to_value(&back).unwrap(),
+            serde_json::to_value(&summary).unwrap()
+        );
+        assert_eq!(
+            back.models[0].rows().count(),
+            summary.models[0].rows().count()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

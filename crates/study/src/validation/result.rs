@@ -1,12 +1,12 @@
 //! The typed results: one [`Row`] per quantity (per posture for `each`), grouped by
 //! experiment, per model.
 
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
 
 use super::experiment::{Kind, Spread, Statistic, Tests};
 
 /// How a row's model value compares with its band.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", content = "reason", rename_all = "snake_case")]
 pub enum Outcome {
     /// The model's value lies within the band.
@@ -47,22 +47,28 @@ impl Outcome {
 
 /// One value behind a row: a posture's value of a mean or a difference, or a point of a
 /// sweep.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// Which posture or sweep point, e.g. `mcp0_ip0`, `mcp=30`, `ratio=0.5`.
     pub label: String,
     /// The swept angle (deg) or load ratio, for sweeps.
     pub x: Option<f64>,
-    /// The value (the kind's unit); NaN where it is undefined.
+    /// The value (the kind's unit); NaN where it is undefined (`null` in a file).
+    #[serde(deserialize_with = "nan_if_null")]
     pub value: f64,
     /// The moment arm by tendon excursion (mm, same sign), for `moment_arm`: the
     /// virtual-work cross-check of the torque method.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub by_excursion: Option<f64>,
 }
 
+/// A number that a file writes as `null` when it is NaN, read back as NaN.
+fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// One compared quantity: the cadaver's value and band, the model's value, the outcome.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// Experiment name.
     pub experiment: String,
@@ -143,7 +149,7 @@ impl Row {
 }
 
 /// One experiment's rows for one model.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ExperimentResult {
     /// Experiment name.
     pub name: String,
@@ -168,7 +174,7 @@ impl ExperimentResult {
 }
 
 /// The solves behind a validation.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SolverFigures {
     /// Equilibria solved (a moment arm's excursion solves included).
     pub solves: usize,
@@ -181,7 +187,7 @@ pub struct SolverFigures {
 }
 
 /// Every experiment's rows for one model.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelValidation {
     /// The model's name (its file's `name`).
     pub model: String,
