@@ -4,9 +4,7 @@
 //! live in the libraries.
 
 mod commands;
-mod figures;
 mod paths;
-mod plot;
 mod progress;
 mod provenance;
 mod stage;

@@ -14,15 +14,12 @@
 //! Fixed nodes far outside the finger (anchors that some models use to hold strings
 //! sideways) are left out of a view's extent, and their strings are cut at the frame.
 //!
-//! Colours, fonts and the panel layout are the drawing layer's ([`crate::plot`]), scaled with
-//! the width.
+//! This module lays the scene out as an [`extensor_figures::picture::Picture`]; the drawing is
+//! [`extensor_figures::picture`]'s, in the drawing layer's colours, fonts and panel layout
+//! ([`extensor_figures::plot`]), scaled with the width.
 //!
 //! Files: `{out}/{model}_{posture}.svg` and `.png` (out defaults to results/draw/), both drawn
-//! before either is written (see [`crate::plot::output::render`]).
-
-mod geometry;
-mod render;
-mod tension;
+//! before either is written (see [`extensor_figures::plot::output::render`]).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -32,13 +29,15 @@ use extensor_model::geometry::Shape;
 use extensor_model::network::assemble;
 use extensor_model::{Scene, SolverOptions, solve};
 
-use self::geometry::{Bounds, P2, View, cylinder_outline, sphere_outline};
+use extensor_figures::picture::geometry::{Bounds, P2, View, cylinder_outline, sphere_outline};
+use extensor_figures::picture::{Item, MuscleMark, Panel, Picture, StructureInfo, render};
+use extensor_figures::plot::numbers::format_force;
+use extensor_figures::plot::palette::legend_rank;
+use extensor_figures::plot::{output, text};
+
 use super::CmdResult;
 use super::scene::{NetworkArgs, load_model, parse_loads, resolve_posture};
 use crate::paths;
-use crate::plot::numbers::format_force;
-use crate::plot::palette::legend_rank;
-use crate::plot::{output, text};
 
 /// Arguments of `cargo xtask draw`.
 #[derive(Args)]
@@ -55,88 +54,6 @@ pub struct DrawArgs {
     /// Picture width in pixels (the height follows from the geometry).
     #[arg(long, default_value_t = 1800)]
     pub width: u32,
-}
-
-/// Something drawn in a panel, in depth order.
-#[derive(Debug, Clone)]
-pub enum Item {
-    /// A bone shaft, joint head or pulley outline.
-    Bone {
-        /// Closed outline (mm, picture plane).
-        outline: Vec<P2>,
-        /// Pulleys are drawn darker than bones.
-        pulley: bool,
-    },
-    /// One element of the network.
-    Segment {
-        /// Ends (mm, picture plane).
-        a: P2,
-        /// Ends (mm, picture plane).
-        b: P2,
-        /// Index into [`Picture::structures`].
-        structure: usize,
-        /// Tension (N).
-        tension: f64,
-    },
-}
-
-/// A muscle's end and origin in one view.
-#[derive(Debug, Clone)]
-pub struct MuscleMark {
-    /// Muscle name.
-    pub name: String,
-    /// Force (N).
-    pub force: f64,
-    /// The loaded node at equilibrium (mm, picture plane).
-    pub node: P2,
-    /// The origin it pulls toward (mm, picture plane).
-    pub origin: P2,
-}
-
-/// One view of the equilibrium.
-#[derive(Debug, Clone)]
-pub struct Panel {
-    /// Which view.
-    pub view: View,
-    /// Everything in it, farthest first.
-    pub items: Vec<Item>,
-    /// Fixed nodes (mm, picture plane).
-    pub fixed: Vec<P2>,
-    /// Muscle ends and their lines of action.
-    pub muscles: Vec<MuscleMark>,
-    /// Bone labels (text, where).
-    pub labels: Vec<(String, P2)>,
-    /// Box holding every bone, free node and near fixed node (mm, picture plane), with a
-    /// margin.
-    pub bounds: Bounds,
-    /// How many far anchors (fixed nodes far from the finger) are left out.
-    pub off_view: usize,
-}
-
-/// One structure of the network, for the legend.
-#[derive(Debug, Clone)]
-pub struct StructureInfo {
-    /// Structure name.
-    pub name: String,
-    /// How many elements it has.
-    pub elements: usize,
-    /// Its largest element tension (N).
-    pub max_tension: f64,
-}
-
-/// Everything the renderer needs.
-#[derive(Debug, Clone)]
-pub struct Picture {
-    /// Title lines: the first is the heading.
-    pub title: Vec<String>,
-    /// The dorsal and lateral panels.
-    pub panels: Vec<Panel>,
-    /// Structures in legend order.
-    pub structures: Vec<StructureInfo>,
-    /// The largest tension of any element (N).
-    pub max_tension: f64,
-    /// Muscle loads: name, force (N), origin (mm, global).
-    pub loads: Vec<(String, f64, [f64; 3])>,
 }
 
 /// Fixed nodes farther than this (mm) outside the box of the bones and free nodes are far

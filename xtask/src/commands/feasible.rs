@@ -30,12 +30,12 @@ use extensor_study::files::write_result;
 
 use super::CmdResult;
 use super::scene::resolve_posture;
-use crate::figures;
 use crate::paths;
 use crate::progress;
 use crate::provenance::{InputFile, Provenance};
 use crate::stage::StageDir;
 use crate::tables::Table;
+use extensor_figures::figures;
 
 /// Arguments of `cargo xtask feasible`.
 #[derive(Args, Clone)]

@@ -19,10 +19,10 @@ use extensor_model::network::{Model, Params};
 use serde_json::json;
 
 use super::CmdResult;
-use crate::figures;
 use crate::paths;
 use crate::progress;
 use crate::provenance::{InputFile, Provenance, write_summary};
+use extensor_figures::figures;
 
 /// Arguments of `cargo xtask identify`.
 #[derive(Args, Clone)]

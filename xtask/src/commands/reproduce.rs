@@ -828,7 +828,7 @@ fn strongest_correlation(id: &Value) -> String {
 /// `-inf`/`inf` for an open end of a band.
 fn sig(v: &Value, open: &str) -> String {
     match v.as_f64() {
-        Some(x) => crate::figures::style::short_number(x),
+        Some(x) => extensor_figures::figures::style::short_number(x),
         None if v.is_null() => open.to_string(),
         None => "-".into(),
     }
@@ -868,7 +868,7 @@ fn variants_section(out: &Path, variants: &[String]) -> Res<String> {
             .join(" | "),
         " --- | --- |".repeat(variants.len())
     );
-    let num = |x: Option<f64>| x.map_or("-".into(), crate::figures::style::short_number);
+    let num = |x: Option<f64>| x.map_or("-".into(), extensor_figures::figures::style::short_number);
     for (i, row) in main.rows.iter().enumerate() {
         if row.term == Term::Residual {
             continue;

@@ -24,11 +24,11 @@ use extensor_study::robustness::{RobustnessExperiment, SolveRow, robustness};
 
 use super::CmdResult;
 use super::montecarlo::MonteCarloArgs;
-use crate::figures;
 use crate::progress;
 use crate::provenance::Provenance;
 use crate::stage::StageDir;
 use crate::tables::Table;
+use extensor_figures::figures;
 
 /// Arguments of `cargo xtask robustness`.
 #[derive(Args)]

@@ -20,9 +20,9 @@ use extensor_study::sensitivity::{Row, SensitivityInputs, sensitivity};
 
 use super::CmdResult;
 use super::scene::{NetworkArgs, load_model, parse_loads, resolve_posture};
-use crate::figures;
 use crate::provenance::Provenance;
 use crate::tables::Table;
+use extensor_figures::figures;
 
 /// Arguments of `cargo xtask sensitivity`.
 #[derive(Args, Clone)]

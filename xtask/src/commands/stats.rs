@@ -23,13 +23,13 @@ use extensor_study::stats::{
 use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
-use crate::figures;
 use crate::provenance::Provenance;
 use crate::stage::StageDir;
 use crate::tables::{
     ReadTable, read_bundle_means, read_fiber_forces, write_bundle_percentiles,
     write_fiber_percentiles,
 };
+use extensor_figures::figures;
 
 /// Arguments of `cargo xtask stats`.
 #[derive(Args, Clone)]

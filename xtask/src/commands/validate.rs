@@ -30,12 +30,12 @@ use extensor_study::validation::{
 use serde_json::json;
 
 use super::CmdResult;
-use crate::figures;
 use crate::paths;
 use crate::progress;
 use crate::provenance::{InputFile, Provenance, write_summary};
 use crate::stage::StageDir;
 use crate::tables::Table;
+use extensor_figures::figures;
 
 /// Arguments of `cargo xtask validate`.
 #[derive(Args, Clone)]
