@@ -46,7 +46,7 @@ impl View {
     }
 
     /// Names of the top and bottom of the panel.
-    pub fn up_down(self) -> (&'static str, &'static str) {
+    pub(crate) fn up_down(self) -> (&'static str, &'static str) {
         match self {
             View::Dorsal => ("radial", "ulnar"),
             View::Lateral => ("dorsal", "palmar"),
@@ -54,7 +54,7 @@ impl View {
     }
 
     /// Description of the vertical axis.
-    pub fn vertical_axis(self) -> &'static str {
+    pub(crate) fn vertical_axis(self) -> &'static str {
         match self {
             View::Dorsal => "z (mm, + ulnar)",
             View::Lateral => "y (mm, + dorsal)",
@@ -62,7 +62,7 @@ impl View {
     }
 
     /// The global coordinate shown on the vertical axis for a picture-plane value.
-    pub fn vertical_tick(self, v: f64) -> f64 {
+    pub(crate) fn vertical_tick(self, v: f64) -> f64 {
         match self {
             View::Dorsal => -v,
             View::Lateral => v,
@@ -91,7 +91,7 @@ fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
 }
 
 /// `n` points on the circle of radius `r` about `center` in the plane normal to `axis`.
-pub fn circle_3d(center: [f64; 3], axis: [f64; 3], r: f64, n: usize) -> Vec<[f64; 3]> {
+pub(crate) fn circle_3d(center: [f64; 3], axis: [f64; 3], r: f64, n: usize) -> Vec<[f64; 3]> {
     let len = norm(axis);
     let u = if len > 0.0 {
         scale(axis, 1.0 / len)
@@ -227,7 +227,7 @@ impl Bounds {
     /// The smallest box that holds this one and has the aspect of a `w_px` x `h_px`
     /// pixel area, so that a millimetre is as many pixels across as up; grown about the
     /// centre in the one direction that needs it.
-    pub fn fit_aspect(&self, w_px: f64, h_px: f64) -> Bounds {
+    pub(crate) fn fit_aspect(&self, w_px: f64, h_px: f64) -> Bounds {
         let mm_per_px = (self.width() / w_px).max(self.height() / h_px);
         let (cx, cy) = (0.5 * (self.x0 + self.x1), 0.5 * (self.y0 + self.y1));
         let (hw, hh) = (0.5 * mm_per_px * w_px, 0.5 * mm_per_px * h_px);
@@ -242,7 +242,7 @@ impl Bounds {
 
 /// Label boxes already placed in a panel (mm), to keep labels from covering each other.
 #[derive(Debug, Clone, Default)]
-pub struct Placer {
+pub(crate) struct Placer {
     boxes: Vec<Bounds>,
 }
 
@@ -250,7 +250,7 @@ impl Placer {
     /// The box of a `size` (width, height in mm) label anchored at `at`: `hx` is the
     /// fraction of the width left of the anchor (0 left-aligned, 1 right-aligned), `vy` the
     /// fraction of the height below it (0 for text standing on the anchor, 1 hanging).
-    pub fn text_box(at: P2, size: P2, hx: f64, vy: f64) -> Bounds {
+    pub(crate) fn text_box(at: P2, size: P2, hx: f64, vy: f64) -> Bounds {
         let (x0, y0) = (at.0 - hx * size.0, at.1 - vy * size.1);
         Bounds {
             x0,
@@ -261,7 +261,7 @@ impl Placer {
     }
 
     /// Whether `b` overlaps a placed box.
-    pub fn overlaps(&self, b: &Bounds) -> bool {
+    pub(crate) fn overlaps(&self, b: &Bounds) -> bool {
         self.boxes
             .iter()
             .any(|o| b.x0 < o.x1 && o.x0 < b.x1 && b.y0 < o.y1 && o.y0 < b.y1)
@@ -284,7 +284,7 @@ impl Placer {
 }
 
 /// The part of the segment a-b inside `b` (Liang-Barsky), or `None`.
-pub fn clip_segment(a: P2, b: P2, bounds: &Bounds) -> Option<(P2, P2)> {
+pub(crate) fn clip_segment(a: P2, b: P2, bounds: &Bounds) -> Option<(P2, P2)> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let mut t0: f64 = 0.0;
     let mut t1: f64 = 1.0;

@@ -35,15 +35,15 @@ pub struct Layout {
     /// Picture size (px).
     pub size: (u32, u32),
     /// Scale of every length and font relative to a 1800 px wide picture.
-    pub scale: Scale,
+    pub(crate) scale: Scale,
     /// Height of the heading (title and its lines) (px).
-    pub title_h: u32,
+    pub(crate) title_h: u32,
     /// Width of the panels (px); the legend is to their right.
-    pub panel_w: u32,
+    pub(crate) panel_w: u32,
     /// Height of each panel, top to bottom (px).
-    pub panels: Vec<u32>,
+    pub(crate) panels: Vec<u32>,
     /// Shared horizontal range of the panels (mm).
-    pub x_range: (f64, f64),
+    pub(crate) x_range: (f64, f64),
 }
 
 impl Layout {

@@ -1,13 +1,13 @@
 //! How a string's tension shows: its line width, and whether it counts as slack.
 
 /// Widest line (px at natural size), for the largest tension.
-pub const MAX_WIDTH: u32 = 9;
+pub(crate) const MAX_WIDTH: u32 = 9;
 
 /// Line width (px at natural size) of an element under tension `t` (N) when the largest is
 /// `t_max` (N): 1 px for a slack element, growing with the square root of the tension to
 /// [`MAX_WIDTH`] at `t_max` (so that fibres carrying a few percent of the largest tension
 /// stay visible).
-pub fn tension_width(t: f64, t_max: f64) -> u32 {
+pub(crate) fn tension_width(t: f64, t_max: f64) -> u32 {
     if !(t > 0.0 && t_max > 0.0) {
         return 1;
     }
@@ -17,10 +17,10 @@ pub fn tension_width(t: f64, t_max: f64) -> u32 {
 
 /// Tensions below this count as slack (N): the solver's residual tolerance, below which a
 /// tension is not resolved.
-pub const SLACK_N: f64 = 1e-6;
+pub(crate) const SLACK_N: f64 = 1e-6;
 
 /// Whether an element under tension `t` (N) counts as slack (drawn thin and faint).
-pub fn is_slack(t: f64) -> bool {
+pub(crate) fn is_slack(t: f64) -> bool {
     t.is_nan() || t < SLACK_N
 }
 

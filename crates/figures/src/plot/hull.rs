@@ -8,7 +8,7 @@ pub type P2 = (f64, f64);
 /// Convex hull of `points`, counter-clockwise from the lowest-then-leftmost point, without
 /// repeating the first point and without duplicate or collinear points; points with a
 /// non-finite coordinate are skipped. Units are those of the points.
-pub fn convex_hull(points: &[P2]) -> Vec<P2> {
+pub(crate) fn convex_hull(points: &[P2]) -> Vec<P2> {
     let pts: Vec<[f64; 2]> = points.iter().map(|p| [p.0, p.1]).collect();
     extensor_stats::convex_hull(&pts)
         .into_iter()

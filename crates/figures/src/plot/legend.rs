@@ -10,7 +10,7 @@ use super::text::{LEGEND_SIZE, text, text_size};
 
 /// What a legend entry shows before its label.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Mark {
+pub(crate) enum Mark {
     /// A filled circle.
     Dot(RGBColor),
     /// A filled square.
@@ -35,7 +35,7 @@ pub enum Mark {
 
 /// One legend entry: a mark and its label.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LegendItem {
+pub(crate) struct LegendItem {
     /// What is drawn before the label.
     pub mark: Mark,
     /// The label.
@@ -75,14 +75,14 @@ fn legend_rows(items: &[LegendItem], width: u32) -> Vec<Vec<(usize, i32)>> {
 }
 
 /// The height (px) a legend strip of `items` takes in an area `width` px wide.
-pub fn legend_height(items: &[LegendItem], width: u32) -> u32 {
+pub(crate) fn legend_height(items: &[LegendItem], width: u32) -> u32 {
     let n = legend_rows(items, width).len() as u32;
     if n == 0 { 0 } else { n * ROW_H as u32 + 12 }
 }
 
 /// Draws `items` as a legend strip at the top of `area`, in centred rows that wrap at the
 /// area's width, and returns the area below it.
-pub fn draw_legend_strip<DB: DrawingBackend>(
+pub(crate) fn draw_legend_strip<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     items: &[LegendItem],
 ) -> Result<DrawingArea<DB, Shift>, Box<dyn Error>>

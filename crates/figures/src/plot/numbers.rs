@@ -1,7 +1,7 @@
 //! Numbers for people: tick and cell labels, loads and forces.
 
 /// `v` with at most `decimals` decimals and no trailing zeros: 2.90 -> `2.9`, 5 -> `5`.
-pub fn trim_number(v: f64, decimals: usize) -> String {
+pub(crate) fn trim_number(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -29,7 +29,7 @@ pub fn short_number(v: f64) -> String {
 
 /// A tick label for `v` on an axis spanning `span`: like [`short_number`], but rounding
 /// errors around zero (e.g. -1.1e-16) show as `0`.
-pub fn tick_label(v: f64, span: f64) -> String {
+pub(crate) fn tick_label(v: f64, span: f64) -> String {
     if v.abs() <= 1e-9 * span.abs() {
         "0".into()
     } else {
@@ -38,18 +38,18 @@ pub fn tick_label(v: f64, span: f64) -> String {
 }
 
 /// A load (N) for people: `2.9 N`.
-pub fn load_label(load_n: f64) -> String {
+pub(crate) fn load_label(load_n: f64) -> String {
     format!("{} N", trim_number(load_n, 2))
 }
 
 /// Whether two loads (N) are the same load (within 1e-9 N).
-pub fn same_load(a: f64, b: f64) -> bool {
+pub(crate) fn same_load(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
 }
 
 /// The loads (N) a figure shows: the finite `given` ones in their order, or, when there are
 /// none, the distinct finite loads of `data` (see [`same_load`]), ascending.
-pub fn figure_loads(given: &[f64], data: impl IntoIterator<Item = f64>) -> Vec<f64> {
+pub(crate) fn figure_loads(given: &[f64], data: impl IntoIterator<Item = f64>) -> Vec<f64> {
     let mut loads: Vec<f64> = given.iter().copied().filter(|l| l.is_finite()).collect();
     if loads.is_empty() {
         for l in data {

@@ -8,7 +8,7 @@ use plotters::style::RGBColor;
 ///
 /// Interosseous medial fibres are red (radial a deeper red than ulnar), extensor lateral
 /// fibres blue (radial a deeper blue than ulnar); every other structure has a hue of its own.
-pub const STRUCTURE_COLORS: [(&str, RGBColor); 20] = [
+pub(crate) const STRUCTURE_COLORS: [(&str, RGBColor); 20] = [
     (
         "radial_interosseous_medial_fibers",
         RADIAL_INTEROSSEOUS_MEDIAL,
@@ -39,7 +39,7 @@ pub const STRUCTURE_COLORS: [(&str, RGBColor); 20] = [
 
 /// Colours for structures not in [`STRUCTURE_COLORS`], picked by a hash of the name so
 /// that a name always gets the same one.
-pub const FALLBACK_COLORS: [RGBColor; 5] = [
+pub(crate) const FALLBACK_COLORS: [RGBColor; 5] = [
     RGBColor(0, 205, 205),
     RGBColor(120, 120, 0),
     RGBColor(255, 0, 255),
@@ -48,18 +48,18 @@ pub const FALLBACK_COLORS: [RGBColor; 5] = [
 ];
 
 /// Radial interosseous medial fibres: deep red.
-pub const RADIAL_INTEROSSEOUS_MEDIAL: RGBColor = RGBColor(200, 0, 0);
+pub(crate) const RADIAL_INTEROSSEOUS_MEDIAL: RGBColor = RGBColor(200, 0, 0);
 /// Ulnar interosseous medial fibres: light red.
-pub const ULNAR_INTEROSSEOUS_MEDIAL: RGBColor = RGBColor(255, 90, 90);
+pub(crate) const ULNAR_INTEROSSEOUS_MEDIAL: RGBColor = RGBColor(255, 90, 90);
 /// Radial extensor lateral fibres: deep blue.
-pub const RADIAL_EXTENSOR_LATERAL: RGBColor = RGBColor(0, 40, 210);
+pub(crate) const RADIAL_EXTENSOR_LATERAL: RGBColor = RGBColor(0, 40, 210);
 /// Ulnar extensor lateral fibres: light blue.
-pub const ULNAR_EXTENSOR_LATERAL: RGBColor = RGBColor(70, 160, 255);
+pub(crate) const ULNAR_EXTENSOR_LATERAL: RGBColor = RGBColor(70, 160, 255);
 /// In a figure of the four fibre bundles, a structure that is none of them: mid grey.
-pub const OTHER_STRUCTURE: RGBColor = RGBColor(120, 120, 120);
+pub(crate) const OTHER_STRUCTURE: RGBColor = RGBColor(120, 120, 120);
 
 /// The four fibre bundles, by structure name.
-pub const BUNDLES: [&str; 4] = [
+pub(crate) const BUNDLES: [&str; 4] = [
     "radial_interosseous_medial_fibers",
     "ulnar_interosseous_medial_fibers",
     "radial_extensor_lateral_fibers",
@@ -67,42 +67,42 @@ pub const BUNDLES: [&str; 4] = [
 ];
 
 /// Bone shafts and joint heads: fill (drawn translucent).
-pub const BONE_FILL: RGBColor = RGBColor(225, 208, 170);
+pub(crate) const BONE_FILL: RGBColor = RGBColor(225, 208, 170);
 /// Bone shafts and joint heads: outline, and a bone drawn as a line (the distal phalanx in
 /// the fingertip-force figure).
-pub const BONE_LINE: RGBColor = RGBColor(125, 108, 78);
+pub(crate) const BONE_LINE: RGBColor = RGBColor(125, 108, 78);
 /// Bone labels.
-pub const BONE_LABEL: RGBColor = RGBColor(70, 60, 40);
+pub(crate) const BONE_LABEL: RGBColor = RGBColor(70, 60, 40);
 /// Pulleys: fill (drawn translucent).
-pub const PULLEY_FILL: RGBColor = RGBColor(115, 120, 150);
+pub(crate) const PULLEY_FILL: RGBColor = RGBColor(115, 120, 150);
 /// Pulleys: outline.
-pub const PULLEY_LINE: RGBColor = RGBColor(55, 60, 90);
+pub(crate) const PULLEY_LINE: RGBColor = RGBColor(55, 60, 90);
 /// Muscle ends, their arrows and lines of action.
 pub const MUSCLE: RGBColor = RGBColor(60, 60, 60);
 
 /// The `full` model (hood and both layers of intercrossing fibres): teal.
-pub const MODEL_FULL: RGBColor = RGBColor(0, 128, 118);
+pub(crate) const MODEL_FULL: RGBColor = RGBColor(0, 128, 118);
 /// The `trivial` model (nothing joins the lateral bands to the medial band): amber.
-pub const MODEL_TRIVIAL: RGBColor = RGBColor(214, 110, 0);
+pub(crate) const MODEL_TRIVIAL: RGBColor = RGBColor(214, 110, 0);
 /// A model that is neither `full` nor `trivial` nor a variant of one: purple.
-pub const MODEL_OTHER: RGBColor = RGBColor(120, 60, 160);
+pub(crate) const MODEL_OTHER: RGBColor = RGBColor(120, 60, 160);
 /// How much darker than its base model a variant (`full_p1`, `trivial_p1`) is drawn
 /// (0 = the same, 1 = black).
-pub const VARIANT_DARKEN: f64 = 0.45;
+pub(crate) const VARIANT_DARKEN: f64 = 0.45;
 
 /// What was measured on cadavers: the acceptance band.
-pub const MEASURED_BAND: RGBColor = RGBColor(150, 150, 150);
+pub(crate) const MEASURED_BAND: RGBColor = RGBColor(150, 150, 150);
 /// What was measured on cadavers: the mean.
-pub const MEASURED_MEAN: RGBColor = RGBColor(0, 0, 0);
+pub(crate) const MEASURED_MEAN: RGBColor = RGBColor(0, 0, 0);
 
 /// The particle swarm's cost history.
-pub const SWARM: RGBColor = RGBColor(31, 119, 180);
+pub(crate) const SWARM: RGBColor = RGBColor(31, 119, 180);
 /// The local refinement's cost history.
-pub const REFINE: RGBColor = RGBColor(230, 100, 0);
+pub(crate) const REFINE: RGBColor = RGBColor(230, 100, 0);
 
 /// Colours of data groups that have no colour of their own (conditions, solver groups):
 /// a qualitative palette (Tableau 10), used in turn.
-pub const PALETTE: [RGBColor; 10] = [
+pub(crate) const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -116,17 +116,17 @@ pub const PALETTE: [RGBColor; 10] = [
 ];
 
 /// Thin reference lines (identity line, zero axes).
-pub const REFERENCE_GREY: RGBColor = RGBColor(110, 110, 110);
+pub(crate) const REFERENCE_GREY: RGBColor = RGBColor(110, 110, 110);
 /// Grid lines.
-pub const GRID_GREY: RGBColor = RGBColor(225, 225, 225);
+pub(crate) const GRID_GREY: RGBColor = RGBColor(225, 225, 225);
 /// Cells or items whose value is undefined (NaN).
-pub const UNDEFINED_GREY: RGBColor = RGBColor(165, 165, 165);
+pub(crate) const UNDEFINED_GREY: RGBColor = RGBColor(165, 165, 165);
 /// Notes and small print.
-pub const NOTE_GREY: RGBColor = RGBColor(90, 90, 90);
+pub(crate) const NOTE_GREY: RGBColor = RGBColor(90, 90, 90);
 
 /// The colour a structure is drawn in: its own in [`STRUCTURE_COLORS`], else one of
 /// [`FALLBACK_COLORS`] by a stable hash of the name.
-pub fn structure_color(name: &str) -> RGBColor {
+pub(crate) fn structure_color(name: &str) -> RGBColor {
     if let Some((_, c)) = STRUCTURE_COLORS.iter().find(|(n, _)| *n == name) {
         return *c;
     }
@@ -149,7 +149,7 @@ pub fn legend_rank(name: &str) -> (usize, String) {
 
 /// The colour of one of the four fibre bundles ([`BUNDLES`]), by structure name (the same as
 /// [`structure_color`]); [`OTHER_STRUCTURE`] for any other name.
-pub fn bundle_color(name: &str) -> RGBColor {
+pub(crate) fn bundle_color(name: &str) -> RGBColor {
     if BUNDLES.contains(&name) {
         structure_color(name)
     } else {
@@ -160,7 +160,7 @@ pub fn bundle_color(name: &str) -> RGBColor {
 /// The colour of a model: [`MODEL_FULL`] and [`MODEL_TRIVIAL`], a variant of one (a name
 /// that starts with `full_` or `trivial_`) darker by [`VARIANT_DARKEN`], else
 /// [`MODEL_OTHER`].
-pub fn model_color(name: &str) -> RGBColor {
+pub(crate) fn model_color(name: &str) -> RGBColor {
     match name {
         "full" => MODEL_FULL,
         "trivial" => MODEL_TRIVIAL,
@@ -171,19 +171,19 @@ pub fn model_color(name: &str) -> RGBColor {
 }
 
 /// Colour number `i` of [`PALETTE`], cycling.
-pub fn group_color(i: usize) -> RGBColor {
+pub(crate) fn group_color(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
 /// `c` mixed with white: `f` = 0 gives `c`, 1 gives white.
-pub fn lighten(c: RGBColor, f: f64) -> RGBColor {
+pub(crate) fn lighten(c: RGBColor, f: f64) -> RGBColor {
     let f = f.clamp(0.0, 1.0);
     let m = |v: u8| (v as f64 + (255.0 - v as f64) * f).round() as u8;
     RGBColor(m(c.0), m(c.1), m(c.2))
 }
 
 /// `c` mixed with black: `f` = 0 gives `c`, 1 gives black.
-pub fn darken(c: RGBColor, f: f64) -> RGBColor {
+pub(crate) fn darken(c: RGBColor, f: f64) -> RGBColor {
     let f = f.clamp(0.0, 1.0);
     let m = |v: u8| (v as f64 * (1.0 - f)).round() as u8;
     RGBColor(m(c.0), m(c.1), m(c.2))
@@ -191,7 +191,7 @@ pub fn darken(c: RGBColor, f: f64) -> RGBColor {
 
 /// The shade of `base` for load number `i` of `n` (loads in increasing order): the first load
 /// (2.9 N in the study) light, the last (5.9 N) dark; a single load gets `base` itself.
-pub fn load_shade(base: RGBColor, i: usize, n: usize) -> RGBColor {
+pub(crate) fn load_shade(base: RGBColor, i: usize, n: usize) -> RGBColor {
     if n <= 1 {
         return base;
     }

@@ -20,20 +20,20 @@ use super::text::{
 };
 
 /// Height of the strip holding a figure's title (px).
-pub const TITLE_HEIGHT: u32 = 56;
+pub(crate) const TITLE_HEIGHT: u32 = 56;
 /// Height of one subtitle line under the title (px).
-pub const SUBTITLE_LINE_HEIGHT: u32 = 24;
+pub(crate) const SUBTITLE_LINE_HEIGHT: u32 = 24;
 /// Height of the strip holding a panel's caption (px).
-pub const CAPTION_HEIGHT: u32 = 32;
+pub(crate) const CAPTION_HEIGHT: u32 = 32;
 /// Margin around a chart's plotting area (px).
-pub const MARGIN: u32 = 14;
+pub(crate) const MARGIN: u32 = 14;
 /// Space for the x tick labels and the x axis description (px).
-pub const X_LABEL_AREA: u32 = 52;
+pub(crate) const X_LABEL_AREA: u32 = 52;
 /// Space for the y tick labels and the y axis description (px).
-pub const Y_LABEL_AREA: u32 = 72;
+pub(crate) const Y_LABEL_AREA: u32 = 72;
 
 /// A chart with a continuous x and y axis, each in its quantity's units.
-pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// How much larger than at its natural size a picture is drawn: every length and font size
 /// of this module is multiplied by it.
@@ -66,7 +66,7 @@ impl Scale {
 }
 
 /// The height (px) of a heading with `lines` subtitle lines.
-pub fn heading_height(lines: usize, s: Scale) -> u32 {
+pub(crate) fn heading_height(lines: usize, s: Scale) -> u32 {
     let sub = if lines == 0 {
         0
     } else {
@@ -78,7 +78,7 @@ pub fn heading_height(lines: usize, s: Scale) -> u32 {
 /// Draws `title` in bold, centred at the top of `area`, with `subtitle` lines in grey under
 /// it, and returns the area below. The title's font is [`TITLE_SIZE`], smaller (down to 16
 /// px) if the title would not fit the width.
-pub fn draw_heading<DB: DrawingBackend>(
+pub(crate) fn draw_heading<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     subtitle: &[String],
@@ -109,7 +109,7 @@ where
 
 /// Draws `title` as a heading without subtitle at natural size (see [`draw_heading`]) and
 /// returns the area below it.
-pub fn draw_title<DB: DrawingBackend>(
+pub(crate) fn draw_title<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
 ) -> Result<DrawingArea<DB, Shift>, Box<dyn Error>>
@@ -120,12 +120,12 @@ where
 }
 
 /// The width (px) a figure needs for `title` at [`TITLE_SIZE`] with margins.
-pub fn title_width(title: &str) -> u32 {
+pub(crate) fn title_width(title: &str) -> u32 {
     text_size(title, &bold(TITLE_SIZE)).0 + 60
 }
 
 /// The panels of a grid of `rows` x `cols` equal cells filling `area`, row by row.
-pub fn grid<DB: DrawingBackend>(
+pub(crate) fn grid<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     rows: usize,
     cols: usize,
@@ -149,7 +149,7 @@ pub fn column<DB: DrawingBackend>(
 }
 
 /// Draws a panel's `caption` centred at the top of `area` and returns the area below it.
-pub fn draw_caption<DB: DrawingBackend>(
+pub(crate) fn draw_caption<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     caption: &str,
     s: Scale,
@@ -169,7 +169,7 @@ where
 
 /// A chart builder on a panel's `area` with the shared margin and label areas; a caller may
 /// change a label area before building.
-pub fn chart_builder<'a, 'b, DB: DrawingBackend>(
+pub(crate) fn chart_builder<'a, 'b, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     s: Scale,
 ) -> ChartBuilder<'a, 'b, DB> {
@@ -182,7 +182,7 @@ pub fn chart_builder<'a, 'b, DB: DrawingBackend>(
 
 /// Gives a chart's mesh the shared look: tick labels at [`TICK_SIZE`], axis descriptions at
 /// [`LABEL_SIZE`], light grey grid lines at the labelled ticks and none between.
-pub fn axes<'m, 'a, 'b, X, Y, XT, YT, DB>(
+pub(crate) fn axes<'m, 'a, 'b, X, Y, XT, YT, DB>(
     mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
     s: Scale,
 ) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
@@ -198,7 +198,7 @@ where
 }
 
 /// Writes `note` in grey in the middle of `area` (e.g. "no data").
-pub fn draw_note<DB: DrawingBackend>(
+pub(crate) fn draw_note<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     note: &str,
 ) -> Result<(), Box<dyn Error>>
@@ -218,7 +218,7 @@ where
 
 /// Draws `note` in grey in the upper third of a chart's plotting area, where it is less
 /// likely to cover the origin, a reference line or data.
-pub fn draw_chart_note<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
+pub(crate) fn draw_chart_note<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
     plotting_area: &DrawingArea<DB, CT>,
     note: &str,
 ) -> Result<(), Box<dyn Error>>
@@ -232,7 +232,7 @@ where
 
 /// The distinct `names` in order of first appearance (the order of a figure's panels,
 /// rows or legend entries when none is given).
-pub fn first_appearance<'a>(names: impl IntoIterator<Item = &'a String>) -> Vec<String> {
+pub(crate) fn first_appearance<'a>(names: impl IntoIterator<Item = &'a String>) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for n in names {
         if !out.contains(n) {
@@ -243,7 +243,7 @@ pub fn first_appearance<'a>(names: impl IntoIterator<Item = &'a String>) -> Vec<
 }
 
 /// The smallest and largest finite values of `values`, or `None` if there are none.
-pub fn finite_extent(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+pub(crate) fn finite_extent(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
     values
         .into_iter()
         .filter(|v| v.is_finite())

@@ -9,19 +9,19 @@
 use plotters::prelude::*;
 
 /// Font family of every text.
-pub const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 /// Font size of a figure's title (px).
-pub const TITLE_SIZE: u32 = 32;
+pub(crate) const TITLE_SIZE: u32 = 32;
 /// Font size of a panel's caption (px).
-pub const CAPTION_SIZE: u32 = 21;
+pub(crate) const CAPTION_SIZE: u32 = 21;
 /// Font size of axis descriptions (px).
-pub const LABEL_SIZE: u32 = 18;
+pub(crate) const LABEL_SIZE: u32 = 18;
 /// Font size of tick labels (px).
-pub const TICK_SIZE: u32 = 15;
+pub(crate) const TICK_SIZE: u32 = 15;
 /// Font size of legend entries and subtitle lines (px).
-pub const LEGEND_SIZE: u32 = 16;
+pub(crate) const LEGEND_SIZE: u32 = 16;
 /// Font size of notes ("no data", small print) (px).
-pub const NOTE_SIZE: u32 = 18;
+pub(crate) const NOTE_SIZE: u32 = 18;
 
 /// Whether text can be drawn: fontconfig, which finds the font, is not linked but opened here
 /// (the first call), so that commands that draw nothing do not load it. The error names the
@@ -48,7 +48,7 @@ pub fn text(size: impl Into<f64>) -> TextStyle<'static> {
 ///
 /// Built with `FontDesc::new`: in plotters 0.3.7 `FontDesc::style` changes the style name
 /// but keeps the regular face's glyphs, so the bitmap would not be bold.
-pub fn bold(size: impl Into<f64>) -> TextStyle<'static> {
+pub(crate) fn bold(size: impl Into<f64>) -> TextStyle<'static> {
     TextStyle::from(FontDesc::new(
         FontFamily::from(FONT),
         size.into(),
@@ -58,7 +58,7 @@ pub fn bold(size: impl Into<f64>) -> TextStyle<'static> {
 }
 
 /// An italic text style of the font at `size` px, black (built like [`bold`]).
-pub fn italic(size: impl Into<f64>) -> TextStyle<'static> {
+pub(crate) fn italic(size: impl Into<f64>) -> TextStyle<'static> {
     TextStyle::from(FontDesc::new(
         FontFamily::from(FONT),
         size.into(),
@@ -69,7 +69,7 @@ pub fn italic(size: impl Into<f64>) -> TextStyle<'static> {
 
 /// The size (px) that `s` takes in `style`, measured with the font (or estimated at 0.6 em
 /// per character if the font cannot be loaded).
-pub fn text_size(s: &str, style: &TextStyle) -> (u32, u32) {
+pub(crate) fn text_size(s: &str, style: &TextStyle) -> (u32, u32) {
     let estimate = || {
         let em = style.font.get_size();
         ((s.chars().count() as f64 * 0.6 * em) as u32, em as u32)
@@ -98,7 +98,7 @@ pub fn fit(s: &str, max: u32, style: &TextStyle) -> String {
 
 /// A structure name for people: `ulnar_interosseous_medial_fibers` becomes
 /// `ulnar interosseous medial fibres`.
-pub fn structure_label(name: &str) -> String {
+pub(crate) fn structure_label(name: &str) -> String {
     name.replace('_', " ").replace("fibers", "fibres")
 }
 
