@@ -5,10 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
+use extensor_figures::figures::moment_arms::{MomentArmFigure, MomentArmPoint, draw_svg};
 use extensor_model::SolverOptions;
 use extensor_model::moment_arm::{MomentArm, moment_arms};
 use extensor_model::skeleton::Joint;
-use plotters::prelude::*;
 use rayon::prelude::*;
 
 use super::CmdResult;
@@ -136,7 +136,25 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
         &summary,
     )?;
     let svg = a.out.join(format!("{}_moment_arms.svg", model.file.name));
-    plot(&rows, &muscles, &model.file.name, &svg, angle)?;
+    let figure = MomentArmFigure {
+        model: model.file.name.clone(),
+        joints: SWEEPS
+            .iter()
+            .map(|(j, max)| (j.to_string(), *max))
+            .collect(),
+        muscles: muscles.clone(),
+        points: rows
+            .iter()
+            .map(|r| MomentArmPoint {
+                muscle: r.muscle.clone(),
+                joint: r.joint.to_string(),
+                angle_deg: angle(r),
+                by_torque_mm: r.by_torque_mm,
+                by_excursion_mm: r.by_excursion_mm,
+            })
+            .collect(),
+    };
+    draw_svg(&svg, &figure)?;
     eprintln!(
         "wrote {}, {} and {}",
         parquet.display(),
@@ -152,70 +170,4 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn plot(
-    rows: &[MomentArm],
-    muscles: &[String],
-    model: &str,
-    path: &std::path::Path,
-    angle: impl Fn(&MomentArm) -> f64,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let tmp = path.with_extension("svg.tmp");
-    {
-        let root = SVGBackend::new(&tmp, (1500, 520)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let panels = root.split_evenly((1, 3));
-        let lo = rows
-            .iter()
-            .map(|r| r.by_torque_mm.min(r.by_excursion_mm))
-            .fold(0.0, f64::min)
-            - 1.0;
-        let hi = rows
-            .iter()
-            .map(|r| r.by_torque_mm.max(r.by_excursion_mm))
-            .fold(0.0, f64::max)
-            + 1.0;
-        for ((joint, max), panel) in SWEEPS.iter().zip(panels.iter()) {
-            let mut chart = ChartBuilder::on(panel)
-                .caption(format!("{model}: {joint}"), ("sans-serif", 20))
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(50)
-                .build_cartesian_2d(0.0..*max, lo..hi)?;
-            chart
-                .configure_mesh()
-                .x_desc(format!("{joint} angle (deg)"))
-                .y_desc("moment arm (mm, + flexes)")
-                .draw()?;
-            for (i, m) in muscles.iter().enumerate() {
-                let color = Palette99::pick(i).to_rgba();
-                let mut pts: Vec<&MomentArm> = rows
-                    .iter()
-                    .filter(|r| &r.muscle == m && r.joint == *joint)
-                    .collect();
-                pts.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
-                chart
-                    .draw_series(LineSeries::new(
-                        pts.iter().map(|r| (angle(r), r.by_torque_mm)),
-                        color.stroke_width(2),
-                    ))?
-                    .label(format!("{m} (torque/force)"))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-                chart.draw_series(pts.iter().map(|r| {
-                    Cross::new((angle(r), r.by_excursion_mm), 4, color.stroke_width(1))
-                }))?;
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()?;
-        }
-        root.present()?;
-    }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
 }

@@ -6,6 +6,7 @@
 
 pub mod feasible;
 pub mod fibers;
+pub mod moment_arms;
 pub mod robustness;
 pub mod sensitivity;
 pub mod strain_fit;
