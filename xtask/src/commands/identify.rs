@@ -24,11 +24,11 @@ use extensor_study::files::{self, ResultFile};
 use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
-use crate::figures;
 use crate::paths;
 use crate::progress;
 use crate::provenance;
 use crate::provenance::{InputFile, Provenance};
+use extensor_figures::figures;
 
 /// Arguments of `cargo xtask identify`.
 #[derive(Args, Clone)]

@@ -814,7 +814,7 @@ fn strongest_correlation(id: &IdentificationFile) -> String {
 /// (`-` for a value, `-inf`/`inf` for an open end of a band).
 fn sig_of(v: Option<f64>, open: &str) -> String {
     match v {
-        Some(x) if x.is_finite() => crate::figures::style::short_number(x),
+        Some(x) if x.is_finite() => extensor_figures::figures::style::short_number(x),
         _ => open.to_string(),
     }
 }
@@ -853,7 +853,7 @@ fn variants_section(out: &Path, variants: &[String]) -> Res<String> {
             .join(" | "),
         " --- | --- |".repeat(variants.len())
     );
-    let num = |x: Option<f64>| x.map_or("-".into(), crate::figures::style::short_number);
+    let num = |x: Option<f64>| x.map_or("-".into(), extensor_figures::figures::style::short_number);
     for (i, row) in main.rows.iter().enumerate() {
         if row.term == Term::Residual {
             continue;

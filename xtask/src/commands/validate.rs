@@ -31,13 +31,13 @@ use extensor_study::validation::{
 use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
-use crate::figures;
 use crate::paths;
 use crate::progress;
 use crate::provenance;
 use crate::provenance::{InputFile, Provenance};
 use crate::stage::StageDir;
 use crate::tables::Table;
+use extensor_figures::figures;
 
 /// Arguments of `cargo xtask validate`.
 #[derive(Args, Clone)]
