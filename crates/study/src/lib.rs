@@ -14,6 +14,7 @@
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
 //! - [`progress`]: the progress callback every stage takes;
+//! - [`identify`]: the identification's result file (identification.json), typed;
 //! - [`golden`]: the numbers CI regresses on (parameters, F values, hull areas), their
 //!   tolerances and the comparison of a rerun with the committed file;
 //! - [`montecarlo`]: the Monte Carlo study set up (the geometry rule chosen) and its sets
@@ -29,6 +30,7 @@
 pub mod feasible;
 pub mod files;
 pub mod golden;
+pub mod identify;
 pub mod montecarlo;
 pub mod progress;
 pub mod robustness;

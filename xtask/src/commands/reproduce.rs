@@ -24,15 +24,15 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::CmdResult;
-use super::identify::{IdentificationFile, IdentifyArgs};
+use super::identify::IdentifyArgs;
 use super::montecarlo::MonteCarloArgs;
 use super::scene::NetworkArgs;
-use super::validate::ValidationSummary;
 use extensor_study::files::{self, ResultFile};
 use extensor_study::golden::{self, Golden, GoldenArea, GoldenParameter};
+use extensor_study::identify::IdentificationFile;
 use extensor_study::stats::Term;
 use extensor_study::validation::experiment::Spread;
-use extensor_study::validation::{Outcome, Tests};
+use extensor_study::validation::{Outcome, Tests, ValidationSummary};
 
 use super::stats::AnovaFile;
 use crate::paths;

@@ -26,15 +26,14 @@ use clap::Args;
 use extensor_model::network::Params;
 use extensor_study::files::{self, ResultFile};
 use extensor_study::validation::{
-    Experiment, ModelValidation, Row, RunOptions, validate, with_params,
+    Experiment, ExperimentRecord, ModelValidation, Row, RunOptions, ValidationSolver,
+    ValidationSummary, validate, with_params,
 };
-use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
 use crate::paths;
 use crate::progress;
 use crate::provenance;
-use crate::provenance::{InputFile, Provenance};
 use crate::stage::StageDir;
 use crate::tables::Table;
 use extensor_figures::figures;
@@ -365,67 +364,10 @@ pub fn figure_input(
     }
 }
 
-/// validation/summary.json: the experiments, every model's rows, the solver's settings and
-/// the inputs. Fields in alphabetical order, as the file lists its keys.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ValidationSummary {
-    /// The experiments, in the order of every model's `experiments`.
-    pub experiments: Vec<ExperimentRecord>,
-    /// The folder the experiment files were read from.
-    pub experiments_dir: String,
-    /// The input files with their SHA-256.
-    pub inputs: Vec<InputFile>,
-    /// Every model's rows, experiment by experiment.
-    pub models: Vec<ModelValidation>,
-    /// How the file was made.
-    pub provenance: Provenance,
-    /// `extensor-validation-summary/1`.
-    pub schema: String,
-    /// Always `null`: the validation draws no random numbers.
-    pub seed: Option<u64>,
-    /// Why there is no seed.
-    pub seed_note: String,
-    /// The solver's settings.
-    pub solver: ValidationSolver,
-}
-
-impl ResultFile for ValidationSummary {
-    const SCHEMA: &'static str = "extensor-validation-summary/1";
-    fn schema(&self) -> &str {
-        &self.schema
-    }
-}
-
-/// One experiment file of the validation.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ExperimentRecord {
-    /// Where its numbers were checked.
-    pub checked: String,
-    /// Its short citation.
-    pub citation: String,
-    /// The file.
-    pub file: String,
-    /// Its name.
-    pub name: String,
-    /// The paper's title.
-    pub title: String,
-}
-
-/// The validation's solver settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ValidationSolver {
-    /// The step of the tendon-excursion cross-check (deg).
-    pub excursion_step_deg: f64,
-    /// The equilibrium tolerance (N).
-    pub tolerance_n: f64,
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::provenance::InputFile;
 
     /// validation/summary.json reads back into the struct it was written from (compared as
     /// JSON: an undefined sample is NaN in memory and null in the file).

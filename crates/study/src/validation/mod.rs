@@ -7,7 +7,8 @@
 //!   elements, and what a model must have for a quantity to apply;
 //! - [`run`]: every equilibrium and moment arm the quantities need, solved once each in
 //!   parallel (results in a fixed order), then the rows;
-//! - [`result`]: the rows, per experiment and model.
+//! - [`result`]: the rows, per experiment and model;
+//! - [`summary`]: the result file of a validation run (validation/summary.json).
 //!
 //! ```no_run
 //! use extensor_study::validation::{Experiment, RunOptions, validate};
@@ -27,6 +28,7 @@ pub mod experiment;
 pub mod quantity;
 pub mod result;
 pub mod run;
+pub mod summary;
 
 pub use error::ValidationError;
 pub use experiment::{
@@ -35,3 +37,4 @@ pub use experiment::{
 };
 pub use result::{ExperimentResult, ModelValidation, Outcome, Row, Sample, SolverFigures};
 pub use run::{RunOptions, validate, with_params};
+pub use summary::{ExperimentRecord, ValidationSolver, ValidationSummary};
