@@ -1029,8 +1029,8 @@ fn the_robustness_study_runs_on_a_reduced_count() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A small end-to-end Monte Carlo (2 sets) and its statistics write the tables DESIGN.md
-/// names, with its columns and one row per set x posture x load x fibre (or bundle, or
+/// A small end-to-end Monte Carlo (2 sets) and its statistics write the tables docs/design.md
+/// names ("Result tables"), with their columns and one row per set x posture x load x fibre (or bundle, or
 /// quantity), and anova.json one row per load and term.
 #[test]
 fn a_small_monte_carlo_writes_the_documented_tables() {
