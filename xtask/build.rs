@@ -1,10 +1,10 @@
 //! Links the xtask binary as a position-dependent executable, and records the revision of
 //! the code it is built from.
 //!
-//! Linking: as a PIE the binary carried 185,000 relative relocations (4.4 MB) that the
-//! loader applied at every start, 4.5 ms and 880 page faults of each command's time, more
-//! than a small scene's whole solve. The libraries are unchanged (position independent, as
-//! cargo builds them); only the final link differs.
+//! Linking: as a PIE the binary carries relocations that the loader applies at every start,
+//! which cost more than a small scene's whole solve (docs/build.md, "Other build choices").
+//! The libraries are unchanged (position independent, as cargo builds them); only the final
+//! link differs.
 //!
 //! Revision: `XTASK_GIT_REVISION` is `git rev-parse HEAD` of the checkout the binary is
 //! built in, with `-dirty` when a tracked file differs from it, or `unknown` when it is not

@@ -64,11 +64,10 @@ enum Command {
 
 /// Keeps glibc's allocator on its heap for blocks of up to 32 MiB instead of mapping each
 /// block over 128 KiB from the kernel and unmapping it when freed: every such block cost a
-/// system call and a page fault per 4 KiB page at each use (a 456-node scene's file, its
-/// solved text and the solver's vectors: 641 page faults in a solve, 506 with this), where
-/// a freed heap block is reused. Freed memory is returned to the kernel once 64 MiB of it
-/// lies at the heap's top. The whole study's peak memory grows from 213-224 to 239-241 MB,
-/// its CPU time does not (57-62 against 53-57 s, two runs each).
+/// system call and a page fault per 4 KiB page at each use (a scene's text, the solver's
+/// vectors), where a freed heap block is reused. Freed memory is returned to the kernel once
+/// 64 MiB of it lies at the heap's top (docs/build.md, "Other build choices", has the
+/// measurements).
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 fn tune_allocator() {
     // SAFETY: mallopt only sets the allocator's parameters, called before any thread starts.

@@ -12,8 +12,8 @@ use std::sync::Mutex;
 static IN_PROGRESS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 /// Installs the Ctrl-C handler, once per process, when the first stage begins: a command
-/// that stages no folder has nothing to remove and keeps the default (the handler's thread
-/// cost every command's start ~0.1 ms).
+/// that stages no folder has nothing to remove and keeps the default, and does not pay for
+/// the handler's thread at its start.
 fn install_interrupt_handler() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {

@@ -8,8 +8,10 @@ use clap::Args;
 use extensor_figures::figures::moment_arms::{MomentArmFigure, MomentArmPoint, draw_svg};
 use extensor_model::SolverOptions;
 use extensor_model::moment_arm::{MomentArm, moment_arms};
-use extensor_model::skeleton::Joint;
+use extensor_model::skeleton::{Joint, Posture};
+use extensor_study::files::{self, Provenance, ResultFile};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
 use super::scene::{load_model, resolve_posture};
@@ -119,19 +121,23 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
         .out
         .join(format!("{}_moment_arms.parquet", model.file.name));
     table.write_parquet(&parquet)?;
-    let summary = serde_json::json!({
-        "model": model.file.name,
-        "force_n": a.force,
-        "base_posture": base,
-        "step_deg": a.step,
-        "difference_step_deg": a.h,
-        "solver_tolerance_n": opts.tolerance,
-        "rows": rows.len(),
-        "failed": failed,
-        "max_abs_difference_torque_vs_excursion_mm": rows.iter().map(|r| (r.by_torque_mm - r.by_excursion_mm).abs()).fold(0.0, f64::max),
-        "provenance": provenance::now(),
-    });
-    crate::provenance::write_summary(
+    let summary = MomentArmSummary {
+        schema: MomentArmSummary::SCHEMA.into(),
+        model: model.file.name.clone(),
+        force_n: a.force,
+        base_posture: base,
+        step_deg: a.step,
+        difference_step_deg: a.h,
+        solver_tolerance_n: opts.tolerance,
+        rows: rows.len(),
+        failed: failed.clone(),
+        max_abs_difference_torque_vs_excursion_mm: rows
+            .iter()
+            .map(|r| (r.by_torque_mm - r.by_excursion_mm).abs())
+            .fold(0.0, f64::max),
+        provenance: provenance::now(),
+    };
+    files::write_result(
         &a.out.join(format!("{}_moment_arms.json", model.file.name)),
         &summary,
     )?;
@@ -170,4 +176,40 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// DIR/MODEL_moment_arms.json: how the moment-arm table was made and how far the two
+/// methods differ. Fields in alphabetical order, as the file lists its keys.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MomentArmSummary {
+    /// The posture of the joints not swept (deg).
+    pub base_posture: Posture,
+    /// The step of the central differences (deg).
+    pub difference_step_deg: f64,
+    /// The postures where no equilibrium was found, with why.
+    pub failed: Vec<String>,
+    /// The muscle's force (N).
+    pub force_n: f64,
+    /// The largest difference between the torque and the excursion moment arm (mm).
+    pub max_abs_difference_torque_vs_excursion_mm: f64,
+    /// The model's name.
+    pub model: String,
+    /// How the file was made.
+    pub provenance: Provenance,
+    /// Rows of the table.
+    pub rows: usize,
+    /// `extensor-moment-arms/1`.
+    pub schema: String,
+    /// The equilibrium tolerance (N).
+    pub solver_tolerance_n: f64,
+    /// The spacing of the swept angles (deg).
+    pub step_deg: f64,
+}
+
+impl ResultFile for MomentArmSummary {
+    const SCHEMA: &'static str = "extensor-moment-arms/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
 }
