@@ -1,4 +1,4 @@
-//! The experiment-file features of commit 78dfa3d, on small networks whose answers follow
+//! The experiment-file features of the validation, on small networks whose answers follow
 //! from statics: a ratio switch swept over the share of one total input (`sweep_of:
 //! share`), a stiffness relative to another segment's (`relative_to`), a quantity that needs
 //! one of a list of structures (`requires`), and a quantity that tests only the study's
