@@ -5,7 +5,9 @@
 
 use extensor_identify::experiment::{FreeKind, RefineSettings};
 use extensor_identify::refine::RefineStop;
-use extensor_identify::{FailureRecord, SolveStats, SwarmSettings};
+use extensor_identify::{
+    FailureRecord, Identification, Prediction, Problem, SolveStats, SwarmSettings,
+};
 use extensor_model::network::Loads;
 use extensor_model::skeleton::Posture;
 use serde::{Deserialize, Serialize};
@@ -50,6 +52,159 @@ pub struct IdentificationFile {
     pub timing: Timing,
     /// The linearised uncertainty at the refined point; `None` without a refinement.
     pub uncertainty: Option<UncertaintyRecord>,
+}
+
+/// How an identification file was made: what the runner knows and the library does not.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Made {
+    /// Whether the strain data say they are synthetic.
+    pub synthetic: bool,
+    /// The input files with their SHA-256.
+    pub inputs: Vec<InputFile>,
+    /// The model's file, as results show paths.
+    pub model: String,
+    /// Wall time of the identification (s).
+    pub wall_s: f64,
+    /// The equilibrium tolerance of the refinement and the prediction (N).
+    pub tolerance_n: f64,
+    /// The revision and command.
+    pub provenance: Provenance,
+}
+
+impl IdentificationFile {
+    /// The file of identification `id` of `problem`, whose swarm's best point predicts
+    /// `swarm_prediction`, made as `made` says.
+    pub fn of(
+        problem: &Problem,
+        id: &Identification,
+        swarm_prediction: &Prediction,
+        made: Made,
+    ) -> IdentificationFile {
+        let exp = &problem.experiment;
+        let nominal = exp.nominal(&problem.base_model);
+        let uncertainty = id.uncertainty.as_ref();
+        let at_bound = problem.at_bounds(&id.best);
+        let parameters = exp
+            .free
+            .iter()
+            .enumerate()
+            .map(|(k, fp)| ParameterRecord {
+                name: fp.name(),
+                kind: fp.kind,
+                structures: fp.structures.clone(),
+                strings: fp.strings.clone(),
+                pulley: fp.pulley.clone(),
+                unit: fp.unit().to_string(),
+                value: id.best[k],
+                standard_error: uncertainty.map(|u| u.standard_errors[k]),
+                at_bound: at_bound[k],
+                swarm_value: id.swarm.best[k],
+                nominal: nominal[k],
+                bounds: fp.bounds,
+            })
+            .collect();
+        let d = &problem.data;
+        let conditions = d
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let c = &d.conditions[r.condition];
+                FitRow {
+                    condition: c.id.clone(),
+                    line: r.line,
+                    posture_deg: c.posture,
+                    loads_n: c.loads.clone(),
+                    structure: r.structure.clone(),
+                    measured: r.strain,
+                    sd: r.sd,
+                    predicted: id.prediction.strains[i],
+                    predicted_by_swarm: swarm_prediction.strains[i],
+                }
+            })
+            .collect();
+        let mut stats = id.swarm_stats;
+        if let Some(r) = &id.refinement {
+            stats.add(&r.stats);
+        }
+        let weighted = problem.weights().iter().any(|w| *w != 1.0);
+        IdentificationFile {
+            schema: IdentificationFile::SCHEMA.into(),
+            parameters,
+            rmse: problem.rmse(&id.prediction.strains),
+            cost: id.prediction.cost,
+            cost_definition: if weighted {
+                "sqrt(mean(((predicted - measured) / sd)^2)) over all rows"
+            } else {
+                "sqrt(mean((predicted - measured)^2)) over all rows (the RMSE of the strains)"
+            }
+            .into(),
+            seed: exp.seed,
+            swarm: SwarmRecord {
+                particles: exp.swarm.particles,
+                iterations: exp.swarm.iterations,
+                settings: exp.swarm.clone(),
+                evaluations: id.swarm.evaluations,
+                best_cost_per_iteration: id.swarm.history.iter().map(|h| h.best_cost).collect(),
+                failures_per_iteration: id.swarm.history.iter().map(|h| h.failures).collect(),
+                cut_evaluations_per_iteration: id.cut_evaluations.clone(),
+                condition_order: id
+                    .condition_order
+                    .iter()
+                    .map(|&c| d.conditions[c].id.clone())
+                    .collect(),
+                rmse: problem.rmse(&swarm_prediction.strains),
+                cost: id.swarm.best_cost,
+                solver: id.swarm_stats,
+                solver_per_iteration: id.iteration_stats.clone(),
+                failures: id.failures.clone(),
+            },
+            refinement: id.refinement.as_ref().map(|r| RefinementRecord {
+                rmse: problem.rmse(&id.prediction.strains),
+                cost: r.cost,
+                start_cost: r.start_cost,
+                iterations: r.iterations,
+                accepted_steps: r.accepted,
+                solves: r.stats.solves,
+                stop: r.stop,
+                cost_per_iteration: r.history.clone(),
+                settings: exp.refine.clone(),
+            }),
+            uncertainty: uncertainty.map(|u| UncertaintyRecord {
+                definition: "linearised covariance s^2 (J^T J)^-1 at the refined point, J the exact Jacobian of the weighted predictions and s^2 = sum r^2 / (rows - parameters) over the residuals reported under `conditions`: standard errors in each parameter's unit, correlations in the order of `parameters`; on synthetic data the residuals are the solver's floor, so these say how finely it resolves each parameter".into(),
+                standard_errors: u.standard_errors.clone(),
+                correlation: u.correlation.clone(),
+                residual_variance: u.residual_variance,
+                degrees_of_freedom: u.degrees_of_freedom,
+            }),
+            data: DataRecord {
+                path: d.file.clone(),
+                sha256: made.inputs.iter().find(|f| f.role == "data").map(|f| f.sha256.clone()),
+                synthetic: made.synthetic,
+                rows: d.rows.len(),
+                conditions: d.conditions.len(),
+                metadata: d.metadata.clone(),
+            },
+            model: made.model,
+            inputs: made.inputs,
+            conditions,
+            solver: SolverRecord {
+                method: "newton".into(),
+                tolerance_n: made.tolerance_n,
+                swarm_tolerance_n: exp.swarm.solver_tolerance_n,
+                equilibrium_rule: "the refinement and the prediction: each condition the equilibrium reached from its own drape at the parameters (a cold solve; extensor_model::equilibrium); the swarm: from the base model's equilibrium of the condition predicted to the particle by its exact sensitivities (extensor_identify::Rule); both functions of the parameters alone".into(),
+                solves: stats.solves,
+                failed_attempts: stats.failures,
+                iterations: stats.iterations,
+                max_iterations: stats.max_iterations,
+                worst_residual_n: stats.worst_residual_n,
+            },
+            timing: Timing {
+                wall_s: made.wall_s,
+            },
+            provenance: made.provenance,
+        }
+    }
 }
 
 impl ResultFile for IdentificationFile {
