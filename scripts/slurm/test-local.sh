@@ -244,7 +244,10 @@ grep -h 'merge:' "$T"/out/logs/extensor-merge-*.out || true
 
 # ---------------------------------------------------------------------------------------------
 phase "unsharded run"
-"$XTASK" montecarlo --sets "$SETS" --out "$T/unsharded" --allow-failures
+# The same experiment file the array job names (montecarlo.sbatch: $REPO/experiments/...),
+# so that both runs record the same input path.
+"$XTASK" montecarlo --sets "$SETS" --out "$T/unsharded" --allow-failures \
+  --experiment "$repo/experiments/montecarlo.json"
 
 # ---------------------------------------------------------------------------------------------
 phase "compare (cmp)"
@@ -262,8 +265,7 @@ while read -r f; do
     case $f in
     *.json) diff -u "$a/$f" "$b/$f" | head -n 40 >&2 ;;
     esac
-    # summary.json records the checkout's git revision at run time: a commit or an edit of a
-    # tracked file during the test changes it (a shared checkout; CI's clone is left alone).
+    # summary.json records the revision the binary was built from, the same for both runs.
     fail "$f differs between the unsharded run and the merge"
   fi
   pass "identical: ${f#./}"

@@ -187,314 +187,33 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         revision: rev.clone(),
     };
 
-    // 1. Identification.
-    let id_args = IdentifyArgs {
-        data: None,
-        experiment: Some(identify_exp.clone()),
-        params: None,
-        seed: None,
-        out: out.clone(),
-        no_refine: false,
+    let paper = Paper {
+        exp,
+        exp_path,
+        out,
+        params_path,
+        mc_exp,
+        feasible_exp,
     };
-    let id_inputs =
-        super::identify::inputs(&id_args).map_err(|e| format!("stage identify: {e}"))?;
-    let id_hash = hash_inputs(&id_inputs.files, &[])?;
-    records.push(runner.stage(
-        Stage::Identify,
-        &id_hash,
-        &[out.join("identification.json"), params_path.clone()],
-        || {
-            let o = super::identify::execute(&id_args)?;
-            Ok((
-                o.solves,
-                format!(
-                    "{} solves; RMSE {:.3e} (swarm {:.3e}); data {}{}",
-                    o.solves,
-                    o.summary.rmse,
-                    o.summary.swarm.rmse,
-                    o.summary.data.path,
-                    if o.summary.data.synthetic {
-                        " (synthetic)"
-                    } else {
-                        ""
-                    }
-                ),
-            ))
-        },
-    )?);
+    let (record, id_inputs, id_hash) = paper.identify(&mut runner, &identify_exp)?;
+    records.push(record);
+    records.push(paper.montecarlo(&mut runner, &id_hash)?);
+    records.push(paper.statistics(&mut runner)?);
+    records.push(paper.feasible(&mut runner)?);
+    records.push(paper.sensitivities(&mut runner)?);
+    records.push(paper.pictures(&mut runner)?);
+    records.push(paper.validation(&mut runner)?);
+    records.extend(paper.variants(&mut runner, &id_hash)?);
+    let Paper {
+        exp,
+        exp_path,
+        out,
+        mc_exp,
+        feasible_exp,
+        ..
+    } = paper;
 
-    // 2. Monte Carlo on the identified parameters.
-    let mc_args = MonteCarloArgs {
-        experiment: Some(mc_exp.clone()),
-        params: Some(params_path.clone()),
-        sets: None,
-        seed: None,
-        out: out.clone(),
-        allow_failures: false,
-        shard: None,
-    };
-    let mc_hash = hash_inputs(
-        &[
-            provenance::input_file("experiment", &mc_exp)?,
-            provenance::input_file("params", &params_path)?,
-        ],
-        &[&id_hash],
-    )?;
-    records.push(runner.stage(
-        Stage::MonteCarlo,
-        &mc_hash,
-        &[out.join("montecarlo/summary.json")],
-        || {
-            let o = super::montecarlo::execute(&mc_args)?;
-            if o.failures > 0 {
-                return Err(format!(
-                    "{} of {} solves failed (listed in {}/summary.json, scenes in failed/)",
-                    o.failures,
-                    o.solves + o.failures,
-                    o.dir.display()
-                )
-                .into());
-            }
-            Ok((
-                o.solves,
-                format!(
-                    "{} solves, mean {:.0} Newton iterations",
-                    o.solves, o.summary.solver.mean_iterations
-                ),
-            ))
-        },
-    )?);
-
-    // 3. Statistics.
-    let stats_hash = hash_inputs(
-        &[
-            provenance::input_file("bundle means", &out.join("montecarlo/bundle_means.parquet"))?,
-            provenance::input_file("fibre forces", &out.join("montecarlo/fiber_forces.parquet"))?,
-        ],
-        &[],
-    )?;
-    records.push(runner.stage(
-        Stage::Stats,
-        &stats_hash,
-        &[out.join("stats/anova.json")],
-        || {
-            let o = super::stats::execute(&out)?;
-            Ok((
-                0,
-                format!("two-way ANOVA per load; {}", o.stats.f_summary()),
-            ))
-        },
-    )?);
-
-    // 4. Feasible sets.
-    let fs_args = super::feasible::FeasibleArgs {
-        params: Some(params_path.clone()),
-        experiment: Some(feasible_exp.clone()),
-        out: out.clone(),
-        sets: (exp.feasible_sets > 0).then_some(exp.feasible_sets),
-    };
-    let fs_hash = hash_inputs(
-        &[
-            provenance::input_file("experiment", &feasible_exp)?,
-            provenance::input_file("montecarlo experiment", &mc_exp)?,
-            provenance::input_file("params", &params_path)?,
-        ],
-        &[&format!("sets {}", exp.feasible_sets)],
-    )?;
-    records.push(runner.stage(
-        Stage::Feasible,
-        &fs_hash,
-        &[out.join("feasible/areas.json")],
-        || {
-            let o = super::feasible::execute(&fs_args)?;
-            let failed = o.nominal_failures();
-            let set_failures = o.set_failures().len();
-            if failed > 0 || set_failures > 0 {
-                return Err(format!(
-                    "{failed} nominal muscle patterns and {set_failures} of the perturbed sets' \
-                     did not solve ({} sets left out of the bands; listed in \
-                     feasible/areas.json `records` and `set_failed_patterns`)",
-                    o.sets_left_out()
-                )
-                .into());
-            }
-            Ok((
-                o.solves,
-                format!("{} solves ({} perturbed sets)", o.solves, exp.feasible_sets),
-            ))
-        },
-    )?);
-
-    // 5. Sensitivities.
-    let sens_hash = hash_inputs(
-        &[provenance::input_file("params", &params_path)?],
-        &[&serde_json::to_string(&exp.sensitivity)?],
-    )?;
-    let sens_outputs: Vec<PathBuf> = exp
-        .sensitivity
-        .postures
-        .iter()
-        .map(|p| out.join(format!("sensitivity/{}_{p}.json", exp.sensitivity.model)))
-        .collect();
-    records.push(
-        runner.stage(Stage::Sensitivity, &sens_hash, &sens_outputs, || {
-            let mut n = 0;
-            let mut ms = 0.0;
-            for p in &exp.sensitivity.postures {
-                let o = super::sensitivity::execute(&super::sensitivity::SensitivityArgs {
-                    network: network(
-                        &exp.sensitivity.model,
-                        p,
-                        exp.sensitivity.load_n,
-                        &params_path,
-                    ),
-                    wrt: None,
-                    out: out.clone(),
-                })?;
-                n += 1;
-                ms += o.derivative_ms;
-            }
-            Ok((
-                n,
-                format!("{n} equilibria, derivatives in {ms:.1} ms in all"),
-            ))
-        })?,
-    );
-
-    // 6. Pictures of the models.
-    let draw_hash = hash_inputs(
-        &[provenance::input_file("params", &params_path)?],
-        &[&serde_json::to_string(&exp.draw)?],
-    )?;
-    let draw_outputs: Vec<PathBuf> = exp
-        .draw
-        .models
-        .iter()
-        .flat_map(|m| exp.draw.postures.iter().map(move |p| (m, p)))
-        .map(|(m, p)| out.join(format!("figures/models/{m}_{p}.png")))
-        .collect();
-    records.push(runner.stage(Stage::Draw, &draw_hash, &draw_outputs, || {
-        let mut n = 0;
-        for m in &exp.draw.models {
-            for p in &exp.draw.postures {
-                super::draw::run(super::draw::DrawArgs {
-                    network: network(m, p, exp.draw.load_n, &params_path),
-                    out: Some(out.join("figures/models")),
-                    name: None,
-                    width: 1800,
-                })
-                .map_err(|e| format!("{m} {p}: {e}"))?;
-                n += 1;
-            }
-        }
-        Ok((n, format!("{n} pictures")))
-    })?);
-
-    // 7. The models against the cadaver experiments, with the identified parameters.
-    let val_dir = paths::named_in(
-        &exp_path,
-        "validation.experiments",
-        &exp.validation.experiments,
-    )?;
-    let mut val_files = vec![provenance::input_file("params", &params_path)?];
-    for f in super::validate::experiment_files(&val_dir)? {
-        val_files.push(provenance::input_file("experiment", &f)?);
-    }
-    for m in &exp.validation.models {
-        val_files.push(paths::model_in(&exp_path, "validation.models", m)?.input("model")?);
-    }
-    let val_hash = hash_inputs(&val_files, &[&serde_json::to_string(&exp.validation)?])?;
-    records.push(runner.stage(
-        Stage::Validate,
-        &val_hash,
-        &[out.join("validation/summary.json")],
-        || {
-            let o = super::validate::execute(&super::validate::ValidateArgs {
-                model: exp.validation.models.clone(),
-                params: Some(params_path.clone()),
-                experiments: Some(val_dir.clone()),
-                out: out.clone(),
-                strict: false,
-            })?;
-            let counts: Vec<String> = o
-                .validations
-                .iter()
-                .map(|v| {
-                    let within: usize = v.experiments.iter().map(|e| e.within()).sum();
-                    let n: usize = v.experiments.iter().map(|e| e.applicable()).sum();
-                    format!("{} {within}/{n}", v.model)
-                })
-                .collect();
-            let failed: usize = o.validations.iter().map(|v| v.solver.failures).sum();
-            Ok((
-                o.solves(),
-                format!(
-                    "{} solves{}; quantities within their cadaver band: {}",
-                    o.solves(),
-                    if failed > 0 {
-                        format!(" ({failed} did not converge: their rows say so, see report.md)")
-                    } else {
-                        String::new()
-                    },
-                    counts.join(", ")
-                ),
-            ))
-        },
-    )?);
-
-    // 7b. The study's Monte Carlo and ANOVA on the variants.
-    for name in &exp.variants {
-        let dir = out.join("variants").join(name);
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let mut mc = extensor_montecarlo::MonteCarloExperiment::parse(
-            &paths::read_text(&mc_exp)?,
-            &mc_exp.display().to_string(),
-        )?;
-        mc.model = name.clone();
-        let variant_exp = dir.join("montecarlo_experiment.json");
-        write_summary(&variant_exp, &serde_json::to_value(&mc)?)?;
-        let v_hash = hash_inputs(
-            &[
-                provenance::input_file("experiment", &variant_exp)?,
-                provenance::input_file("params", &params_path)?,
-                paths::model_in(&exp_path, "variants", name)?.input("model")?,
-            ],
-            &[&id_hash],
-        )?;
-        let v_args = MonteCarloArgs {
-            experiment: Some(variant_exp.clone()),
-            params: Some(params_path.clone()),
-            sets: None,
-            seed: None,
-            out: dir.clone(),
-            allow_failures: false,
-            shard: None,
-        };
-        records.push(runner.stage(
-            Stage::Variant(name.clone()),
-            &v_hash,
-            &[dir.join("stats/anova.json")],
-            || {
-                let o = super::montecarlo::execute(&v_args)?;
-                if o.failures > 0 {
-                    return Err(format!(
-                        "{name}: {} of {} solves failed (listed in {}/summary.json)",
-                        o.failures,
-                        o.solves + o.failures,
-                        o.dir.display()
-                    )
-                    .into());
-                }
-                let st = super::stats::execute(&dir)?;
-                Ok((
-                    o.solves,
-                    format!("{name}: Monte Carlo and ANOVA; {}", st.stats.f_summary()),
-                ))
-            },
-        )?);
-    }
-
-    // 8. The regression numbers and the report.
+    // Stage 8: the regression numbers and the report.
     let golden = golden_numbers(&out, &exp)?;
     files::write_result(&out.join("golden.json"), &golden)?;
     let report = report(
@@ -551,6 +270,381 @@ pub fn run(a: ReproduceArgs) -> CmdResult {
         eprintln!("golden check passed against {}", golden_path.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The study's files and folders, resolved once; a method per stage.
+struct Paper {
+    exp: PaperExperiment,
+    exp_path: PathBuf,
+    out: PathBuf,
+    params_path: PathBuf,
+    mc_exp: PathBuf,
+    feasible_exp: PathBuf,
+}
+
+impl Paper {
+    /// Stage 1: the identification of the full model against the strain target
+    /// (`identify_exp`); its inputs and their hash, which the later stages chain to.
+    fn identify(
+        &self,
+        runner: &mut Runner,
+        identify_exp: &Path,
+    ) -> Res<(StageRecord, super::identify::Inputs, String)> {
+        let out = &self.out;
+        let params_path = &self.params_path;
+        let id_args = IdentifyArgs {
+            data: None,
+            experiment: Some(identify_exp.to_path_buf()),
+            params: None,
+            seed: None,
+            out: out.clone(),
+            no_refine: false,
+        };
+        let id_inputs =
+            super::identify::inputs(&id_args).map_err(|e| format!("stage identify: {e}"))?;
+        let id_hash = hash_inputs(&id_inputs.files, &[])?;
+        let record = runner.stage(
+            Stage::Identify,
+            &id_hash,
+            &[out.join("identification.json"), params_path.clone()],
+            || {
+                let o = super::identify::execute(&id_args)?;
+                Ok((
+                    o.solves,
+                    format!(
+                        "{} solves; RMSE {:.3e} (swarm {:.3e}); data {}{}",
+                        o.solves,
+                        o.summary.rmse,
+                        o.summary.swarm.rmse,
+                        o.summary.data.path,
+                        if o.summary.data.synthetic {
+                            " (synthetic)"
+                        } else {
+                            ""
+                        }
+                    ),
+                ))
+            },
+        )?;
+        Ok((record, id_inputs, id_hash))
+    }
+
+    /// Stage 2: the Monte Carlo on the identified parameters.
+    fn montecarlo(&self, runner: &mut Runner, id_hash: &str) -> Res<StageRecord> {
+        let out = &self.out;
+        let params_path = &self.params_path;
+        let mc_exp = &self.mc_exp;
+        let mc_args = MonteCarloArgs {
+            experiment: Some(mc_exp.clone()),
+            params: Some(params_path.clone()),
+            sets: None,
+            seed: None,
+            out: out.clone(),
+            allow_failures: false,
+            shard: None,
+        };
+        let mc_hash = hash_inputs(
+            &[
+                provenance::input_file("experiment", mc_exp)?,
+                provenance::input_file("params", params_path)?,
+            ],
+            &[id_hash],
+        )?;
+        runner.stage(
+            Stage::MonteCarlo,
+            &mc_hash,
+            &[out.join("montecarlo/summary.json")],
+            || {
+                let o = super::montecarlo::execute(&mc_args)?;
+                if o.failures > 0 {
+                    return Err(format!(
+                        "{} of {} solves failed (listed in {}/summary.json, scenes in failed/)",
+                        o.failures,
+                        o.solves + o.failures,
+                        o.dir.display()
+                    )
+                    .into());
+                }
+                Ok((
+                    o.solves,
+                    format!(
+                        "{} solves, mean {:.0} Newton iterations",
+                        o.solves, o.summary.solver.mean_iterations
+                    ),
+                ))
+            },
+        )
+    }
+
+    /// Stage 3: the ANOVA and percentiles of the Monte Carlo.
+    fn statistics(&self, runner: &mut Runner) -> Res<StageRecord> {
+        let out = &self.out;
+        let stats_hash = hash_inputs(
+            &[
+                provenance::input_file(
+                    "bundle means",
+                    &out.join("montecarlo/bundle_means.parquet"),
+                )?,
+                provenance::input_file(
+                    "fibre forces",
+                    &out.join("montecarlo/fiber_forces.parquet"),
+                )?,
+            ],
+            &[],
+        )?;
+        runner.stage(
+            Stage::Stats,
+            &stats_hash,
+            &[out.join("stats/anova.json")],
+            || {
+                let o = super::stats::execute(out)?;
+                Ok((
+                    0,
+                    format!("two-way ANOVA per load; {}", o.stats.f_summary()),
+                ))
+            },
+        )
+    }
+
+    /// Stage 4: the feasible tendon and fingertip force sets.
+    fn feasible(&self, runner: &mut Runner) -> Res<StageRecord> {
+        let exp = &self.exp;
+        let out = &self.out;
+        let params_path = &self.params_path;
+        let mc_exp = &self.mc_exp;
+        let feasible_exp = &self.feasible_exp;
+        let fs_args = super::feasible::FeasibleArgs {
+            params: Some(params_path.clone()),
+            experiment: Some(feasible_exp.clone()),
+            out: out.clone(),
+            sets: (exp.feasible_sets > 0).then_some(exp.feasible_sets),
+        };
+        let fs_hash = hash_inputs(
+            &[
+                provenance::input_file("experiment", feasible_exp)?,
+                provenance::input_file("montecarlo experiment", mc_exp)?,
+                provenance::input_file("params", params_path)?,
+            ],
+            &[&format!("sets {}", exp.feasible_sets)],
+        )?;
+        runner.stage(
+            Stage::Feasible,
+            &fs_hash,
+            &[out.join("feasible/areas.json")],
+            || {
+                let o = super::feasible::execute(&fs_args)?;
+                let failed = o.nominal_failures();
+                let set_failures = o.set_failures().len();
+                if failed > 0 || set_failures > 0 {
+                    return Err(format!(
+                        "{failed} nominal muscle patterns and {set_failures} of the perturbed sets' \
+                         did not solve ({} sets left out of the bands; listed in \
+                         feasible/areas.json `records` and `set_failed_patterns`)",
+                        o.sets_left_out()
+                    )
+                    .into());
+                }
+                Ok((
+                    o.solves,
+                    format!("{} solves ({} perturbed sets)", o.solves, exp.feasible_sets),
+                ))
+            },
+        )
+    }
+
+    /// Stage 5: the sensitivities of the full model in the study's postures.
+    fn sensitivities(&self, runner: &mut Runner) -> Res<StageRecord> {
+        let exp = &self.exp;
+        let out = &self.out;
+        let params_path = &self.params_path;
+        let sens_hash = hash_inputs(
+            &[provenance::input_file("params", params_path)?],
+            &[&serde_json::to_string(&exp.sensitivity)?],
+        )?;
+        let sens_outputs: Vec<PathBuf> = exp
+            .sensitivity
+            .postures
+            .iter()
+            .map(|p| out.join(format!("sensitivity/{}_{p}.json", exp.sensitivity.model)))
+            .collect();
+        runner.stage(Stage::Sensitivity, &sens_hash, &sens_outputs, || {
+            let mut n = 0;
+            let mut ms = 0.0;
+            for p in &exp.sensitivity.postures {
+                let o = super::sensitivity::execute(&super::sensitivity::SensitivityArgs {
+                    network: network(
+                        &exp.sensitivity.model,
+                        p,
+                        exp.sensitivity.load_n,
+                        params_path,
+                    ),
+                    wrt: None,
+                    out: out.clone(),
+                })?;
+                n += 1;
+                ms += o.derivative_ms;
+            }
+            Ok((
+                n,
+                format!("{n} equilibria, derivatives in {ms:.1} ms in all"),
+            ))
+        })
+    }
+
+    /// Stage 6: Pictures of the models.
+    fn pictures(&self, runner: &mut Runner) -> Res<StageRecord> {
+        let exp = &self.exp;
+        let out = &self.out;
+        let params_path = &self.params_path;
+        let draw_hash = hash_inputs(
+            &[provenance::input_file("params", params_path)?],
+            &[&serde_json::to_string(&exp.draw)?],
+        )?;
+        let draw_outputs: Vec<PathBuf> = exp
+            .draw
+            .models
+            .iter()
+            .flat_map(|m| exp.draw.postures.iter().map(move |p| (m, p)))
+            .map(|(m, p)| out.join(format!("figures/models/{m}_{p}.png")))
+            .collect();
+        runner.stage(Stage::Draw, &draw_hash, &draw_outputs, || {
+            let mut n = 0;
+            for m in &exp.draw.models {
+                for p in &exp.draw.postures {
+                    super::draw::run(super::draw::DrawArgs {
+                        network: network(m, p, exp.draw.load_n, params_path),
+                        out: Some(out.join("figures/models")),
+                        name: None,
+                        width: 1800,
+                    })
+                    .map_err(|e| format!("{m} {p}: {e}"))?;
+                    n += 1;
+                }
+            }
+            Ok((n, format!("{n} pictures")))
+        })
+    }
+
+    /// Stage 7: the models against the cadaver experiments, with the identified parameters.
+    fn validation(&self, runner: &mut Runner) -> Res<StageRecord> {
+        let exp = &self.exp;
+        let exp_path = &self.exp_path;
+        let out = &self.out;
+        let params_path = &self.params_path;
+        let val_dir = paths::named_in(
+            exp_path,
+            "validation.experiments",
+            &exp.validation.experiments,
+        )?;
+        let mut val_files = vec![provenance::input_file("params", params_path)?];
+        for f in super::validate::experiment_files(&val_dir)? {
+            val_files.push(provenance::input_file("experiment", &f)?);
+        }
+        for m in &exp.validation.models {
+            val_files.push(paths::model_in(exp_path, "validation.models", m)?.input("model")?);
+        }
+        let val_hash = hash_inputs(&val_files, &[&serde_json::to_string(&exp.validation)?])?;
+        runner.stage(
+            Stage::Validate,
+            &val_hash,
+            &[out.join("validation/summary.json")],
+            || {
+                let o = super::validate::execute(&super::validate::ValidateArgs {
+                    model: exp.validation.models.clone(),
+                    params: Some(params_path.clone()),
+                    experiments: Some(val_dir.clone()),
+                    out: out.clone(),
+                    strict: false,
+                })?;
+                let counts: Vec<String> = o
+                    .validations
+                    .iter()
+                    .map(|v| {
+                        let within: usize = v.experiments.iter().map(|e| e.within()).sum();
+                        let n: usize = v.experiments.iter().map(|e| e.applicable()).sum();
+                        format!("{} {within}/{n}", v.model)
+                    })
+                    .collect();
+                let failed: usize = o.validations.iter().map(|v| v.solver.failures).sum();
+                Ok((
+                    o.solves(),
+                    format!(
+                        "{} solves{}; quantities within their cadaver band: {}",
+                        o.solves(),
+                        if failed > 0 {
+                            format!(
+                                " ({failed} did not converge: their rows say so, see report.md)"
+                            )
+                        } else {
+                            String::new()
+                        },
+                        counts.join(", ")
+                    ),
+                ))
+            },
+        )
+    }
+
+    /// Stage 7b: the study's Monte Carlo and ANOVA again on each variant model.
+    fn variants(&self, runner: &mut Runner, id_hash: &str) -> Res<Vec<StageRecord>> {
+        let exp = &self.exp;
+        let exp_path = &self.exp_path;
+        let out = &self.out;
+        let params_path = &self.params_path;
+        let mc_exp = &self.mc_exp;
+        let mut records = Vec::new();
+        for name in &exp.variants {
+            let dir = out.join("variants").join(name);
+            std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            let mut mc = extensor_montecarlo::MonteCarloExperiment::parse(
+                &paths::read_text(mc_exp)?,
+                &mc_exp.display().to_string(),
+            )?;
+            mc.model = name.clone();
+            let variant_exp = dir.join("montecarlo_experiment.json");
+            write_summary(&variant_exp, &serde_json::to_value(&mc)?)?;
+            let v_hash = hash_inputs(
+                &[
+                    provenance::input_file("experiment", &variant_exp)?,
+                    provenance::input_file("params", params_path)?,
+                    paths::model_in(exp_path, "variants", name)?.input("model")?,
+                ],
+                &[id_hash],
+            )?;
+            let v_args = MonteCarloArgs {
+                experiment: Some(variant_exp.clone()),
+                params: Some(params_path.clone()),
+                sets: None,
+                seed: None,
+                out: dir.clone(),
+                allow_failures: false,
+                shard: None,
+            };
+            records.push(runner.stage(
+                Stage::Variant(name.clone()),
+                &v_hash,
+                &[dir.join("stats/anova.json")],
+                || {
+                    let o = super::montecarlo::execute(&v_args)?;
+                    if o.failures > 0 {
+                        return Err(format!(
+                            "{name}: {} of {} solves failed (listed in {}/summary.json)",
+                            o.failures,
+                            o.solves + o.failures,
+                            o.dir.display()
+                        )
+                        .into());
+                    }
+                    let st = super::stats::execute(&dir)?;
+                    Ok((
+                        o.solves,
+                        format!("{name}: Monte Carlo and ANOVA; {}", st.stats.f_summary()),
+                    ))
+                },
+            )?);
+        }
+        Ok(records)
+    }
 }
 
 fn network(model: &str, posture: &str, load: f64, params: &Path) -> NetworkArgs {
