@@ -20,6 +20,8 @@ use extensor_model::network::{Model, Params};
 use extensor_montecarlo::{MonteCarloExperiment, SetResult, Study};
 use extensor_study::files::{self, ResultFile};
 use extensor_study::montecarlo;
+/// A solve that failed, as the summary records it (the robustness summary's record).
+pub use extensor_study::robustness::FailureRecord;
 use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
@@ -455,22 +457,6 @@ pub struct SolverSummary {
     pub worst_residual_n: f64,
     /// Equilibria found unstable.
     pub unstable: usize,
-}
-
-/// A solve that failed.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FailureRecord {
-    /// The set.
-    pub set_id: usize,
-    /// Posture name.
-    pub posture: String,
-    /// Load (N).
-    pub load_n: f64,
-    /// Why it failed.
-    pub reason: String,
-    /// Its scene, relative to the folder (`failed/NAME.json`).
-    pub scene: String,
 }
 
 #[cfg(test)]
