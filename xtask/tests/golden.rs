@@ -233,35 +233,54 @@ fn the_reduced_study_matches_its_golden_numbers() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// (bundle, posture, load N, mean force N) rows of a bundle_means.parquet.
-fn bundle_means(path: &Path) -> Vec<(String, String, f64, f64)> {
-    use polars::prelude::*;
-    let df = ParquetReader::new(std::fs::File::open(path).unwrap())
-        .finish()
-        .unwrap();
-    let strings = |c: &str| -> Vec<String> {
-        let col = df.column(c).unwrap().cast(&DataType::String).unwrap();
+/// A Parquet table, read whole, its columns by name.
+struct Columns(polars::prelude::DataFrame);
+
+impl Columns {
+    fn read(path: &Path) -> Columns {
+        use polars::prelude::*;
+        Columns(
+            ParquetReader::new(std::fs::File::open(path).unwrap())
+                .finish()
+                .unwrap(),
+        )
+    }
+
+    /// Column `c` as text, every row present.
+    fn strings(&self, c: &str) -> Vec<String> {
+        use polars::prelude::*;
+        let col = self.0.column(c).unwrap().cast(&DataType::String).unwrap();
         col.str()
             .unwrap()
             .iter()
             .map(|s| s.expect("no missing labels").to_string())
             .collect()
-    };
-    let floats = |c: &str| -> Vec<f64> {
-        let col = df.column(c).unwrap().cast(&DataType::Float64).unwrap();
+    }
+
+    /// Column `c` as numbers, every row present.
+    fn floats(&self, c: &str) -> Vec<f64> {
+        use polars::prelude::*;
+        let col = self.0.column(c).unwrap().cast(&DataType::Float64).unwrap();
         col.f64()
             .unwrap()
             .iter()
             .map(|v| v.expect("no missing values"))
             .collect()
-    };
+    }
+}
+
+/// (bundle, posture, load N, mean force N) rows of a bundle_means.parquet.
+fn bundle_means(path: &Path) -> Vec<(String, String, f64, f64)> {
+    let table = Columns::read(path);
+    let strings = |c: &str| table.strings(c);
+    let floats = |c: &str| table.floats(c);
     let (b, p, l, f) = (
         strings("bundle"),
         strings("posture"),
         floats("load_n"),
         floats("mean_force_n"),
     );
-    (0..df.height())
+    (0..table.0.height())
         .map(|i| (b[i].clone(), p[i].clone(), l[i], f[i]))
         .collect()
 }
@@ -309,31 +328,14 @@ fn decompose(rows: &[(&str, &str, f64)]) -> [(&'static str, f64, f64); 4] {
 fn pattern_points(
     path: &Path,
 ) -> std::collections::BTreeMap<(String, String, u64), Vec<[[f64; 2]; 2]>> {
-    use polars::prelude::*;
-    let df = ParquetReader::new(std::fs::File::open(path).unwrap())
-        .finish()
-        .unwrap();
-    let strings = |c: &str| -> Vec<String> {
-        let col = df.column(c).unwrap().cast(&DataType::String).unwrap();
-        col.str()
-            .unwrap()
-            .iter()
-            .map(|s| s.expect("no missing labels").to_string())
-            .collect()
-    };
-    let floats = |c: &str| -> Vec<f64> {
-        let col = df.column(c).unwrap().cast(&DataType::Float64).unwrap();
-        col.f64()
-            .unwrap()
-            .iter()
-            .map(|v| v.expect("no missing values"))
-            .collect()
-    };
+    let table = Columns::read(path);
+    let strings = |c: &str| table.strings(c);
+    let floats = |c: &str| table.floats(c);
     let (model, posture, load) = (strings("model"), strings("posture"), floats("load_n"));
     let (m, t) = (floats("medial_n"), floats("terminal_n"));
     let (x, y) = (floats("tip_sagittal_x_n"), floats("tip_sagittal_y_n"));
     let mut out: std::collections::BTreeMap<_, Vec<_>> = std::collections::BTreeMap::new();
-    for i in 0..df.height() {
+    for i in 0..table.0.height() {
         out.entry((model[i].clone(), posture[i].clone(), load[i].to_bits()))
             .or_default()
             .push([[m[i], t[i]], [x[i], y[i]]]);
