@@ -13,6 +13,7 @@
 
 pub mod geometry;
 pub mod render;
+pub mod scene;
 pub(crate) mod tension;
 
 use self::geometry::{Bounds, P2, View};
