@@ -1,4 +1,4 @@
-//! Crash-safe result folders, shards and Ctrl-C.
+//! Crash-safe result folders, reproduce-paper's stages and Ctrl-C.
 //!
 //! A stage writes its folder under a temporary name beside the final one and renames it into
 //! place only when every file in it is written ([`StageDir`]): a run that fails, is killed or
@@ -129,46 +129,6 @@ impl Drop for StageDir {
             let _ = std::fs::remove_dir_all(&self.tmp);
             self.forget();
         }
-    }
-}
-
-/// A slice of a batch: shard `index` (1-based) of `count`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Shard {
-    /// Which (1-based).
-    pub index: usize,
-    /// Of how many.
-    pub count: usize,
-}
-
-impl Shard {
-    /// The whole batch.
-    pub const ALL: Shard = Shard { index: 1, count: 1 };
-
-    /// Whether item `k` (0-based) belongs to this shard: items are dealt round-robin, so
-    /// shards are within one item of each other in size.
-    pub fn owns(&self, k: usize) -> bool {
-        k % self.count == self.index - 1
-    }
-
-    /// The shard's name in folder names: `shard-K-of-N`.
-    pub fn name(&self) -> String {
-        format!("shard-{}-of-{}", self.index, self.count)
-    }
-}
-
-impl std::str::FromStr for Shard {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Shard, String> {
-        let bad = || format!("--shard {s:?}: expected K/N with 1 <= K <= N, e.g. 3/10");
-        let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let index: usize = k.trim().parse().map_err(|_| bad())?;
-        let count: usize = n.trim().parse().map_err(|_| bad())?;
-        if count == 0 || index == 0 || index > count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
     }
 }
 

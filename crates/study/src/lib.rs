@@ -18,7 +18,8 @@
 //! - [`golden`]: the numbers CI regresses on (parameters, F values, hull areas), their
 //!   tolerances and the comparison of a rerun with the committed file;
 //! - [`montecarlo`]: the Monte Carlo study set up (the geometry rule chosen) and its sets
-//!   solved, progress through a callback;
+//!   solved, progress through a callback, and its result files (`montecarlo::summary`);
+//! - [`shard`]: slices of a batch (`--shard K/N`) and the check that parts make one whole;
 //! - [`stats`]: per load, the two-way ANOVA of a Monte Carlo run's bundle means (bundle x
 //!   posture) and every fibre's and bundle's force percentiles over the sets.
 //!
@@ -35,5 +36,6 @@ pub mod montecarlo;
 pub mod progress;
 pub mod robustness;
 pub mod sensitivity;
+pub mod shard;
 pub mod stats;
 pub mod validation;

@@ -23,8 +23,9 @@ use super::CmdResult;
 use super::montecarlo::{RunFile, Summary};
 use crate::paths;
 use crate::provenance;
-use crate::stage::{Shard, StageDir};
+use crate::stage::StageDir;
 use crate::tables::ReadTable;
+use extensor_study::shard::{self, Shard};
 
 /// Arguments of `cargo xtask merge`.
 #[derive(Args)]
@@ -74,16 +75,7 @@ pub fn run(a: MergeArgs) -> CmdResult {
     }
     let first = &manifests[0];
     for (d, m) in dirs.iter().zip(&manifests).skip(1) {
-        let differs = [
-            ("experiment", m.experiment != first.experiment),
-            ("seed", m.seed != first.seed),
-            ("sets", m.sets != first.sets),
-            ("base_params", m.base_params != first.base_params),
-            ("geometry", m.geometry != first.geometry),
-            ("inputs", m.inputs != first.inputs),
-            ("revision", m.revision != first.revision),
-        ];
-        if let Some((key, _)) = differs.iter().find(|(_, d)| *d) {
+        if let Some(key) = first.differs_from(m) {
             return Err(format!(
                 "{}: its {key} differs from that of {}: parts of different runs cannot be merged",
                 d.display(),
@@ -92,37 +84,12 @@ pub fn run(a: MergeArgs) -> CmdResult {
             .into());
         }
     }
-    let shards: Vec<Shard> = manifests.iter().map(|m| m.shard).collect();
-    let n = shards[0].count;
-    if let Some((d, s)) = dirs.iter().zip(&shards).find(|(_, s)| s.count != n) {
-        return Err(format!(
-            "{}: shard {}/{} of another split than {}/{n}",
-            d.display(),
-            s.index,
-            s.count,
-            shards[0].index
-        )
-        .into());
-    }
-    let mut seen: BTreeMap<usize, &PathBuf> = BTreeMap::new();
-    for (d, s) in dirs.iter().zip(&shards) {
-        if let Some(prev) = seen.insert(s.index, d) {
-            return Err(format!(
-                "shard {}/{n} is given twice: {} and {}",
-                s.index,
-                prev.display(),
-                d.display()
-            )
-            .into());
-        }
-    }
-    let missing: Vec<String> = (1..=n)
-        .filter(|k| !seen.contains_key(k))
-        .map(|k| k.to_string())
+    let parts: Vec<(String, Shard)> = dirs
+        .iter()
+        .zip(&manifests)
+        .map(|(d, m)| (d.display().to_string(), m.shard))
         .collect();
-    if !missing.is_empty() {
-        return Err(format!("missing shard(s) {} of {n}", missing.join(", ")).into());
-    }
+    let n = shard::check_complete(&parts)?;
     let mut results: Vec<SetResult> = Vec::new();
     for (d, m) in dirs.iter().zip(&manifests) {
         results.extend(read_part(d, m)?);

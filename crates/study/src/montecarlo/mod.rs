@@ -29,6 +29,8 @@
 //! # Ok(()) }
 //! ```
 
+pub mod summary;
+
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use extensor_model::SolverOptions;
