@@ -4,15 +4,9 @@ use std::path::Path;
 
 pub use extensor_study::files::{InputFile, Provenance, sha256_hex};
 
-/// Records `path` (which must be readable) in role `role`, shown as results show paths
-/// ([`crate::paths::shown`]).
+/// Records `path` (which must be readable) in role `role`, as results show paths.
 pub fn input_file(role: &str, path: &Path) -> Result<InputFile, Box<dyn std::error::Error>> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(InputFile::of_bytes(
-        role,
-        &crate::paths::shown(path),
-        &bytes,
-    ))
+    Ok(extensor_study::paths::input_file(role, path)?)
 }
 
 /// The provenance of the running command: the binary's revision and its command line.

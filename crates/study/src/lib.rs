@@ -14,6 +14,8 @@
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
 //! - [`progress`]: the progress callback every stage takes;
+//! - [`paths`]: one rule for the paths in files and on the command line, and the built-in
+//!   models, skeleton and postures (carried in the binary);
 //! - [`identify`]: the identification's result file (identification.json), typed;
 //! - [`golden`]: the numbers CI regresses on (parameters, F values, hull areas), their
 //!   tolerances and the comparison of a rerun with the committed file;
@@ -33,6 +35,7 @@ pub mod files;
 pub mod golden;
 pub mod identify;
 pub mod montecarlo;
+pub mod paths;
 pub mod progress;
 pub mod robustness;
 pub mod sensitivity;

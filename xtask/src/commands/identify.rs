@@ -11,20 +11,18 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use extensor_identify::data::StrainData;
-
-use extensor_identify::refine::RefineStop;
-use extensor_identify::{Identification, IdentifyExperiment, Problem, identify};
+use extensor_identify::{Identification, Problem};
 use extensor_model::SolverOptions;
-use extensor_model::network::{Model, Params};
 use extensor_study::files;
+/// Everything an identification reads, checked.
+pub use extensor_study::identify::run::Inputs;
+use extensor_study::identify::run::{self, Overrides};
 use extensor_study::identify::{IdentificationFile, Made};
 
 use super::CmdResult;
 use crate::paths;
 use crate::progress;
 use crate::provenance;
-use crate::provenance::InputFile;
 use extensor_figures::figures;
 
 /// Arguments of `cargo xtask identify`.
@@ -83,88 +81,19 @@ pub fn run(a: IdentifyArgs) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Everything an identification reads, checked.
-pub struct Inputs {
-    /// The experiment and its file.
-    pub experiment: IdentifyExperiment,
-    /// Input files with their hashes.
-    pub files: Vec<InputFile>,
-    /// The model as loaded.
-    pub model: Model,
-    /// The base overrides.
-    pub base: Params,
-    /// The strain data.
-    pub data: StrainData,
-}
-
 /// Reads and checks the experiment, model, base parameters and data of `a`.
 pub fn inputs(a: &IdentifyArgs) -> Result<Inputs, Box<dyn std::error::Error>> {
-    let exp_path = a
+    let experiment = a
         .experiment
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/identify.json"));
-    let exp_name = exp_path.display().to_string();
-    let mut experiment = IdentifyExperiment::parse(&paths::read_text(&exp_path)?, &exp_name)?;
-    if let Some(s) = a.seed {
-        experiment.seed = s;
-    }
-    if a.no_refine {
-        experiment.refine.enabled = false;
-    }
-    let model_path = paths::model_in(&exp_path, "model", &experiment.model)?;
-    let model = model_path.load()?;
-    let params_path = a
-        .params
-        .clone()
-        .map(Ok)
-        .or_else(|| (experiment.params.as_deref()).map(|p| paths::named_in(&exp_path, "params", p)))
-        .transpose()?;
-    let base = match &params_path {
-        Some(p) => Params::read(p)?,
-        None => Params::none(),
+    let overrides = Overrides {
+        data: a.data.clone(),
+        params: a.params.clone(),
+        seed: a.seed,
+        no_refine: a.no_refine,
     };
-    let base_model = base.apply(
-        &model,
-        &params_path
-            .as_ref()
-            .map_or("-".into(), |p| p.display().to_string()),
-    )?;
-    experiment.check_against(&base_model, &exp_name)?;
-    let data_path = a
-        .data
-        .clone()
-        .map(Ok)
-        .unwrap_or_else(|| paths::named_in(&exp_path, "data", &experiment.data))?;
-    let muscles: Vec<&str> = model.file.muscles.iter().map(|m| m.name.as_str()).collect();
-    let mut structures: Vec<&str> = model
-        .file
-        .strings
-        .iter()
-        .map(|s| s.structure.as_str())
-        .collect();
-    structures.sort_unstable();
-    structures.dedup();
-    let data = StrainData::parse(
-        &paths::read_text(&data_path)?,
-        &paths::shown(&data_path),
-        &structures,
-        &muscles,
-    )?;
-    let mut files = vec![
-        provenance::input_file("experiment", &exp_path)?,
-        model_path.input("model")?,
-        provenance::input_file("data", &data_path)?,
-    ];
-    if let Some(p) = &params_path {
-        files.push(provenance::input_file("params", p)?);
-    }
-    Ok(Inputs {
-        experiment,
-        files,
-        model,
-        base,
-        data,
-    })
+    Ok(Inputs::read(&experiment, &overrides)?)
 }
 
 /// Runs the identification of `a` and writes its files; returns the summary.
@@ -173,50 +102,24 @@ pub fn execute(a: &IdentifyArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     let inputs = inputs(a)?;
     let synthetic = inputs.data.is_synthetic();
     let opts = SolverOptions::default();
-    let problem = Problem::new(
-        inputs.model.clone(),
-        inputs.base.clone(),
-        inputs.experiment.clone(),
-        inputs.data.clone(),
-        opts,
-    )?;
-    let settings = &problem.experiment.swarm;
-    let bar = progress::bar(
-        "identify",
-        (settings.particles * (settings.iterations + 1)) as u64,
-    );
-    let id = identify(&problem, &|| bar.inc(1), |rec| {
-        bar.set_message(format!("best cost {:.3e}", rec.best_cost))
+    let bar = progress::bar("identify", inputs.evaluations() as u64);
+    let run = run::run(&inputs, opts, &|| bar.inc(1), |best| {
+        bar.set_message(format!("best cost {best:.3e}"))
     })?;
     bar.finish_and_clear();
-    if let Some(r) = &id.refinement {
-        if r.stop == RefineStop::StartFailed {
-            eprintln!(
-                "identify: warning: the refinement could not start (the swarm's best point did not solve every condition from the base model's solutions); the result is the swarm's best, unrefined"
-            );
-        } else if r.cost > id.swarm.best_cost {
-            eprintln!(
-                "identify: warning: the refined cost {:.3e} is above the swarm's {:.3e}; the result is the swarm's best, unrefined",
-                r.cost, id.swarm.best_cost
-            );
-        }
+    for w in &run.warnings {
+        eprintln!("identify: warning: {w}");
     }
-    let swarm_prediction = problem.evaluate(&id.swarm.best).map_err(|f| {
-        format!(
-            "the swarm's best point does not solve condition {}: {}",
-            f.condition, f.reason
-        )
-    })?;
-    let wall = start.elapsed().as_secs_f64();
+    let (problem, id) = (&run.problem, &run.identification);
     let summary = IdentificationFile::of(
-        &problem,
-        &id,
-        &swarm_prediction,
+        problem,
+        id,
+        &run.swarm_prediction,
         Made {
             synthetic,
             inputs: inputs.files.clone(),
             model: paths::shown(std::path::Path::new(&problem.model.source)),
-            wall_s: wall,
+            wall_s: start.elapsed().as_secs_f64(),
             tolerance_n: opts.tolerance,
             provenance: provenance::now(),
         },
@@ -227,15 +130,14 @@ pub fn execute(a: &IdentifyArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
     let params_text = serde_json::to_string_pretty(&id.params)? + "\n";
     figures::strain_fit::draw(
         &figures_dir.join("strain_fit"),
-        &fit_figure(&problem, &id, synthetic),
+        &fit_figure(problem, id, synthetic),
     )?;
     extensor_model::files::write_atomically(&params_path, params_text.as_bytes())?;
     files::write_result(&a.out.join("identification.json"), &summary)?;
-    let solves = id.swarm_stats.solves + id.refinement.as_ref().map_or(0, |r| r.stats.solves);
     Ok(Outcome {
         summary,
         params_path,
-        solves,
+        solves: run.solves(),
     })
 }
 

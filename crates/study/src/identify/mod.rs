@@ -1,7 +1,10 @@
 //! The identification's result file (identification.json): the fitted parameters with their
 //! standard errors, the fit per strain row, the swarm's and the refinement's course, the
 //! linearised uncertainty and the solver's figures. The runner writes it from
-//! [`IdentificationFile`] and reads it back into the same type.
+//! [`IdentificationFile`] and reads it back into the same type. [`run`] reads an
+//! identification's inputs and runs it.
+
+pub mod run;
 
 use extensor_identify::experiment::{FreeKind, RefineSettings};
 use extensor_identify::refine::RefineStop;
