@@ -8,7 +8,7 @@ use std::path::Path;
 use extensor_model::SolverOptions;
 use extensor_model::network::{Model, ModelFile};
 use extensor_model::skeleton::{Posture, SkeletonSpec};
-use extensor_montecarlo::feasible::{PatternSet, solve_patterns};
+use extensor_montecarlo::feasible::{Pattern, PatternSet, solve_patterns};
 use extensor_stats::{convex_hull, polygon_area};
 
 fn model(name: &str) -> Model {
@@ -60,11 +60,14 @@ fn the_trivial_models_tendon_set_is_a_rectangle() {
         Posture::new(90.0, 90.0, 80.0),
     ] {
         let set = patterns(&m, posture, 2.9, 1e-9);
-        let by = |p: &str| set.points.iter().find(|x| x.pattern == p).unwrap();
+        let by = |p: &str| {
+            let p: Pattern = p.parse().unwrap();
+            set.points.iter().find(|x| x.pattern == p).unwrap()
+        };
         let m_edc = by("1000").medial_n;
         assert!(m_edc > 2.0, "{m_edc}");
         for p in &set.points {
-            let edc_on = p.pattern.starts_with('1');
+            let edc_on = p.pattern.is_on(0);
             let want = if edc_on { m_edc } else { 0.0 };
             assert!(
                 (p.medial_n - want).abs() < 1e-6,
@@ -72,7 +75,11 @@ fn the_trivial_models_tendon_set_is_a_rectangle() {
                 p.pattern,
                 p.medial_n
             );
-            let partner = format!("{}{}", if edc_on { '0' } else { '1' }, &p.pattern[1..]);
+            let partner = format!(
+                "{}{}",
+                if edc_on { '0' } else { '1' },
+                &p.pattern.to_string()[1..]
+            );
             let q = by(&partner);
             assert!(
                 (p.terminal_n - q.terminal_n).abs() < 1e-6,
@@ -113,7 +120,7 @@ fn the_full_loading_point_is_a_vertex_of_every_hull_and_the_origin_too() {
             Posture::new(90.0, 90.0, 80.0),
         ] {
             let set = patterns(&m, posture, 2.9, 1e-6);
-            let full = set.points.iter().find(|p| p.pattern == "1111").unwrap();
+            let full = set.points.iter().find(|p| p.pattern.is_all_on()).unwrap();
             let tendon: Vec<[f64; 2]> = set
                 .points
                 .iter()

@@ -357,7 +357,11 @@ fn check_group(
             .unwrap();
         let c = cold(&scene, &opts);
         assert_eq!(rule, c, "{label} {name}");
-        let point = batch.points.iter().find(|p| p.pattern == name).unwrap();
+        let point = batch
+            .points
+            .iter()
+            .find(|p| p.pattern.bits() == bits)
+            .unwrap();
         let force = |s: &str| {
             c.readout
                 .structure_attachment_forces

@@ -60,7 +60,7 @@ fn an_unknown_key_in_the_experiment_is_named_with_its_file() {
 fn group(model: &str, area: f64, failed: &[&str]) -> Group {
     let side = area.sqrt();
     let point = |pattern: &str, m: f64, t: f64| PatternPoint {
-        pattern: pattern.into(),
+        pattern: pattern.parse().unwrap(),
         medial_n: m,
         terminal_n: t,
         tip_n: [0.0; 3],
@@ -82,7 +82,7 @@ fn group(model: &str, area: f64, failed: &[&str]) -> Group {
         failures: failed
             .iter()
             .map(|p| PatternFailure {
-                pattern: (*p).into(),
+                pattern: p.parse().unwrap(),
                 reason: "did not converge".into(),
             })
             .collect(),

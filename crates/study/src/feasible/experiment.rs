@@ -6,8 +6,8 @@ use extensor_model::network::Model;
 use extensor_montecarlo::experiment::repeated;
 use serde::{Deserialize, Serialize};
 
+use super::MAX_MUSCLES;
 use super::error::FeasibleError;
-use super::pattern::MAX_MUSCLES;
 use crate::files;
 
 /// The experiment: which models, postures and loads, which muscles are switched on and off,

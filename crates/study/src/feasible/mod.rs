@@ -5,22 +5,22 @@
 //! 5th-50th-95th percentile bands of each.
 //!
 //! - [`experiment`]: the experiment file, checked with the key at fault named;
-//! - [`pattern`]: the activation patterns (`"1011"`);
 //! - [`run`]: the solves ([`feasible`]);
 //! - [`result`]: the records, points and the summary file `areas.json`.
 
 pub mod error;
 pub mod experiment;
-pub mod pattern;
 pub mod result;
 pub mod run;
 
 pub use error::FeasibleError;
 pub use experiment::FeasibleExperiment;
-pub use pattern::{MAX_MUSCLES, Pattern, PatternParseError};
+pub use extensor_montecarlo::feasible::{
+    MAX_MUSCLES, Pattern, PatternFailure, PatternParseError, PatternPoint,
+};
 pub use result::{
-    ANGLE_DEFINITION, Band, Comparison, EQUILIBRIUM_RULE, FailedPattern, FeasibleResult,
-    FeasibleSummary, FullLoading, GeometryRule, Group, ModelGeometry, PerturbedSet, Point,
-    PointRow, Record, RecordBands, SetFailure,
+    ANGLE_DEFINITION, Band, Comparison, EQUILIBRIUM_RULE, FeasibleResult, FeasibleSummary,
+    FullLoading, GeometryRule, Group, ModelGeometry, PerturbedSet, PointRow, Record, RecordBands,
+    SetFailure,
 };
 pub use run::{FeasibleInputs, StudyModel, feasible, restrict};

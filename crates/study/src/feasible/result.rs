@@ -4,47 +4,14 @@
 
 use std::collections::BTreeMap;
 
-use extensor_model::Start;
 use extensor_montecarlo::feasible::PatternSet;
 use extensor_stats::{Point2, angle_between_deg, convex_hull, percentiles, polygon_area};
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
 use super::experiment::FeasibleExperiment;
-use super::pattern::Pattern;
+use super::{Pattern, PatternFailure, PatternPoint};
 use crate::files::ResultFile;
-
-/// One pattern's equilibrium read-outs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Point {
-    /// The pattern.
-    pub pattern: Pattern,
-    /// Force of the medial structure on its attachments (N, magnitude).
-    pub medial_n: f64,
-    /// Force of the terminal structure on its attachments (N, magnitude).
-    pub terminal_n: f64,
-    /// Force the fingertip exerts on the world (N, global frame).
-    pub tip_n: [f64; 3],
-    /// Its sagittal projection (N): distal and dorsal.
-    pub tip_sagittal_n: [f64; 2],
-    /// Joint torques (N·mm, positive flexes), by joint.
-    pub torques_nmm: BTreeMap<String, f64>,
-    /// Newton iterations (0 for the origin).
-    pub iterations: usize,
-    /// Final residual force (N).
-    pub max_residual_n: f64,
-    /// Where the solve started.
-    pub start: Start,
-    /// Free nodes whose position the equilibrium does not determine.
-    pub undetermined_nodes: usize,
-}
-
-impl Point {
-    /// The (medial, terminal) tendon forces (N).
-    pub fn tendon_n(&self) -> Point2 {
-        [self.medial_n, self.terminal_n]
-    }
-}
 
 /// The full-loading (all-on) pattern's forces.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -58,16 +25,6 @@ pub struct FullLoading {
     pub tip_n: [f64; 3],
     /// Its sagittal projection (N): distal and dorsal.
     pub tip_sagittal_n: [f64; 2],
-}
-
-/// A pattern that did not solve, and why.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FailedPattern {
-    /// The pattern.
-    pub pattern: Pattern,
-    /// The solver's message.
-    pub reason: String,
 }
 
 /// One model, posture and load: the geometry of its sets.
@@ -106,7 +63,7 @@ pub struct Record {
     /// The worst residual over the patterns (N).
     pub worst_residual_n: f64,
     /// Patterns that did not solve.
-    pub failed_patterns: Vec<FailedPattern>,
+    pub failed_patterns: Vec<PatternFailure>,
 }
 
 impl Record {
@@ -122,7 +79,7 @@ pub struct Group {
     /// The hulls, areas and full-loading point.
     pub record: Record,
     /// One point per solved pattern, all-on first, the origin last.
-    pub points: Vec<Point>,
+    pub points: Vec<PatternPoint>,
     /// The all-on pattern's node positions (mm), kept for the nominal groups only: the
     /// fallback start of a perturbed set's all-on pattern.
     pub(crate) all_on: Option<Vec<Point3<f64>>>,
@@ -136,34 +93,8 @@ impl Group {
         load_n: f64,
         set: &PatternSet,
     ) -> Result<Group, super::FeasibleError> {
-        let points = set
-            .points
-            .iter()
-            .map(|p| {
-                Ok(Point {
-                    pattern: parse_pattern(&p.pattern)?,
-                    medial_n: p.medial_n,
-                    terminal_n: p.terminal_n,
-                    tip_n: p.tip_n,
-                    tip_sagittal_n: p.tip_sagittal_n,
-                    torques_nmm: p.torques_nmm.clone(),
-                    iterations: p.iterations,
-                    max_residual_n: p.max_residual_n,
-                    start: p.start,
-                    undetermined_nodes: p.undetermined_nodes,
-                })
-            })
-            .collect::<Result<Vec<Point>, super::FeasibleError>>()?;
-        let failed_patterns = set
-            .failures
-            .iter()
-            .map(|f| {
-                Ok(FailedPattern {
-                    pattern: parse_pattern(&f.pattern)?,
-                    reason: f.reason.clone(),
-                })
-            })
-            .collect::<Result<_, super::FeasibleError>>()?;
+        let points = set.points.clone();
+        let failed_patterns = set.failures.clone();
         let record = record(
             model,
             posture,
@@ -180,14 +111,9 @@ impl Group {
     }
 
     /// The full-loading (all-on) point, if it solved.
-    pub fn full_loading(&self) -> Option<&Point> {
+    pub fn full_loading(&self) -> Option<&PatternPoint> {
         self.points.iter().find(|p| p.pattern.is_all_on())
     }
-}
-
-fn parse_pattern(text: &str) -> Result<Pattern, super::FeasibleError> {
-    text.parse()
-        .map_err(|e: super::pattern::PatternParseError| super::FeasibleError::Inputs(e.to_string()))
 }
 
 /// The hulls, areas and full-loading figures of one model, posture and load.
@@ -195,11 +121,11 @@ fn record(
     model: &str,
     posture: &str,
     load_n: f64,
-    points: &[Point],
+    points: &[PatternPoint],
     distal_axis: Option<[f64; 2]>,
-    failed_patterns: Vec<FailedPattern>,
+    failed_patterns: Vec<PatternFailure>,
 ) -> Record {
-    let tendon: Vec<Point2> = points.iter().map(Point::tendon_n).collect();
+    let tendon: Vec<Point2> = points.iter().map(PatternPoint::tendon_n).collect();
     let tip: Vec<Point2> = points.iter().map(|p| p.tip_sagittal_n).collect();
     let tendon_hull = convex_hull(&tendon);
     let fingertip_hull = convex_hull(&tip);
@@ -587,7 +513,7 @@ pub struct PointRow<'a> {
     /// The model, posture and load (`record.model`, `.posture`, `.load_n`).
     pub record: &'a Record,
     /// The point.
-    pub point: &'a Point,
+    pub point: &'a PatternPoint,
 }
 
 impl PointRow<'_> {

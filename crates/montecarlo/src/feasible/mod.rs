@@ -26,13 +26,17 @@ use extensor_model::network::{Loads, Model, assemble, set_loads};
 use extensor_model::skeleton::Posture;
 use extensor_model::{Equilibrium, ModelError, SceneSolver, SolverOptions};
 use nalgebra::Point3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+mod pattern;
+
+pub use pattern::{MAX_MUSCLES, Pattern, PatternParseError};
 
 /// One pattern's read-outs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PatternPoint {
-    /// The pattern, 0/1 per muscle in the order given.
-    pub pattern: String,
+    /// The pattern.
+    pub pattern: Pattern,
     /// Force of the `medial` structure on its attachments (N, magnitude).
     pub medial_n: f64,
     /// Force of the `terminal` structure on its attachments (N, magnitude).
@@ -54,6 +58,13 @@ pub struct PatternPoint {
     /// Free nodes whose position the equilibrium does not determine (slack chains): no
     /// read-out depends on them.
     pub undetermined_nodes: usize,
+}
+
+impl PatternPoint {
+    /// The (medial, terminal) tendon forces (N).
+    pub fn tendon_n(&self) -> [f64; 2] {
+        [self.medial_n, self.terminal_n]
+    }
 }
 
 /// The patterns of `n` muscles in the order solved and reported: from all-on (`2^n - 1`)
@@ -85,7 +96,7 @@ pub fn pattern_name(bits: u32, n: usize) -> String {
 }
 
 /// The read-outs of one equilibrium.
-fn point(pattern: String, eq: &Equilibrium, medial: &str, terminal: &str) -> PatternPoint {
+fn point(pattern: Pattern, eq: &Equilibrium, medial: &str, terminal: &str) -> PatternPoint {
     let r = &eq.readout;
     let attach = |s: &str| {
         r.structure_attachment_forces
@@ -112,12 +123,13 @@ fn point(pattern: String, eq: &Equilibrium, medial: &str, terminal: &str) -> Pat
     }
 }
 
-/// A pattern that did not solve.
-#[derive(Debug, Clone)]
+/// A pattern that did not solve, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PatternFailure {
     /// The pattern.
-    pub pattern: String,
-    /// Why.
+    pub pattern: Pattern,
+    /// The solver's message.
     pub reason: String,
 }
 
@@ -152,6 +164,13 @@ pub fn solve_patterns(
     start: Option<&[Point3<f64>]>,
 ) -> Result<PatternSet, ModelError> {
     let n = muscles.len();
+    if n == 0 || n > MAX_MUSCLES {
+        return Err(ModelError::Invalid {
+            file: model.source.clone(),
+            location: "muscles".into(),
+            message: format!("{n} muscles: a pattern switches 1 to {MAX_MUSCLES}"),
+        });
+    }
     let loads_of = |bits: u32| -> Loads {
         muscles
             .iter()
@@ -167,7 +186,7 @@ pub fn solve_patterns(
     // The equilibrium of every pattern solved so far, by its bits.
     let mut solved: Vec<Option<Vec<Point3<f64>>>> = vec![None; 1 << n];
     for bits in pattern_order(n) {
-        let name = pattern_name(bits, n);
+        let name = Pattern::new(bits, n).expect("bits of n <= MAX_MUSCLES muscles");
         if bits == 0 {
             points.push(PatternPoint {
                 pattern: name,

@@ -11,8 +11,8 @@ pub const MAX_MUSCLES: usize = 8;
 
 /// One activation pattern of `n` muscles, written as '1' (on, at the load) or '0' (off) per
 /// muscle in the experiment's order: `"1011"` has the first, third and fourth on. The
-/// first muscle is the most significant bit of [`Pattern::bits`] (as
-/// `extensor_montecarlo::feasible` numbers them).
+/// first muscle is the most significant bit of [`Pattern::bits`] (as [`super::is_on`]
+/// numbers them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Pattern {
     bits: u32,
@@ -50,7 +50,7 @@ impl Pattern {
 
     /// Whether muscle `i` (0 the first) is on.
     pub fn is_on(self, i: usize) -> bool {
-        i < self.muscles() && extensor_montecarlo::feasible::is_on(self.bits, self.muscles(), i)
+        i < self.muscles() && super::is_on(self.bits, self.muscles(), i)
     }
 
     /// Whether every muscle is on (the full-loading pattern).
@@ -61,10 +61,7 @@ impl Pattern {
 
 impl fmt::Display for Pattern {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&extensor_montecarlo::feasible::pattern_name(
-            self.bits,
-            self.muscles(),
-        ))
+        f.write_str(&super::pattern_name(self.bits, self.muscles()))
     }
 }
 
