@@ -135,6 +135,38 @@ fn log_histogram(logs: &[Vec<f64>], lo: f64, hi: f64, w: f64) -> (f64, usize, Ve
     (edge0, nbins, counts)
 }
 
+/// A histogram's chart on `area`: x from `x.0` to `x.1` (a log10 axis, labelled by
+/// `x_label` under `x_desc`), counts of solves from 0 to `ymax` labelled at whole numbers.
+fn histogram_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    x: (f64, f64),
+    ymax: f64,
+    x_desc: &str,
+    x_label: &dyn Fn(&f64) -> String,
+) -> Result<panels::Chart<'a, DB>, Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = panels::chart_builder(area, panels::Scale::ONE)
+        .build_cartesian_2d(x.0..x.1, 0.0..ymax)?;
+    panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
+        .disable_x_mesh()
+        .x_desc(x_desc)
+        .y_desc("solves")
+        .x_labels(12)
+        .y_labels(8)
+        .x_label_formatter(x_label)
+        .y_label_formatter(&|v| {
+            if (v - v.round()).abs() < 1e-9 {
+                format!("{}", v.round() as i64)
+            } else {
+                String::new()
+            }
+        })
+        .draw()?;
+    Ok(chart)
+}
+
 fn max_count(counts: &[Vec<u32>]) -> f64 {
     counts.iter().flatten().copied().max().unwrap_or(0).max(1) as f64
 }
@@ -168,29 +200,19 @@ impl Plot<'_> {
         let (edge0, nbins, counts) = log_histogram(&logs, lo, hi, w);
         let edge1 = edge0 + nbins as f64 * w;
         let (xlo, xhi) = (edge0.min(lo.floor()) - 0.1, edge1.max(hi.ceil()) + 0.1);
-        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
-            .build_cartesian_2d(xlo..xhi, 0.0..max_count(&counts) * 1.08)?;
-        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
-            .disable_x_mesh()
-            .x_desc("Newton iterations (log scale)")
-            .y_desc("solves")
-            .x_labels(12)
-            .y_labels(8)
-            .x_label_formatter(&|v| {
+        let mut chart = histogram_chart(
+            &area,
+            (xlo, xhi),
+            max_count(&counts) * 1.08,
+            "Newton iterations (log scale)",
+            &|v| {
                 if (v - v.round()).abs() < 1e-9 {
                     format!("{}", 10f64.powf(v.round()) as i64)
                 } else {
                     String::new()
                 }
-            })
-            .y_label_formatter(&|v| {
-                if (v - v.round()).abs() < 1e-9 {
-                    format!("{}", v.round() as i64)
-                } else {
-                    String::new()
-                }
-            })
-            .draw()?;
+            },
+        )?;
         if empty {
             panels::draw_chart_note(chart.plotting_area(), "no converged solve")?;
             return Ok(());
@@ -229,15 +251,13 @@ impl Plot<'_> {
         let edge1 = edge0 + nbins as f64 * w;
         let (xlo, xhi) = (edge0.min(tol) - 0.25, edge1.max(tol) + 0.25);
         let span = xhi - xlo;
-        let mut chart = panels::chart_builder(&area, panels::Scale::ONE)
-            .build_cartesian_2d(xlo..xhi, 0.0..max_count(&counts) * 1.08)?;
-        panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
-            .disable_x_mesh()
-            .x_desc("largest residual force (N, log scale)")
-            .y_desc("solves")
-            .x_labels(12)
-            .y_labels(8)
-            .x_label_formatter(&|v| {
+        let ytop = max_count(&counts) * 1.08;
+        let mut chart = histogram_chart(
+            &area,
+            (xlo, xhi),
+            ytop,
+            "largest residual force (N, log scale)",
+            &|v| {
                 if (v - v.round()).abs() < 1e-9 {
                     format!("1e{}", v.round() as i64)
                 } else if span < 2.0 {
@@ -245,16 +265,8 @@ impl Plot<'_> {
                 } else {
                     String::new()
                 }
-            })
-            .y_label_formatter(&|v| {
-                if (v - v.round()).abs() < 1e-9 {
-                    format!("{}", v.round() as i64)
-                } else {
-                    String::new()
-                }
-            })
-            .draw()?;
-        let ytop = max_count(&counts) * 1.08;
+            },
+        )?;
         chart.draw_series(std::iter::once(DashedPathElement::new(
             vec![(tol, 0.0), (tol, ytop)],
             8,
