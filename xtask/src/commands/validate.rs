@@ -80,7 +80,7 @@ pub fn run(a: ValidateArgs) -> CmdResult {
     let start = Instant::now();
     let o = execute(&a)?;
     for v in &o.validations {
-        eprintln!("{}", summary_lines(v));
+        eprintln!("{}", v.summary());
     }
     eprintln!(
         "validate: {} solves, {:.1} s; wrote {}",
@@ -93,65 +93,6 @@ pub fn run(a: ValidateArgs) -> CmdResult {
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// The printed summary of one model: a line per experiment (n within band / n that apply),
-/// and one per row that is not within its band.
-pub fn summary_lines(v: &ModelValidation) -> String {
-    let within: usize = v.experiments.iter().map(|e| e.within()).sum();
-    let applicable: usize = v.experiments.iter().map(|e| e.applicable()).sum();
-    let mut out = format!(
-        "model {}: {within}/{applicable} quantities within their band ({} solves, {} failed)",
-        v.model, v.solver.solves, v.solver.failures
-    );
-    for e in &v.experiments {
-        let na = e.rows.len() - e.applicable();
-        out.push_str(&format!(
-            "\n  {:<36} {:>3}/{:<3} within band{}",
-            e.name,
-            e.within(),
-            e.applicable(),
-            if na > 0 {
-                format!(" ({na} not applicable)")
-            } else {
-                String::new()
-            }
-        ));
-    }
-    for r in v.rows().filter(|r| !r.within_band()) {
-        if r.outcome.applies() {
-            out.push_str(&format!(
-                "\n    {}{} {} [{}]: model {} {}, band {}; {}",
-                if r.tests == extensor_study::validation::Tests::Skeleton {
-                    "(skeleton) "
-                } else {
-                    ""
-                },
-                r.experiment,
-                r.quantity,
-                r.posture,
-                r.model_value.map_or("-".into(), |x| format!("{x:.4}")),
-                r.unit,
-                band_text(r),
-                r.outcome.label()
-            ));
-        } else {
-            out.push_str(&format!(
-                "\n    {} {} [{}]: {}",
-                r.experiment,
-                r.quantity,
-                r.posture,
-                r.outcome.label()
-            ));
-        }
-    }
-    out
-}
-
-/// `[lo, hi]` with open ends as -inf / inf.
-pub fn band_text(r: &Row) -> String {
-    let b = |v: Option<f64>, open: &str| v.map_or(open.to_string(), |x| format!("{x}"));
-    format!("[{}, {}]", b(r.band_lo, "-inf"), b(r.band_hi, "inf"))
 }
 
 /// The `*.json` files of `dir`, in file-name order; an error if there is none.

@@ -147,8 +147,8 @@ fn histogram_chart<'a, DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let mut chart = panels::chart_builder(area, panels::Scale::ONE)
-        .build_cartesian_2d(x.0..x.1, 0.0..ymax)?;
+    let mut chart =
+        panels::chart_builder(area, panels::Scale::ONE).build_cartesian_2d(x.0..x.1, 0.0..ymax)?;
     panels::axes(&mut chart.configure_mesh(), panels::Scale::ONE)
         .disable_x_mesh()
         .x_desc(x_desc)

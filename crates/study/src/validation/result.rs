@@ -124,6 +124,13 @@ impl std::fmt::Display for Row {
 }
 
 impl Row {
+    /// `[lo, hi]` with open ends as -inf / inf.
+    pub fn band(&self) -> String {
+        let r = self;
+        let b = |v: Option<f64>, open: &str| v.map_or(open.to_string(), |x| format!("{x}"));
+        format!("[{}, {}]", b(r.band_lo, "-inf"), b(r.band_hi, "inf"))
+    }
+
     /// Whether the model's value lies within the band.
     pub fn within_band(&self) -> bool {
         self.outcome.is_within()
@@ -208,6 +215,60 @@ impl ModelValidation {
         self.rows()
             .filter(|r| r.outcome.applies())
             .all(Row::within_band)
+    }
+
+    /// The printed summary of one model: a line per experiment (n within band / n that apply),
+    /// and one per row that is not within its band.
+    pub fn summary(&self) -> String {
+        let v = self;
+        let within: usize = v.experiments.iter().map(|e| e.within()).sum();
+        let applicable: usize = v.experiments.iter().map(|e| e.applicable()).sum();
+        let mut out = format!(
+            "model {}: {within}/{applicable} quantities within their band ({} solves, {} failed)",
+            v.model, v.solver.solves, v.solver.failures
+        );
+        for e in &v.experiments {
+            let na = e.rows.len() - e.applicable();
+            out.push_str(&format!(
+                "\n  {:<36} {:>3}/{:<3} within band{}",
+                e.name,
+                e.within(),
+                e.applicable(),
+                if na > 0 {
+                    format!(" ({na} not applicable)")
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        for r in v.rows().filter(|r| !r.within_band()) {
+            if r.outcome.applies() {
+                out.push_str(&format!(
+                    "\n    {}{} {} [{}]: model {} {}, band {}; {}",
+                    if r.tests == Tests::Skeleton {
+                        "(skeleton) "
+                    } else {
+                        ""
+                    },
+                    r.experiment,
+                    r.quantity,
+                    r.posture,
+                    r.model_value.map_or("-".into(), |x| format!("{x:.4}")),
+                    r.unit,
+                    r.band(),
+                    r.outcome.label()
+                ));
+            } else {
+                out.push_str(&format!(
+                    "\n    {} {} [{}]: {}",
+                    r.experiment,
+                    r.quantity,
+                    r.posture,
+                    r.outcome.label()
+                ));
+            }
+        }
+        out
     }
 
     /// Whether every row that applies and tests the network (not only the study's skeleton,
