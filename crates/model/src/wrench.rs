@@ -91,7 +91,8 @@ pub fn distal_axis_sagittal(scene: &Scene) -> Option<[f64; 2]> {
 }
 
 /// The fingertip force for `scene`'s joints and fingertip under joint torques `tau`
-/// (N·mm, by joint name). `None` if the scene has no fingertip or no joints.
+/// (N·mm, by joint name). `None` if the scene has no fingertip or no joints, or `tau` has
+/// no torque for one of its joints.
 pub fn fingertip_force(
     scene: &Scene,
     tau: &std::collections::BTreeMap<String, f64>,
@@ -105,7 +106,12 @@ pub fn fingertip_force(
         .iter()
         .map(|j| (Point3::from(j.center), Vector3::from(j.axis).normalize()))
         .collect();
-    let t = DVector::from_iterator(joints.len(), scene.joints.iter().map(|j| tau[&j.name]));
+    let t: Vec<f64> = scene
+        .joints
+        .iter()
+        .map(|j| tau.get(&j.name).copied())
+        .collect::<Option<_>>()?;
+    let t = DVector::from_vec(t);
     let jp = position_jacobian(&joints, &tip);
     let (f, _) = pinv_solve(&jp.transpose(), &t);
     let force = Vector3::new(f[0], f[1], f[2]);

@@ -128,6 +128,8 @@ fn three_link_chain_force_is_the_least_squares_one_of_the_normal_equations() {
     let scene = chain(&joints, points[3]);
     let tau = [120.0, 60.0, 15.0];
     let out = fingertip_force(&scene, &torques(&names, &tau)).unwrap();
+    // Torques that name only two of the three joints give no force (not a panic).
+    assert!(fingertip_force(&scene, &torques(&names[..2], &tau[..2])).is_none());
 
     let j = jacobian_by_rotation(&joints, points[3]);
     assert!(
