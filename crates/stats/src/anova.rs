@@ -259,7 +259,7 @@ pub fn two_way_anova(
 }
 
 /// P(X > f) for X ~ F(d1, d2), by the survival function (accurate where `1 - cdf` is 0).
-fn f_survival(f: f64, d1: f64, d2: f64) -> Result<f64, StatsError> {
+pub(crate) fn f_survival(f: f64, d1: f64, d2: f64) -> Result<f64, StatsError> {
     let dist = FisherSnedecor::new(d1, d2).map_err(|e| StatsError::FDistribution {
         d1,
         d2,

@@ -152,4 +152,75 @@ pub enum StatsError {
         /// Which argument, `u` or `v`.
         which: &'static str,
     },
+    /// A repeated-measures design was given no within-subject factor, or more than two.
+    #[error(
+        "a repeated-measures ANOVA here takes one or two within-subject factors, not {factors}"
+    )]
+    WithinFactorCount {
+        /// How many factors were given.
+        factors: usize,
+    },
+
+    /// Every observation belongs to one subject, so nothing varies between subjects and no
+    /// within-subject error term exists.
+    #[error(
+        "every observation belongs to subject {subject}: a repeated-measures ANOVA needs at \
+         least 2 subjects"
+    )]
+    SingleSubject {
+        /// The one subject.
+        subject: String,
+    },
+
+    /// A subject has no observation in some cell of the within-subject design.
+    #[error(
+        "subject {subject} has no observation in cell{} {}{}; a repeated-measures ANOVA needs \
+         every subject observed once in every cell",
+        if .cells.len() == 1 { "" } else { "s" },
+        .cells.join(", "),
+        if *.others == 0 { String::new() } else { format!(" (and {} other subject(s) lack cells too)", .others) }
+    )]
+    MissingCell {
+        /// The first subject (in order of appearance) that lacks a cell.
+        subject: String,
+        /// Its missing cells, each as `(A = level, B = level)`.
+        cells: Vec<String>,
+        /// How many other subjects lack some cell.
+        others: usize,
+    },
+
+    /// A subject is observed more than once in one cell of the within-subject design.
+    #[error(
+        "subject {subject} is observed {count} times in cell ({cell}); a repeated-measures \
+         ANOVA needs every subject observed once in every cell (average the replicates first)"
+    )]
+    DuplicateCell {
+        /// The subject.
+        subject: String,
+        /// The cell, as `A = level, B = level`.
+        cell: String,
+        /// How many times it is observed there.
+        count: usize,
+    },
+
+    /// A within-subject term's error (term x subject) sum of squares is 0: its F is undefined.
+    #[error(
+        "the error term of `{term}` (its interaction with the subjects) has sum of squares 0: \
+         every subject shows the same {term} effect, so its F statistic is undefined"
+    )]
+    ZeroErrorVariance {
+        /// The term.
+        term: String,
+    },
+
+    /// An argument of a distribution or power computation is out of its domain.
+    #[error("{what} = {value}: {expected}")]
+    OutOfDomain {
+        /// Which argument (e.g. "the noncentrality").
+        what: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
 }

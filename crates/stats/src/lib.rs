@@ -2,8 +2,10 @@
 //!
 //! Pure functions on slices: a two-way ANOVA with interaction for balanced designs (and its
 //! table as R prints it), the complete cases that make a design with missing observations
-//! balanced again, type-7 percentiles, and the convex hulls, areas and angles of
-//! feasible force sets. Nothing here reads files or prints, and nothing panics: bad input is a
+//! balanced again, a repeated-measures ANOVA with one or two within-subject factors
+//! (sphericity tests and corrections, partial and generalised η²), paired contrasts with
+//! Holm's correction, the noncentral F distribution and the power and sample size of F
+//! tests, type-7 percentiles, and the convex hulls, areas and angles of feasible force sets. Nothing here reads files or prints, and nothing panics: bad input is a
 //! [`StatsError`] (the geometry functions that return plain values document what they do
 //! with degenerate or non-finite input).
 //!
@@ -30,11 +32,18 @@
 
 pub mod anova;
 pub mod complete;
+pub mod contrasts;
+pub mod effect_size;
 mod error;
 mod hull;
+pub mod noncentral_f;
 mod percentile;
+pub mod power;
 mod r_format;
+pub mod rm_anova;
+mod rm_table;
 mod table;
+pub mod within;
 
 pub use anova::{AnovaRow, RESIDUAL_TERM, TwoWayAnova, two_way_anova};
 pub use complete::{CompleteCases, complete_cases};
@@ -44,3 +53,13 @@ pub use hull::{
 };
 pub use percentile::{percentile, percentiles};
 pub use table::format_anova_table;
+
+pub use contrasts::{PairedContrast, holm, paired_contrasts};
+pub use effect_size::{EffectSize, between_effect_sizes};
+pub use noncentral_f::{noncentral_f_cdf, noncentral_f_sf};
+pub use power::{SetsNeeded, TermSizing, f_test_power, noncentrality_per_subject, sets_needed};
+pub use rm_anova::{
+    Mauchly, RepeatedMeasuresAnova, Sphericity, WithinTerm, anova_of_table, repeated_measures_anova,
+};
+pub use rm_table::{format_rm_anova, format_rm_strata};
+pub use within::WithinTable;

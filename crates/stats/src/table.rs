@@ -18,17 +18,45 @@ const LEGEND: &str = "Signif. codes:  0 ‘***’ 0.001 ‘**’ 0.01 ‘*’ 0.
 /// the residual row is labelled `Residuals`, as R labels it. Every line ends with `\n`.
 /// Unlike R, lines are never wrapped at 80 columns.
 pub fn format_anova_table(anova: &TwoWayAnova) -> String {
-    let rows = &anova.rows;
-    let names: Vec<&str> = rows
+    let rows: Vec<RowView> = anova
+        .rows
         .iter()
-        .map(|r| {
-            if r.term == RESIDUAL_TERM && r.f.is_none() {
+        .map(|r| RowView {
+            name: if r.term == RESIDUAL_TERM && r.f.is_none() {
                 "Residuals"
             } else {
                 r.term.as_str()
-            }
+            },
+            df: r.df,
+            sum_sq: r.sum_sq,
+            mean_sq: r.mean_sq,
+            f: r.f,
+            p: r.p,
         })
         .collect();
+    format_rows(&rows)
+}
+
+/// One row of a table laid out by [`format_rows`].
+pub(crate) struct RowView<'a> {
+    /// The row's label.
+    pub name: &'a str,
+    /// Degrees of freedom.
+    pub df: f64,
+    /// Sum of squares.
+    pub sum_sq: f64,
+    /// Mean square.
+    pub mean_sq: f64,
+    /// F, if the row is tested.
+    pub f: Option<f64>,
+    /// p, if the row is tested.
+    pub p: Option<f64>,
+}
+
+/// The rows laid out as R's `print.summary.aov` lays out one table (see
+/// [`format_anova_table`]), with the legend when a star is shown.
+pub(crate) fn format_rows(rows: &[RowView]) -> String {
+    let names: Vec<&str> = rows.iter().map(|r| r.name).collect();
 
     let column = |values: Vec<f64>, zap: bool| {
         let values = if zap { zapsmall(&values, 4) } else { values };
@@ -63,7 +91,19 @@ pub fn format_anova_table(anova: &TwoWayAnova) -> String {
         let width = signif.iter().map(|s| s.len()).max().unwrap_or(0);
         columns.push(("", signif.iter().map(|s| format!("{s:<width$}")).collect()));
     }
+    let mut out = layout(&names, &columns);
+    if show_stars {
+        out.push_str("---\n");
+        out.push_str(LEGEND);
+        out.push('\n');
+    }
+    out
+}
 
+/// Row labels left-aligned and padded to the longest, then each column right-aligned to
+/// its widest cell or header, one space apart; a header line first; every line ends with
+/// `\n`.
+pub(crate) fn layout(names: &[&str], columns: &[(&str, Vec<String>)]) -> String {
     let name_width = names.iter().map(|s| s.chars().count()).max().unwrap_or(0);
     let widths: Vec<usize> = columns
         .iter()
@@ -71,7 +111,7 @@ pub fn format_anova_table(anova: &TwoWayAnova) -> String {
             cells
                 .iter()
                 .map(|s| s.chars().count())
-                .chain([header.len()])
+                .chain([header.chars().count()])
                 .max()
                 .unwrap_or(0)
         })
@@ -86,11 +126,6 @@ pub fn format_anova_table(anova: &TwoWayAnova) -> String {
         for ((_, cells), width) in columns.iter().zip(&widths) {
             out.push_str(&format!(" {:>width$}", cells[i]));
         }
-        out.push('\n');
-    }
-    if show_stars {
-        out.push_str("---\n");
-        out.push_str(LEGEND);
         out.push('\n');
     }
     out
