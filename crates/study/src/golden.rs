@@ -1,5 +1,6 @@
 //! The numbers CI regresses on (`results/golden/*.json`, `extensor-golden/1`): the
-//! identified parameters, the ANOVA F values and the feasible-set hull areas, with the
+//! identified parameters, the ANOVA F values (the study's, and the repeated-measures ones
+//! with the sets as subjects) and the feasible-set hull areas, with the
 //! tolerances within which a rerun must reproduce them, and the comparison of a rerun with
 //! the committed file.
 //!
@@ -26,7 +27,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::files::ResultFile;
-use crate::stats::{Term, TermRow};
+use crate::stats::{RmTermRow, Term, TermRow};
 
 /// How many of its standard errors (at the fit, as the golden file records them) an
 /// identified parameter may move before the golden check fails, when that is more than its
@@ -67,6 +68,11 @@ pub struct Golden {
     pub how_made: Option<String>,
     /// The identified parameters.
     pub parameters: Vec<GoldenParameter>,
+    /// The F values of the repeated-measures ANOVA with the sets as subjects (each term
+    /// against its interaction with the sets; uncorrected F, which the epsilons do not
+    /// change). Absent in files from before it was computed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub repeated_measures: Vec<GoldenF>,
     /// RMSE of the identification's strains (dimensionless strain).
     pub rmse: f64,
     /// `extensor-golden/1`.
@@ -173,6 +179,19 @@ pub struct GoldenArea {
     pub tendon_change_per_standard_error: Option<f64>,
 }
 
+/// The repeated-measures ANOVA's terms, as the golden file records them (df is the term's).
+pub fn rm_f_rows(rows: &[RmTermRow]) -> Vec<GoldenF> {
+    rows.iter()
+        .map(|r| GoldenF {
+            change_per_standard_error: None,
+            df: r.df,
+            f: r.f,
+            load_n: r.load_n,
+            term: r.term,
+        })
+        .collect()
+}
+
 /// The ANOVA rows that have an F value, as the golden file records them.
 pub fn f_rows(rows: &[TermRow]) -> Vec<GoldenF> {
     rows.iter()
@@ -203,20 +222,30 @@ impl Golden {
             experiment: experiment.into(),
             how_made: None,
             parameters,
+            repeated_measures: Vec::new(),
             rmse,
             schema: Golden::SCHEMA.into(),
             tolerances: Tolerances::default(),
         }
     }
 
-    /// The numbers the identified parameters move, in order: every F value, then each hull
-    /// record's tendon and fingertip areas.
+    /// The record with the repeated-measures F values `rows` (see [`rm_f_rows`]).
+    pub fn with_repeated_measures(mut self, rows: Vec<GoldenF>) -> Golden {
+        self.repeated_measures = rows;
+        self
+    }
+
+    /// The numbers the identified parameters move, in order: every F value of the study's
+    /// ANOVA, then each hull record's tendon and fingertip areas, then the
+    /// repeated-measures F values (last, so that the order of a file without them is
+    /// unchanged).
     pub fn parameter_dependent(&self) -> Vec<f64> {
         let mut out: Vec<f64> = self.anova.iter().map(|r| r.f).collect();
         for r in &self.areas {
             out.push(r.tendon_area_n2);
             out.push(r.fingertip_area_n2);
         }
+        out.extend(self.repeated_measures.iter().map(|r| r.f));
         out
     }
 
@@ -230,6 +259,9 @@ impl Golden {
         for row in &mut self.areas {
             row.tendon_change_per_standard_error = changes.next();
             row.fingertip_change_per_standard_error = changes.next();
+        }
+        for row in &mut self.repeated_measures {
+            row.change_per_standard_error = changes.next();
         }
     }
 
@@ -327,6 +359,33 @@ pub fn compare(committed: &Golden, now: &Golden) -> Vec<String> {
         cmp(
             &mut out,
             format!("F of {:?} at {} N", g.term.name(), js(g.load_n)),
+            g.f,
+            n.f,
+            allowed(
+                tol.f_relative,
+                tol.f_parameter_standard_errors,
+                g.f,
+                g.change_per_standard_error,
+            ),
+        );
+    }
+    out.extend(count(
+        "repeated-measures F values",
+        committed.repeated_measures.len(),
+        now.repeated_measures.len(),
+    ));
+    for (g, n) in committed
+        .repeated_measures
+        .iter()
+        .zip(&now.repeated_measures)
+    {
+        cmp(
+            &mut out,
+            format!(
+                "repeated-measures F of {:?} at {} N",
+                g.term.name(),
+                js(g.load_n)
+            ),
             g.f,
             n.f,
             allowed(

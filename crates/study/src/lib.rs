@@ -20,7 +20,9 @@
 //! - [`montecarlo`]: the Monte Carlo study set up (the geometry rule chosen) and its sets
 //!   solved, progress through a callback;
 //! - [`stats`]: per load, the two-way ANOVA of a Monte Carlo run's bundle means (bundle x
-//!   posture) and every fibre's and bundle's force percentiles over the sets.
+//!   posture), the repeated-measures ANOVA of the same means with the sets as subjects
+//!   (sphericity corrections, effect sizes, Holm-corrected contrasts, the sets each
+//!   conclusion needs), and every fibre's and bundle's force percentiles over the sets.
 //!
 //! Units are the model crate's: mm, N, MPa, N·mm, degrees in files; flexion and flexing
 //! torques positive (see `extensor_model`'s crate docs for the frames).

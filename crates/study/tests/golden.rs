@@ -168,3 +168,41 @@ fn an_unknown_key_or_term_in_a_golden_file_is_named() {
     assert!(e.contains("f_absolute"), "{e}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// The repeated-measures F values: a drift is named as such, a file without them (from
+/// before they were computed) differs from a rerun by their count, and their changes per
+/// standard error come last in the order of `parameter_dependent`.
+#[test]
+fn repeated_measures_f_values_are_checked_and_ordered_last() {
+    let rm = GoldenF {
+        change_per_standard_error: None,
+        df: 3.0,
+        f: 42.0,
+        load_n: 2.9,
+        term: Term::Bundle,
+    };
+    let g = golden().with_repeated_measures(vec![rm]);
+    assert!(compare(&g, &g).is_empty());
+    let mut n = g.clone();
+    n.repeated_measures[0].f = 42.0 * 1.01;
+    let d = compare(&g, &n);
+    assert_eq!(d.len(), 1, "{d:?}");
+    assert!(
+        d[0].contains("repeated-measures F of \"bundle\" at 2.9 N"),
+        "{d:?}"
+    );
+    let d = compare(&golden(), &g);
+    assert!(
+        d.iter()
+            .any(|l| l.contains("number of repeated-measures F values: golden 0, now 1")),
+        "{d:?}"
+    );
+    let mut r = g.clone();
+    r.set_changes(Some(vec![1.0, 2.0, 3.0, 4.0]));
+    assert_eq!(r.repeated_measures[0].change_per_standard_error, Some(4.0));
+    assert_eq!(r.parameter_dependent(), [185.0, 19.1, 0.9, 42.0]);
+    // A file without them reads, and writes without the key.
+    let text = serde_json::to_string(&golden()).unwrap();
+    assert!(!text.contains("repeated_measures"));
+    assert_eq!(serde_json::from_str::<Golden>(&text).unwrap(), golden());
+}

@@ -1,5 +1,7 @@
 //! The statistics stage on small tables: the ANOVA per load, the sets a failed solve leaves
-//! out, the percentiles, the terms' names, and errors that name the table and the group.
+//! out, the percentiles, the terms' names, and errors that name the table and the group;
+//! the repeated-measures ANOVA with the sets as subjects beside it (the stats crate's on
+//! the same rows, its contrasts and its sizing).
 
 use extensor_montecarlo::{BundleMean, FiberForce};
 use extensor_study::stats::{self, Source, StatsStageError, Term};
@@ -9,14 +11,20 @@ fn bundle_means(sets: usize, loads: &[f64]) -> Vec<BundleMean> {
     let mut rows = Vec::new();
     for &load_n in loads {
         for set_id in 0..sets {
-            for (bundle, base) in [("lateral", 1.0), ("medial", 2.0)] {
-                for (posture, shift) in [("extension", 0.0), ("flexion", 0.1)] {
+            for (i, (bundle, base)) in [("lateral", 1.0), ("medial", 2.0)].into_iter().enumerate() {
+                for (j, (posture, shift)) in [("extension", 0.0), ("flexion", 0.1)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    // A set's own level, and a little of its own in each cell (so that each
+                    // term's interaction with the sets, its error term, is not 0).
+                    let own = 0.003 * (set_id as f64 * 3.0 + i as f64 * 1.7 + j as f64 * 0.9).cos();
                     rows.push(BundleMean {
                         set_id,
                         posture: posture.into(),
                         load_n,
                         bundle: bundle.into(),
-                        mean_force_n: load_n * (base + shift) + 0.01 * (set_id as f64).sin(),
+                        mean_force_n: load_n * (base + shift) + 0.01 * (set_id as f64).sin() + own,
                     });
                 }
             }
@@ -113,4 +121,80 @@ fn rows_round_trip_through_json() {
     let back: Vec<stats::BundlePercentiles> =
         serde_json::from_str(&serde_json::to_string(p).unwrap()).unwrap();
     assert_eq!(&back, p);
+}
+
+/// The stage's repeated-measures ANOVA is the stats crate's on the same rows with the sets
+/// as subjects; its rows, contrasts and sizing are there for every term and load.
+#[test]
+fn the_sets_as_subjects_beside_the_study_anova() {
+    use extensor_stats::repeated_measures_anova;
+    use extensor_study::stats::Design;
+    let rows = bundle_means(5, &[2.9, 5.9]);
+    let s = stats::run(&rows, &[]).unwrap();
+    assert_eq!(s.repeated.len(), 2);
+    let at: Vec<&BundleMean> = rows.iter().filter(|r| r.load_n == 2.9).collect();
+    let y: Vec<f64> = at.iter().map(|r| r.mean_force_n).collect();
+    let sets: Vec<String> = at.iter().map(|r| r.set_id.to_string()).collect();
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let b: Vec<&str> = at.iter().map(|r| r.bundle.as_str()).collect();
+    let p: Vec<&str> = at.iter().map(|r| r.posture.as_str()).collect();
+    let direct = repeated_measures_anova(&y, &sets, &[("bundle", &b), ("posture", &p)]).unwrap();
+    assert_eq!(s.repeated[0].anova, direct);
+    let rm = s.repeated_rows();
+    assert_eq!(rm.len(), 6);
+    assert_eq!(rm[0].term, Term::Bundle);
+    assert_eq!((rm[0].df, rm[0].error_df), (1.0, 4.0));
+    // Two levels each: every term is spherical by construction.
+    assert!(
+        rm.iter()
+            .all(|r| r.gg_epsilon == 1.0 && r.mauchly_w.is_none())
+    );
+    assert_eq!(s.subject_rows()[0].sets, 5);
+    // 2 bundles x 2 postures: one pair within each level of the other factor, 4 a load.
+    assert_eq!(s.contrast_rows().len(), 8);
+    // Two designs x three terms a load.
+    let z = s.sizing_rows();
+    assert_eq!(z.len(), 12);
+    assert_eq!(z[0].design, Design::Between);
+    assert_eq!(z[3].design, Design::RepeatedMeasures);
+    // The bundles differ by ~1 N against mN of noise: significant, and a handful of sets
+    // find it with power 0.9 (2 do not: F(1, 1) has a critical value of 4e5 at 0.001 and
+    // a denominator that is often small). The number is the first at which the power of
+    // the test it sizes reaches 0.9.
+    assert!(z[3].significant, "{:?}", z[3]);
+    let n = z[3].sets.unwrap();
+    let sizing = extensor_stats::TermSizing {
+        df: 1.0,
+        error_df_per_subject: 1.0,
+        ncp_per_subject: z[3].ncp_per_set,
+        epsilon: 1.0,
+    };
+    assert!((2..=5).contains(&n), "{n}");
+    assert!(sizing.power(n, stats::SIZING_ALPHA).unwrap() >= stats::SIZING_POWER);
+    if n > 2 {
+        assert!(sizing.power(n - 1, stats::SIZING_ALPHA).unwrap() < stats::SIZING_POWER);
+    }
+    assert!(s.repeated_text().contains("Error: set:bundle:posture"));
+    assert!(s.repeated_f_summary().starts_with("2.9 N: F(bundle) "));
+    let e = s.effect_rows();
+    assert!(e.iter().all(|e| (0.0..=1.0).contains(&e.partial_eta_sq)));
+}
+
+/// Every set with the same bundle effect: the bundle's error term (bundle x set) is 0 and
+/// the repeated-measures ANOVA is refused, naming the load.
+#[test]
+fn a_table_without_set_by_bundle_variation_is_refused_by_name() {
+    let mut rows = bundle_means(4, &[2.9]);
+    for r in &mut rows {
+        let b = if r.bundle == "medial" { 1.0 } else { 0.0 };
+        let p = if r.posture == "flexion" { 0.3 } else { 0.0 };
+        r.mean_force_n = b + p + 0.1 * (r.set_id as f64);
+    }
+    let e = stats::run(&rows, &[]).unwrap_err();
+    assert!(matches!(e, StatsStageError::RepeatedMeasures { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("load 2.9 N, the sets as subjects: the error term of `bundle`"),
+        "{e}"
+    );
 }
