@@ -38,9 +38,11 @@ enum Command {
     Identify(commands::identify::IdentifyArgs),
     /// Solve perturbed parameter sets in the study's postures and loads (fibre forces).
     Montecarlo(commands::montecarlo::MonteCarloArgs),
-    /// Two-way ANOVA and percentiles of a Monte Carlo run (DIR/montecarlo -> DIR/stats).
+    /// Two-way ANOVA, the sets as subjects, and percentiles of a Monte Carlo run
+    /// (DIR/montecarlo -> DIR/stats).
     Stats(commands::stats::StatsArgs),
-    /// Two-way ANOVA with interaction on any CSV or Parquet file.
+    /// Two-way ANOVA (--factors) or repeated-measures ANOVA (--within, --subject) on any CSV
+    /// or Parquet file.
     Anova(commands::stats::AnovaArgs),
     /// Feasible tendon and fingertip force sets of the full and trivial models.
     Feasible(commands::feasible::FeasibleArgs),

@@ -1,5 +1,6 @@
 //! One module per `cargo xtask` command.
 
+pub mod anova;
 pub mod check_models;
 pub mod draw;
 pub mod export;

@@ -34,7 +34,7 @@ use extensor_study::stats::Term;
 use extensor_study::validation::experiment::Spread;
 use extensor_study::validation::{Outcome, Tests, ValidationSummary};
 
-use super::stats::AnovaFile;
+use super::stats::{AnovaFile, RepeatedMeasuresFile};
 use crate::paths;
 use crate::provenance;
 use crate::provenance::{InputFile, revision, sha256_hex, write_summary};
@@ -395,12 +395,19 @@ impl Paper {
         runner.stage(
             Stage::Stats,
             &stats_hash,
-            &[out.join("stats/anova.json")],
+            &[
+                out.join("stats/anova.json"),
+                out.join("stats/repeated_measures.json"),
+            ],
             || {
                 let o = super::stats::execute(out)?;
                 Ok((
                     0,
-                    format!("two-way ANOVA per load; {}", o.stats.f_summary()),
+                    format!(
+                        "two-way ANOVA per load; {}; the sets as subjects: {}",
+                        o.stats.f_summary(),
+                        o.stats.repeated_f_summary()
+                    ),
                 ))
             },
         )
@@ -724,6 +731,13 @@ fn anova_file(dir: &Path) -> Res<AnovaFile> {
     Ok(files::read_result(&dir.join("stats/anova.json"))?)
 }
 
+/// The stats stage's repeated-measures file of `dir` (DIR/stats/repeated_measures.json).
+fn rm_file(dir: &Path) -> Res<RepeatedMeasuresFile> {
+    Ok(files::read_result(
+        &dir.join("stats/repeated_measures.json"),
+    )?)
+}
+
 /// The numbers CI regresses on, with their tolerances.
 fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Golden> {
     let id: IdentificationFile = read_result(&out.join("identification.json"))?;
@@ -743,7 +757,8 @@ fn golden_numbers(out: &Path, exp: &PaperExperiment) -> Res<Golden> {
         golden::f_rows(&anova_file(out)?.rows),
         hull_rows(&areas),
         id.rmse,
-    ))
+    )
+    .with_repeated_measures(golden::rm_f_rows(&rm_file(out)?.terms)))
 }
 
 /// The hull records of `areas` (feasible/areas.json), as the golden file records them.
@@ -856,6 +871,7 @@ fn changes_per_standard_error(
                 hull_rows(&read_result(&dir.join("feasible/areas.json"))?),
                 f64::NAN,
             )
+            .with_repeated_measures(golden::rm_f_rows(&rm_file(&dir)?.terms))
             .parameter_dependent();
             if moved.len() != base_f.len() {
                 return Err(
@@ -1184,9 +1200,15 @@ fn identification_section(id: &IdentificationFile) -> String {
     r
 }
 
-/// The report's section "Monte Carlo and the two-way ANOVA", from the Monte Carlo's summary
-/// and the stats stage's anova.txt.
-fn montecarlo_section(mc: &super::montecarlo::Summary, anova_txt: &str) -> String {
+/// The report's section "Monte Carlo and the two-way ANOVA", from the Monte Carlo's summary,
+/// the stats stage's anova.txt and its repeated-measures file: the study's table as R
+/// prints it, then both designs side by side with what changes when the sets are subjects.
+fn montecarlo_section(
+    mc: &super::montecarlo::Summary,
+    anova_txt: &str,
+    anova: &AnovaFile,
+    rm: &RepeatedMeasuresFile,
+) -> String {
     let mut r = String::new();
     let _ = writeln!(r, "## Monte Carlo and the two-way ANOVA\n");
     let g = &mc.geometry;
@@ -1208,7 +1230,135 @@ fn montecarlo_section(mc: &super::montecarlo::Summary, anova_txt: &str) -> Strin
         mc.solver.failures
     );
     let _ = writeln!(r, "```text\n{}```\n", anova_txt);
+    r.push_str(&sets_as_subjects_section(anova, rm));
     let _ = writeln!(r, "![fibre forces](figures/fiber_forces.png)\n");
+    r
+}
+
+/// The two ANOVAs side by side, per load and term, and a sentence on what treating the
+/// sets as subjects changes, from the numbers themselves.
+fn sets_as_subjects_section(anova: &AnovaFile, rm: &RepeatedMeasuresFile) -> String {
+    let mut r = String::new();
+    let _ = writeln!(r, "### The sets as subjects\n");
+    let sets = rm.subjects.first().map_or(0, |s| s.sets);
+    let _ = writeln!(
+        r,
+        "The study's ANOVA counts each of the {} observations of a load as independent, but every parameter set is measured in every bundle and posture: the sets are subjects, and bundle and posture within-subject factors. Beside it, the repeated-measures ANOVA tests each term against its own interaction with the sets (`Error(set / (bundle * posture))`), with the Greenhouse-Geisser correction of its degrees of freedom (Mauchly's test, both epsilons and the Huynh-Feldt p: stats/repeated_measures.txt and .json), partial and generalised η², and the number of sets at which each conclusion (significant at {} or not) holds with power {}.\n",
+        sets * 12,
+        rm.sizing_alpha,
+        rm.sizing_power
+    );
+    let _ = writeln!(
+        r,
+        "| load (N) | term | study: df | F | p | partial η² | sets as subjects: df | F | GG ε | p (GG) | partial η² | generalised η² | sets for its conclusion |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    let num = |x: f64| extensor_figures::figures::style::short_number(x);
+    let mut changed = Vec::new();
+    let mut f_ratios = Vec::new();
+    for t in &rm.terms {
+        let Some(b) = anova
+            .rows
+            .iter()
+            .find(|b| b.load_n == t.load_n && b.term == t.term)
+        else {
+            continue;
+        };
+        let residual = anova
+            .rows
+            .iter()
+            .find(|x| x.load_n == t.load_n && x.term == Term::Residual)
+            .map_or(f64::NAN, |x| x.df);
+        let eta_b = rm
+            .between_effects
+            .iter()
+            .find(|e| e.load_n == t.load_n && e.term == t.term)
+            .map_or(f64::NAN, |e| e.partial_eta_sq);
+        let sizing = rm.sizing.iter().find(|z| {
+            z.load_n == t.load_n
+                && z.term == t.term
+                && z.design == extensor_study::stats::Design::RepeatedMeasures
+        });
+        let (bf, bp) = (b.f.unwrap_or(f64::NAN), b.p.unwrap_or(f64::NAN));
+        let _ = writeln!(
+            r,
+            "| {} | {} | {}, {} | {} | {} | {:.3} | {}, {} | {} | {:.3} | {} | {:.3} | {:.3} | {} |",
+            json!(t.load_n),
+            t.term,
+            b.df,
+            residual,
+            num(bf),
+            num(bp),
+            eta_b,
+            t.df,
+            t.error_df,
+            num(t.f),
+            t.gg_epsilon,
+            num(t.gg_p),
+            t.partial_eta_sq,
+            t.generalized_eta_sq,
+            sizing.map_or("-".into(), extensor_study::stats::sets_sentence)
+        );
+        let sig_b = bp <= rm.sizing_alpha;
+        let sig_r = t.gg_p <= rm.sizing_alpha;
+        if sig_b != sig_r {
+            changed.push(format!(
+                "{} at {} N ({} in the study's design, {} with the sets as subjects)",
+                t.term,
+                json!(t.load_n),
+                if sig_b {
+                    "significant"
+                } else {
+                    "not significant"
+                },
+                if sig_r {
+                    "significant"
+                } else {
+                    "not significant"
+                }
+            ));
+        }
+        f_ratios.push(t.f / bf);
+    }
+    let (lo, hi) = f_ratios
+        .iter()
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let between_share: Vec<String> = rm
+        .subjects
+        .iter()
+        .map(|s| {
+            let total: f64 = s.sum_sq
+                + rm.terms
+                    .iter()
+                    .filter(|t| t.load_n == s.load_n)
+                    .map(|t| t.sum_sq + t.error_sum_sq)
+                    .sum::<f64>();
+            format!("{:.0} % at {} N", 100.0 * s.sum_sq / total, json!(s.load_n))
+        })
+        .collect();
+    let _ = writeln!(
+        r,
+        "\nTreated as subjects, the sets take out their own level of force (the between-set sum of squares, {} of the total), and each term is judged against how much its effect varies from set to set, on {} sets instead of {} observations: the F values become {:.2}-{:.2} times the study's, the effect sizes say how much of the variation each term explains whatever the number of sets, and {}.\n",
+        between_share.join(", "),
+        sets,
+        sets * 12,
+        lo,
+        hi,
+        if changed.is_empty() {
+            format!(
+                "no term's conclusion at {} changes (p-values with {} sets say little about the size of an effect: the last column says how few sets would have sufficed)",
+                rm.sizing_alpha, sets
+            )
+        } else {
+            format!(
+                "the conclusion at {} changes for {}",
+                rm.sizing_alpha,
+                changed.join("; ")
+            )
+        }
+    );
     r
 }
 
@@ -1224,6 +1374,8 @@ fn report(
     let id: IdentificationFile = read_result(&out.join("identification.json"))?;
     let mc: super::montecarlo::Summary = files::read_result(&out.join("montecarlo/summary.json"))?;
     let anova_txt = paths::read_text(&out.join("stats/anova.txt"))?;
+    let anova = anova_file(out)?;
+    let rm = rm_file(out)?;
     let areas: FeasibleSummary = read_result(&out.join("feasible/areas.json"))?;
     let synthetic = id.data.synthetic;
     let mut r = String::new();
@@ -1255,7 +1407,7 @@ fn report(
         "- The networks are this project's models (data/models/README.md), built from the study's description and the authors' 2017 simulator, not the study's own files; the solver is a Newton method to a residual of 1e-6 N (the swarm ranks its particles by equilibria solved to 1e-3 N, ~1e-6 in strain), not the study's L-BFGS.\n- The models were revised against published cadaver experiments (section \"Validation against cadaver experiments\" below; data/models/README.md, \"Revised against cadaver experiments\"), and depart from the study's description there: each intercrossing fibre has 0.08 mm² (extensor lateral) or 0.15 mm² (interosseous medial), not the study's 0.01 mm², so that a bundle's stiffness relative to the lateral band is the cadavers' (Garcia-Elias et al. 1991b); the central slip is 2.3 mm slacker than the other strings, the one number calibrated to a force measurement (Lee et al. 2008's terminal share 0.60 with every joint extended, EDC 11.8 N alone), so that the EDC's force reaches the distal phalanx as in cadaver fingers; the transverse retinacular ligaments are ligaments from the lateral bands to the flexor sheath. The study's model sent almost all of the EDC's force to the middle phalanx, and its extensor lateral fibres carried nothing. Sagittal bands, midline restraints and the flexor sheath remain modelling devices (elements to far anchors that hold a band on its line and let it glide; data/models/README.md, \"Restraints\").\n- The Monte Carlo rebuilds each parameter set's model on its perturbed bones (nodes and the rest lengths set by pre-strains follow the bones), where the study perturbed the bones under a fixed network.\n- The swarm is followed by a Levenberg-Marquardt refinement with the exact Jacobian (the study's swarm alone: `cargo xtask identify --no-refine`).\n"
     );
     r.push_str(&identification_section(&id));
-    r.push_str(&montecarlo_section(&mc, &anova_txt));
+    r.push_str(&montecarlo_section(&mc, &anova_txt, &anova, &rm));
     let _ = writeln!(r, "## Feasible force sets\n");
     let sets = areas.sets;
     let _ = writeln!(

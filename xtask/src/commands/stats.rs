@@ -7,28 +7,33 @@
 //! every posture of that load, `dropped_sets` naming the others), anova.txt (the same laid
 //! out like R's `summary(aov(...))`), fiber_percentiles.parquet (5th, 50th and 95th
 //! percentile of every fibre's force over the sets, per posture and load, type 7 as numpy's
-//! and R's defaults) and bundle_percentiles.parquet (the same for the bundles' means); and
-//! the figure DIR/figures/fiber_forces.
+//! and R's defaults) and bundle_percentiles.parquet (the same for the bundles' means);
+//! repeated_measures.json and .txt (the same bundle means with the sets as subjects: per
+//! load and term the repeated-measures F, its sphericity tests and corrections, effect sizes
+//! of both designs, the Holm-corrected paired contrasts and the sets each conclusion needs);
+//! and the figure DIR/figures/fiber_forces. The `anova` command is in [`super::anova`].
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
 use extensor_montecarlo::BundleMean;
-use extensor_stats::{format_anova_table, two_way_anova};
+use extensor_stats::format_anova_table;
 use extensor_study::files::{self, ResultFile};
 use extensor_study::stats::{
-    DroppedSets, PERCENTILE_DEFINITION, RESPONSE, Source, Statistics, Term, TermRow,
+    CONTRAST_LEVEL, ContrastRow, DroppedSets, EffectRow, PERCENTILE_DEFINITION, RESPONSE,
+    RmTermRow, SIZING_ALPHA, SIZING_POWER, SUBJECT, Source, Statistics, SubjectRow, Term, TermRow,
+    TermSets,
 };
 use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
+pub use super::anova::{AnovaArgs, run_anova};
 use crate::provenance;
 use crate::provenance::Provenance;
 use crate::stage::StageDir;
 use crate::tables::{
-    ReadTable, read_bundle_means, read_fiber_forces, write_bundle_percentiles,
-    write_fiber_percentiles,
+    read_bundle_means, read_fiber_forces, write_bundle_percentiles, write_fiber_percentiles,
 };
 use extensor_figures::figures;
 
@@ -38,24 +43,6 @@ pub struct StatsArgs {
     /// The results folder: reads DIR/montecarlo, writes DIR/stats.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
-}
-
-/// Arguments of `cargo xtask anova`.
-#[derive(Args)]
-pub struct AnovaArgs {
-    /// A CSV or Parquet file, one row per observation.
-    #[arg(long)]
-    pub input: PathBuf,
-    /// The response column (numeric).
-    #[arg(long)]
-    pub response: String,
-    /// The two factor columns, A,B (numbers or text).
-    #[arg(long)]
-    pub factors: String,
-    /// Also write the table as JSON (`extensor-anova-table/1`: the input, response, factors
-    /// and rows {term, df, sum_sq, mean_sq, f, p}).
-    #[arg(long)]
-    pub json: Option<PathBuf>,
 }
 
 /// DIR/stats/anova.json: every load's ANOVA rows and the sets each left out.
@@ -87,42 +74,46 @@ impl ResultFile for AnovaFile {
     }
 }
 
-/// `cargo xtask anova --json FILE`: one table, on a user's columns.
+/// DIR/stats/repeated_measures.json: the bundle means with the sets as subjects, per load.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AnovaTableFile {
-    /// `extensor-anova-table/1`.
+pub struct RepeatedMeasuresFile {
+    /// `extensor-rm-anova/1`.
     pub schema: String,
-    /// The table it ran on.
-    pub input: String,
-    /// The response column.
+    /// The response column (`mean_force_n`, N).
     pub response: String,
-    /// The two factor columns, A and B.
+    /// The subject column (`set`).
+    pub subject: String,
+    /// The within-subject factors (`bundle`, `posture`).
     pub factors: Vec<String>,
-    /// The rows: A, B, A:B, residual.
-    pub rows: Vec<AnovaTableRow>,
+    /// How the epsilons, Mauchly's p, the effect sizes and the contrasts are defined.
+    pub definitions: String,
+    /// The significance level the sizing uses.
+    pub sizing_alpha: f64,
+    /// The power the sizing asks for.
+    pub sizing_power: f64,
+    /// The confidence level of the contrasts' intervals.
+    pub contrast_level: f64,
+    /// Every load's within-subject terms.
+    pub terms: Vec<RmTermRow>,
+    /// Every load's subject stratum.
+    pub subjects: Vec<SubjectRow>,
+    /// The study's (between-subjects) ANOVA's effect sizes.
+    pub between_effects: Vec<EffectRow>,
+    /// Every load's paired contrasts.
+    pub contrasts: Vec<ContrastRow>,
+    /// The sets each term's conclusion needs, both designs.
+    pub sizing: Vec<TermSets>,
+    /// The loads whose sets were left out (each missing a posture).
+    pub dropped_sets: Vec<DroppedSets>,
+    /// The bundle-means table it ran on.
+    pub source: String,
+    /// How it was made.
+    pub provenance: Provenance,
 }
 
-/// A row of an [`AnovaTableFile`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AnovaTableRow {
-    /// The term: a factor's name, `A:B`, or `residual`.
-    pub term: String,
-    /// Degrees of freedom.
-    pub df: f64,
-    /// Sum of squares (the response's units squared).
-    pub sum_sq: f64,
-    /// Mean square (the response's units squared).
-    pub mean_sq: f64,
-    /// F ratio; `null` for the residual.
-    pub f: Option<f64>,
-    /// p-value; `null` for the residual.
-    pub p: Option<f64>,
-}
-
-impl ResultFile for AnovaTableFile {
-    const SCHEMA: &'static str = "extensor-anova-table/1";
+impl ResultFile for RepeatedMeasuresFile {
+    const SCHEMA: &'static str = "extensor-rm-anova/1";
     fn schema(&self) -> &str {
         &self.schema
     }
@@ -146,6 +137,7 @@ pub fn run(a: StatsArgs) -> CmdResult {
             format_anova_table(&l.anova)
         );
     }
+    eprint!("{}", o.stats.repeated_text());
     eprintln!("stats: wrote {}", o.dir.display());
     Ok(ExitCode::SUCCESS)
 }
@@ -180,6 +172,34 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     extensor_model::files::write_atomically(
         &stage.path().join("anova.txt"),
         stats.anova_text().as_bytes(),
+    )?;
+    extensor_model::files::write_atomically(
+        &stage.path().join("repeated_measures.txt"),
+        stats.repeated_text().as_bytes(),
+    )?;
+    files::write_result(
+        &stage.path().join("repeated_measures.json"),
+        &RepeatedMeasuresFile {
+            schema: RepeatedMeasuresFile::SCHEMA.into(),
+            response: RESPONSE.into(),
+            subject: SUBJECT.into(),
+            factors: Term::FACTORS.map(String::from).to_vec(),
+            definitions: super::anova::RM_DEFINITIONS.into(),
+            sizing_alpha: SIZING_ALPHA,
+            sizing_power: SIZING_POWER,
+            contrast_level: CONTRAST_LEVEL,
+            terms: stats.repeated_rows(),
+            subjects: stats.subject_rows(),
+            between_effects: stats.effect_rows(),
+            contrasts: stats.contrast_rows(),
+            sizing: stats.sizing_rows(),
+            dropped_sets: stats.dropped_sets(),
+            source: mc
+                .join(Source::BundleMeans.file_name())
+                .display()
+                .to_string(),
+            provenance: provenance::now(),
+        },
     )?;
     files::write_result(
         &stage.path().join("anova.json"),
@@ -259,124 +279,9 @@ fn draw_fiber_forces(
     figures::fibers::draw(&figdir.join("fiber_forces"), &figure)
 }
 
-/// Runs `anova`.
-pub fn run_anova(a: AnovaArgs) -> CmdResult {
-    let (fa, fb) = a
-        .factors
-        .split_once(',')
-        .map(|(x, y)| (x.trim().to_string(), y.trim().to_string()))
-        .filter(|(x, y)| !x.is_empty() && !y.is_empty() && !y.contains(','))
-        .ok_or_else(|| format!("--factors {:?}: expected two column names, A,B", a.factors))?;
-    let name = a.input.display().to_string();
-    let (y, fa_v, fb_v) = read_columns(&a.input, &a.response, &fa, &fb)?;
-    let fa_ref: Vec<&str> = fa_v.iter().map(String::as_str).collect();
-    let fb_ref: Vec<&str> = fb_v.iter().map(String::as_str).collect();
-    let anova =
-        two_way_anova(&y, &fa_ref, &fb_ref, &fa, &fb).map_err(|e| format!("{name}: {e}"))?;
-    println!("{}", format_anova_table(&anova));
-    if let Some(out) = &a.json {
-        files::write_result(
-            out,
-            &AnovaTableFile {
-                schema: AnovaTableFile::SCHEMA.into(),
-                input: name,
-                response: a.response.clone(),
-                factors: vec![fa, fb],
-                rows: anova
-                    .rows
-                    .iter()
-                    .map(|r| AnovaTableRow {
-                        term: r.term.clone(),
-                        df: r.df,
-                        sum_sq: r.sum_sq,
-                        mean_sq: r.mean_sq,
-                        f: r.f,
-                        p: r.p,
-                    })
-                    .collect(),
-            },
-        )?;
-    }
-    Ok(ExitCode::SUCCESS)
-}
-
-/// A response column and two factor columns.
-type Columns = (Vec<f64>, Vec<String>, Vec<String>);
-
-/// Reads the response and two factor columns of a CSV or Parquet file (by extension).
-fn read_columns(
-    path: &Path,
-    response: &str,
-    fa: &str,
-    fb: &str,
-) -> Result<Columns, Box<dyn std::error::Error>> {
-    let name = path.display().to_string();
-    let parquet = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
-    if parquet {
-        let t = ReadTable::read(path)?;
-        let y = t.f64s(response)?;
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(format!(
-                "{name}: column {response:?}, row {i}: {} is not a finite number",
-                y[i]
-            )
-            .into());
-        }
-        return Ok((y, t.strings(fa)?, t.strings(fb)?));
-    }
-    let text = extensor_model::files::text_lf(&crate::paths::read_text(path)?).into_owned();
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
-    let headers = reader
-        .headers()
-        .map_err(|e| format!("{name}: {e}"))?
-        .clone();
-    let col = |c: &str| {
-        headers.iter().position(|h| h == c).ok_or_else(|| {
-            format!(
-                "{name}: no column {c:?} (it has {})",
-                headers.iter().collect::<Vec<_>>().join(", ")
-            )
-        })
-    };
-    let (iy, ia, ib) = (col(response)?, col(fa)?, col(fb)?);
-    let (mut y, mut a, mut b) = (Vec::new(), Vec::new(), Vec::new());
-    for rec in reader.records() {
-        let rec = rec.map_err(|e| format!("{name}: {e}"))?;
-        let line = rec.position().map_or(0, |p| p.line());
-        let v: f64 = rec[iy].parse().map_err(|_| {
-            format!(
-                "{name}: line {line}, column {response}: {:?} is not a number",
-                &rec[iy]
-            )
-        })?;
-        if !v.is_finite() {
-            return Err(format!(
-                "{name}: line {line}, column {response}: {v} is not a finite number"
-            )
-            .into());
-        }
-        for (i, c) in [(ia, fa), (ib, fb)] {
-            if rec[i].is_empty() {
-                return Err(format!("{name}: line {line}, column {c}: empty factor level").into());
-            }
-        }
-        y.push(v);
-        a.push(rec[ia].to_string());
-        b.push(rec[ib].to_string());
-    }
-    if y.is_empty() {
-        return Err(format!("{name}: no rows").into());
-    }
-    Ok((y, a, b))
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::anova::{AnovaTableFile, AnovaTableRow};
     use super::*;
 
     #[test]
@@ -423,6 +328,8 @@ mod tests {
                 mean_sq: 2.0,
                 f: Some(3.0),
                 p: Some(0.1),
+                partial_eta_sq: Some(0.2),
+                generalized_eta_sq: Some(0.2),
             }],
         };
         files::write_result(&dir.join("table.json"), &table).unwrap();

@@ -1,0 +1,464 @@
+//! `cargo xtask anova`: the two-way ANOVA of any table a user brings (`--factors A,B`, the
+//! observations independent), or its repeated-measures ANOVA (`--within A[,B] --subject S`,
+//! every subject observed once in every cell): the tables as R prints them, the effect
+//! sizes, and for the repeated measures the sphericity corrections and the paired
+//! contrasts; `--json OUT` writes the same numbers.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Args;
+use extensor_stats::{
+    StatsError, WithinTable, anova_of_table, between_effect_sizes, format_anova_table,
+    format_rm_anova, paired_contrasts, two_way_anova,
+};
+use extensor_study::files::{self, ResultFile};
+use extensor_study::stats::CONTRAST_LEVEL;
+use serde::{Deserialize, Serialize};
+
+use super::CmdResult;
+use crate::tables::ReadTable;
+
+/// Arguments of `cargo xtask anova`.
+#[derive(Args)]
+pub struct AnovaArgs {
+    /// A CSV or Parquet file, one row per observation.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// The response column (numeric).
+    #[arg(long)]
+    pub response: String,
+    /// Between-subjects: the two factor columns, A,B (numbers or text), observations
+    /// independent.
+    #[arg(long, conflicts_with_all = ["within", "subject"])]
+    pub factors: Option<String>,
+    /// Repeated measures: one or two within-subject factor columns, A or A,B.
+    #[arg(long, requires = "subject")]
+    pub within: Option<String>,
+    /// Repeated measures: the subject column (e.g. `set`, the Monte Carlo parameter set).
+    #[arg(long, requires = "within")]
+    pub subject: Option<String>,
+    /// Also write the numbers as JSON (`extensor-anova-table/1` for `--factors`: rows
+    /// {term, df, sum_sq, mean_sq, f, p, partial_eta_sq, generalized_eta_sq};
+    /// `extensor-rm-anova-table/1` for `--within`: per term df, F, p, the epsilons, the
+    /// corrected p-values and the effect sizes, and the contrasts).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// `cargo xtask anova --factors A,B --json FILE`: one table, on a user's columns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnovaTableFile {
+    /// `extensor-anova-table/1`.
+    pub schema: String,
+    /// The table it ran on.
+    pub input: String,
+    /// The response column.
+    pub response: String,
+    /// The two factor columns, A and B.
+    pub factors: Vec<String>,
+    /// The rows: A, B, A:B, residual.
+    pub rows: Vec<AnovaTableRow>,
+}
+
+/// A row of an [`AnovaTableFile`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnovaTableRow {
+    /// The term: a factor's name, `A:B`, or `residual`.
+    pub term: String,
+    /// Degrees of freedom.
+    pub df: f64,
+    /// Sum of squares (the response's units squared).
+    pub sum_sq: f64,
+    /// Mean square (the response's units squared).
+    pub mean_sq: f64,
+    /// F ratio; `null` for the residual.
+    pub f: Option<f64>,
+    /// p-value; `null` for the residual.
+    pub p: Option<f64>,
+    /// Partial eta squared; `null` for the residual (absent in files from before it).
+    #[serde(default)]
+    pub partial_eta_sq: Option<f64>,
+    /// Generalised eta squared (equal to partial between subjects); `null` for the
+    /// residual.
+    #[serde(default)]
+    pub generalized_eta_sq: Option<f64>,
+}
+
+impl ResultFile for AnovaTableFile {
+    const SCHEMA: &'static str = "extensor-anova-table/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
+}
+
+/// `cargo xtask anova --within ... --subject S --json FILE`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RmAnovaTableFile {
+    /// `extensor-rm-anova-table/1`.
+    pub schema: String,
+    /// The table it ran on.
+    pub input: String,
+    /// The response column.
+    pub response: String,
+    /// The subject column.
+    pub subject: String,
+    /// The within-subject factor columns.
+    pub within: Vec<String>,
+    /// Number of subjects.
+    pub subjects: usize,
+    /// Degrees of freedom between subjects.
+    pub subject_df: f64,
+    /// Sum of squares between subjects (the response's units squared).
+    pub subject_sum_sq: f64,
+    /// One row per within-subject term.
+    pub terms: Vec<RmAnovaTableRow>,
+    /// The paired contrasts, Holm-corrected as one family.
+    pub contrasts: Vec<RmContrastRow>,
+    /// How the Huynh-Feldt epsilon and Mauchly's p are defined.
+    pub definitions: String,
+}
+
+/// A term of an [`RmAnovaTableFile`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RmAnovaTableRow {
+    /// The term (`A`, `B`, `A:B`).
+    pub term: String,
+    /// Degrees of freedom.
+    pub df: f64,
+    /// Sum of squares.
+    pub sum_sq: f64,
+    /// Mean square.
+    pub mean_sq: f64,
+    /// Degrees of freedom of its error term (term x subject).
+    pub error_df: f64,
+    /// Sum of squares of its error term.
+    pub error_sum_sq: f64,
+    /// Mean square of its error term.
+    pub error_mean_sq: f64,
+    /// F.
+    pub f: f64,
+    /// Uncorrected p.
+    pub p: f64,
+    /// Mauchly's W (`null` for one df or a singular covariance).
+    pub mauchly_w: Option<f64>,
+    /// Mauchly's p.
+    pub mauchly_p: Option<f64>,
+    /// Greenhouse-Geisser epsilon.
+    pub gg_epsilon: f64,
+    /// Greenhouse-Geisser-corrected p.
+    pub gg_p: f64,
+    /// Huynh-Feldt epsilon, uncapped.
+    pub hf_epsilon: f64,
+    /// Huynh-Feldt-corrected p (epsilon capped at 1).
+    pub hf_p: f64,
+    /// Partial eta squared.
+    pub partial_eta_sq: f64,
+    /// Generalised eta squared.
+    pub generalized_eta_sq: f64,
+}
+
+/// A contrast of an [`RmAnovaTableFile`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RmContrastRow {
+    /// The factor compared.
+    pub factor: String,
+    /// The other factor and its level (`null` with one factor).
+    pub within: Option<(String, String)>,
+    /// First level (difference first − second).
+    pub level_1: String,
+    /// Second level.
+    pub level_2: String,
+    /// Mean difference (the response's units).
+    pub mean_difference: f64,
+    /// Its standard error.
+    pub std_error: f64,
+    /// Paired t.
+    pub t: f64,
+    /// Its degrees of freedom.
+    pub df: f64,
+    /// Two-sided p, uncorrected.
+    pub p: f64,
+    /// Holm-corrected p.
+    pub p_holm: f64,
+    /// Lower end of the 95 % interval.
+    pub ci95_low: f64,
+    /// Upper end.
+    pub ci95_high: f64,
+}
+
+impl ResultFile for RmAnovaTableFile {
+    const SCHEMA: &'static str = "extensor-rm-anova-table/1";
+    fn schema(&self) -> &str {
+        &self.schema
+    }
+}
+
+/// What [`RmAnovaTableFile::definitions`] records.
+pub const RM_DEFINITIONS: &str = "each term against its interaction with the subjects; Greenhouse-Geisser epsilon (tr S)^2 / (p tr S^2) of the term's orthonormal contrasts; Huynh-Feldt epsilon ((n - 1 + 1) p eps_GG - 2) / (p (n - 1 - p eps_GG)), Lecoutre's (1991) form, equal to Huynh and Feldt's (1976) without between-subjects groups, as R's anova.mlm, uncapped (capped at 1 in its p); Mauchly's p with Box's second-order term, the term's dimension in omega_2; generalised eta squared with every factor manipulated (Olejnik and Algina 2003); contrasts paired t over the subjects, 95 % intervals each, Holm over the family";
+
+/// Comma-separated column names: one or two (`max`), none empty.
+fn names(option: &str, value: &str, max: usize) -> Result<Vec<String>, String> {
+    let v: Vec<String> = value.split(',').map(|s| s.trim().to_string()).collect();
+    if v.iter().any(String::is_empty) || v.is_empty() || v.len() > max {
+        return Err(format!(
+            "{option} {value:?}: expected {} column name{}, comma-separated",
+            if max == 1 { "one" } else { "one or two" },
+            if max == 1 { "" } else { "s" }
+        ));
+    }
+    Ok(v)
+}
+
+/// Runs `anova`.
+pub fn run_anova(a: AnovaArgs) -> CmdResult {
+    let name = a.input.display().to_string();
+    match (&a.factors, &a.within, &a.subject) {
+        (Some(f), None, None) => {
+            let f = names("--factors", f, 2)?;
+            if f.len() != 2 {
+                return Err(format!(
+                    "--factors {:?}: expected two column names, A,B",
+                    f.join(",")
+                )
+                .into());
+            }
+            between(&a, &name, &f[0], &f[1])
+        }
+        (None, Some(w), Some(s)) => within(&a, &name, &names("--within", w, 2)?, s),
+        _ => Err(
+            "give --factors A,B (observations independent), or --within A[,B] with \
+                  --subject S (repeated measures)"
+                .into(),
+        ),
+    }
+}
+
+fn between(a: &AnovaArgs, name: &str, fa: &str, fb: &str) -> CmdResult {
+    let (y, cols) = read_columns(&a.input, &a.response, &[fa, fb])?;
+    let ra: Vec<&str> = cols[0].iter().map(String::as_str).collect();
+    let rb: Vec<&str> = cols[1].iter().map(String::as_str).collect();
+    let anova = two_way_anova(&y, &ra, &rb, fa, fb).map_err(|e| format!("{name}: {e}"))?;
+    println!("{}", format_anova_table(&anova));
+    let effects = between_effect_sizes(&anova);
+    println!("Effect sizes (generalised = partial eta^2 here: every factor manipulated)");
+    for e in &effects {
+        println!("  {:<24} partial eta^2 {:.4}", e.term, e.partial_eta_sq);
+    }
+    if let Some(out) = &a.json {
+        files::write_result(
+            out,
+            &AnovaTableFile {
+                schema: AnovaTableFile::SCHEMA.into(),
+                input: name.to_string(),
+                response: a.response.clone(),
+                factors: vec![fa.to_string(), fb.to_string()],
+                rows: anova
+                    .rows
+                    .iter()
+                    .map(|r| {
+                        let e = effects.iter().find(|e| e.term == r.term && r.f.is_some());
+                        AnovaTableRow {
+                            term: r.term.clone(),
+                            df: r.df,
+                            sum_sq: r.sum_sq,
+                            mean_sq: r.mean_sq,
+                            f: r.f,
+                            p: r.p,
+                            partial_eta_sq: e.map(|e| e.partial_eta_sq),
+                            generalized_eta_sq: e.map(|e| e.generalized_eta_sq),
+                        }
+                    })
+                    .collect(),
+            },
+        )?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn within(a: &AnovaArgs, name: &str, factors: &[String], subject: &str) -> CmdResult {
+    let mut wanted: Vec<&str> = vec![subject];
+    wanted.extend(factors.iter().map(String::as_str));
+    let (y, cols) = read_columns(&a.input, &a.response, &wanted)?;
+    let refs: Vec<Vec<&str>> = cols
+        .iter()
+        .map(|c| c.iter().map(String::as_str).collect())
+        .collect();
+    let spec: Vec<(&str, &[&str])> = factors
+        .iter()
+        .zip(&refs[1..])
+        .map(|(f, c)| (f.as_str(), c.as_slice()))
+        .collect();
+    let bad = |e: StatsError| format!("{name}: {e}");
+    let table = WithinTable::new(&y, &refs[0], &spec).map_err(bad)?;
+    let anova = anova_of_table(&table).map_err(bad)?;
+    let contrasts = paired_contrasts(&table, CONTRAST_LEVEL).map_err(bad)?;
+    println!("{}", format_rm_anova(&anova, subject));
+    println!(
+        "Paired contrasts over the {} subjects (difference first - second; 95 % interval; p Holm-corrected over the {}):",
+        anova.subjects,
+        contrasts.len()
+    );
+    for c in &contrasts {
+        let at = c
+            .within
+            .as_ref()
+            .map_or(String::new(), |(f, l)| format!(" at {f} {l}"));
+        println!(
+            "  {} {} - {}{at}: {:.6} [{:.6}, {:.6}], t({}) = {:.3}, p = {:.3e}, Holm p = {:.3e}",
+            c.factor,
+            c.level_1,
+            c.level_2,
+            c.mean_difference,
+            c.ci_low,
+            c.ci_high,
+            c.df,
+            c.t,
+            c.p,
+            c.p_holm
+        );
+    }
+    if let Some(out) = &a.json {
+        files::write_result(
+            out,
+            &RmAnovaTableFile {
+                schema: RmAnovaTableFile::SCHEMA.into(),
+                input: name.to_string(),
+                response: a.response.clone(),
+                subject: subject.to_string(),
+                within: factors.to_vec(),
+                subjects: anova.subjects,
+                subject_df: anova.subject_df,
+                subject_sum_sq: anova.subject_sum_sq,
+                terms: anova
+                    .terms
+                    .iter()
+                    .map(|t| RmAnovaTableRow {
+                        term: t.term.clone(),
+                        df: t.df,
+                        sum_sq: t.sum_sq,
+                        mean_sq: t.mean_sq,
+                        error_df: t.error_df,
+                        error_sum_sq: t.error_sum_sq,
+                        error_mean_sq: t.error_mean_sq,
+                        f: t.f,
+                        p: t.p,
+                        mauchly_w: t.sphericity.mauchly.as_ref().map(|m| m.w),
+                        mauchly_p: t.sphericity.mauchly.as_ref().map(|m| m.p),
+                        gg_epsilon: t.sphericity.gg_epsilon,
+                        gg_p: t.sphericity.gg_p,
+                        hf_epsilon: t.sphericity.hf_epsilon,
+                        hf_p: t.sphericity.hf_p,
+                        partial_eta_sq: t.partial_eta_sq,
+                        generalized_eta_sq: t.generalized_eta_sq,
+                    })
+                    .collect(),
+                contrasts: contrasts
+                    .iter()
+                    .map(|c| RmContrastRow {
+                        factor: c.factor.clone(),
+                        within: c.within.clone(),
+                        level_1: c.level_1.clone(),
+                        level_2: c.level_2.clone(),
+                        mean_difference: c.mean_difference,
+                        std_error: c.std_error,
+                        t: c.t,
+                        df: c.df,
+                        p: c.p,
+                        p_holm: c.p_holm,
+                        ci95_low: c.ci_low,
+                        ci95_high: c.ci_high,
+                    })
+                    .collect(),
+                definitions: RM_DEFINITIONS.into(),
+            },
+        )?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A response column and the text of some factor columns.
+type Columns = (Vec<f64>, Vec<Vec<String>>);
+
+/// Reads the response and the factor columns `factors` of a CSV or Parquet file (by
+/// extension): a response that is not a finite number is refused naming its line (CSV) or
+/// row (Parquet) and column; an empty factor level is refused likewise.
+fn read_columns(
+    path: &Path,
+    response: &str,
+    factors: &[&str],
+) -> Result<Columns, Box<dyn std::error::Error>> {
+    let name = path.display().to_string();
+    let parquet = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    if parquet {
+        let t = ReadTable::read(path)?;
+        let y = t.f64s(response)?;
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "{name}: column {response:?}, row {i}: {} is not a finite number",
+                y[i]
+            )
+            .into());
+        }
+        let cols = factors
+            .iter()
+            .map(|f| t.strings(f))
+            .collect::<Result<Vec<_>, _>>()?;
+        return Ok((y, cols));
+    }
+    let text = extensor_model::files::text_lf(&crate::paths::read_text(path)?).into_owned();
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let headers = reader
+        .headers()
+        .map_err(|e| format!("{name}: {e}"))?
+        .clone();
+    let col = |c: &str| {
+        headers.iter().position(|h| h == c).ok_or_else(|| {
+            format!(
+                "{name}: no column {c:?} (it has {})",
+                headers.iter().collect::<Vec<_>>().join(", ")
+            )
+        })
+    };
+    let iy = col(response)?;
+    let idx: Vec<usize> = factors.iter().map(|f| col(f)).collect::<Result<_, _>>()?;
+    let mut y = Vec::new();
+    let mut cols = vec![Vec::new(); factors.len()];
+    for rec in reader.records() {
+        let rec = rec.map_err(|e| format!("{name}: {e}"))?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let v: f64 = rec[iy].parse().map_err(|_| {
+            format!(
+                "{name}: line {line}, column {response}: {:?} is not a number",
+                &rec[iy]
+            )
+        })?;
+        if !v.is_finite() {
+            return Err(format!(
+                "{name}: line {line}, column {response}: {v} is not a finite number"
+            )
+            .into());
+        }
+        for ((&i, c), out) in idx.iter().zip(factors).zip(&mut cols) {
+            if rec[i].is_empty() {
+                return Err(format!("{name}: line {line}, column {c}: empty factor level").into());
+            }
+            out.push(rec[i].to_string());
+        }
+        y.push(v);
+    }
+    if y.is_empty() {
+        return Err(format!("{name}: no rows").into());
+    }
+    Ok((y, cols))
+}
