@@ -1031,8 +1031,9 @@ impl Statistics {
 pub fn sets_sentence(z: &TermSets) -> String {
     match (z.significant, z.sets) {
         (true, Some(n)) => format!("significant; {n} sets find it with power {SIZING_POWER}"),
-        (true, None) => "significant, but more than 10 million sets would be needed for that power".into(),
-        (false, None) => "not significant, and no number of sets changes that (zero effect estimate, or beyond 10 million sets)".into(),
+        (true, None) => format!("significant, but more than 10 million sets would be needed for power {SIZING_POWER}"),
+        (false, None) if z.ncp_per_set == 0.0 => "not significant; the effect estimate is 0 (F at or below its mean under no effect), so no number of sets is predicted to make it significant".into(),
+        (false, None) => format!("not significant; it stays so with probability {SIZING_POWER} beyond 10 million sets"),
         (false, Some(0)) => format!("not significant, yet even 2 sets would find it with more than {:.1} probability", 1.0 - SIZING_POWER),
         (false, Some(n)) => format!("not significant; it stays so with probability {SIZING_POWER} up to {n} sets"),
     }
