@@ -1317,14 +1317,20 @@ fn sets_as_subjects_section(anova: &AnovaFile, rm: &RepeatedMeasuresFile) -> Str
                 }
             ));
         }
-        f_ratios.push(t.f / bf);
+        f_ratios.push((t.load_n, t.term, t.f / bf));
     }
-    let (lo, hi) = f_ratios
+    let ratios: Vec<String> = rm
+        .subjects
         .iter()
-        .filter(|x| x.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
+        .map(|s| {
+            let terms: Vec<String> = f_ratios
+                .iter()
+                .filter(|(load, _, _)| *load == s.load_n)
+                .map(|(_, term, x)| format!("{x:.2} for {term}"))
+                .collect();
+            format!("at {} N {}", json!(s.load_n), terms.join(", "))
+        })
+        .collect();
     let between_share: Vec<String> = rm
         .subjects
         .iter()
@@ -1340,23 +1346,16 @@ fn sets_as_subjects_section(anova: &AnovaFile, rm: &RepeatedMeasuresFile) -> Str
         .collect();
     let _ = writeln!(
         r,
-        "\nTreated as subjects, the sets take out their own level of force (the between-set sum of squares, {} of the total), and each term is judged against how much its effect varies from set to set, on {} sets instead of {} observations: the F values become {:.2}-{:.2} times the study's, the effect sizes say how much of the variation each term explains whatever the number of sets, and {}.\n",
+        "\nTreated as subjects, the sets take out their own level of force (the between-set sum of squares, {} of the total), and each term is judged on {} sets, against how much its effect varies from set to set, instead of on {} observations against the pooled residual. With the same sum of squares and degrees of freedom, a term's F with the sets as subjects is the study's times the pooled residual's mean square over its own error's (term x set): {}. It falls where a term's effect varies from set to set more than the pooled residual does, and rises where the pooled residual held the other terms' set-to-set variation. The conclusion at {} {}. The generalised η² is the same in both designs, as it is built to be (Olejnik and Algina 2003), and equals the study's partial η²: it, not a p-value that mostly counts the sets, is the number to compare with other studies; the last column says how few sets each conclusion needs.\n",
         between_share.join(", "),
         sets,
         sets * 12,
-        lo,
-        hi,
+        ratios.join("; "),
+        rm.sizing_alpha,
         if changed.is_empty() {
-            format!(
-                "no term's conclusion at {} changes (p-values with {} sets say little about the size of an effect: the last column says how few sets would have sufficed)",
-                rm.sizing_alpha, sets
-            )
+            "changes for no term".to_string()
         } else {
-            format!(
-                "the conclusion at {} changes for {}",
-                rm.sizing_alpha,
-                changed.join("; ")
-            )
+            format!("changes for {}", changed.join("; "))
         }
     );
     r

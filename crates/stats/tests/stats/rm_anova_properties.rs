@@ -168,3 +168,29 @@ proptest! {
         }
     }
 }
+
+/// The generalised η² does not depend on the design (Olejnik and Algina 2003 built it so):
+/// with one observation per subject and cell, the between-subjects residual pools the
+/// subjects and every term x subject error, which is the repeated-measures denominator
+/// less the effect, so the repeated-measures generalised η² equals the between-subjects
+/// partial (= generalised) η² of the same observations.
+#[test]
+fn generalised_eta_squared_is_the_same_in_both_designs() {
+    use extensor_stats::{between_effect_sizes, two_way_anova};
+    let l = reaction_times();
+    let (a, b) = (l.a(), l.b());
+    let rm = repeated_measures_anova(&l.y, &l.subject(), &[("angle", &a), ("noise", &b)]).unwrap();
+    let between = two_way_anova(&l.y, &a, &b, "angle", "noise").unwrap();
+    for (t, e) in rm.terms.iter().zip(between_effect_sizes(&between)) {
+        assert_eq!(t.term, e.term);
+        assert_rel(t.generalized_eta_sq, e.generalized_eta_sq, 1e-13, &t.term);
+        assert_rel(e.generalized_eta_sq, e.partial_eta_sq, 0.0, &t.term);
+    }
+    // Angle: 289920 / (289920 + 453240), the residual 292140 + 64080 + 76140 + 20880.
+    assert_rel(
+        rm.terms[0].generalized_eta_sq,
+        289920.0 / 743160.0,
+        1e-13,
+        "angle",
+    );
+}
