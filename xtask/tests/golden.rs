@@ -8,7 +8,9 @@
 //!
 //! Beyond that comparison, it checks the run's outputs against each other, with numbers it
 //! computes itself: the ANOVA against the balanced two-way decomposition of the run's bundle
-//! means, each hull area against the convex hull of the run's pattern points, the residual
+//! means, the repeated-measures F values (the sets as subjects) against the textbook
+//! term x set decomposition of the same means, each hull area against the convex hull of the
+//! run's pattern points, the residual
 //! variance against the reported RMSE, and the identified moduli and radius against the
 //! synthetic truth the strains were made from.
 
@@ -198,6 +200,49 @@ fn the_reduced_study_matches_its_golden_numbers() {
             assert!(p > 0.0 && p < 1.0, "{term} at {load} N: p {p}");
         }
     }
+    // The repeated-measures ANOVA with the sets as subjects: each term's F against its
+    // interaction with the sets, recomputed here from the set, level and cell means
+    // (SS_AxS = b sum (y_is - y_i - y_s + y)^2, ...), which the library does not use (it
+    // works from orthonormal contrasts); its strata add up to the study's residual.
+    let rm: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("stats/repeated_measures.json")).unwrap(),
+    )
+    .unwrap();
+    let by_set = set_bundle_means(&out.join("montecarlo/bundle_means.parquet"));
+    for load in [2.9, 5.9] {
+        let at: Vec<&(u64, String, String, f64, f64)> =
+            by_set.iter().filter(|m| m.3 == load).collect();
+        let (errors, subject_ss) = within_errors(&at);
+        let between: Vec<(&str, &str, f64)> = at
+            .iter()
+            .map(|m| (m.1.as_str(), m.2.as_str(), m.4))
+            .collect();
+        let effects = decompose(&between);
+        let pooled: f64 = subject_ss + errors.iter().map(|e| e.2).sum::<f64>();
+        assert!(
+            (pooled - effects[3].2).abs() <= 1e-9 * effects[3].2,
+            "{load} N: strata {pooled} vs the study's residual {}",
+            effects[3].2
+        );
+        for ((term, df, ss), (eterm, edf, ess)) in effects[..3].iter().zip(errors) {
+            assert_eq!(*term, eterm);
+            let row = rm["terms"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["load_n"].as_f64() == Some(load) && r["term"] == *term)
+                .unwrap_or_else(|| panic!("repeated_measures.json has no {term} at {load} N"));
+            assert_eq!(row["error_df"].as_f64(), Some(edf), "{term} at {load} N");
+            let want = (ss / df) / (ess / edf);
+            let f = row["f"].as_f64().unwrap();
+            assert!(
+                (f - want).abs() <= 1e-9 * want,
+                "{term} at {load} N: repeated-measures F {f} vs {want} recomputed"
+            );
+            let eps = row["gg_epsilon"].as_f64().unwrap();
+            assert!(eps >= 1.0 / df - 1e-12 && eps <= 1.0, "{term}: GG {eps}");
+        }
+    }
     // Each hull area is the area of the convex hull of its record's 16 pattern points in
     // feasible/points.parquet, recomputed here (monotone chain and shoelace).
     let areas: serde_json::Value =
@@ -283,6 +328,83 @@ fn bundle_means(path: &Path) -> Vec<(String, String, f64, f64)> {
     (0..table.0.height())
         .map(|i| (b[i].clone(), p[i].clone(), l[i], f[i]))
         .collect()
+}
+
+/// (set, bundle, posture, load N, mean force N) rows of a bundle_means.parquet.
+fn set_bundle_means(path: &Path) -> Vec<(u64, String, String, f64, f64)> {
+    let table = Columns::read(path);
+    let (s, b, p, l, f) = (
+        table.floats("set_id"),
+        table.strings("bundle"),
+        table.strings("posture"),
+        table.floats("load_n"),
+        table.floats("mean_force_n"),
+    );
+    (0..table.0.height())
+        .map(|i| (s[i] as u64, b[i].clone(), p[i].clone(), l[i], f[i]))
+        .collect()
+}
+
+/// The term x subject error terms of (set, bundle, posture, _, y) rows, one per set and
+/// cell: (term, df, SS) for bundle x set, posture x set and bundle:posture x set, from the
+/// means of each set, level, set x level, cell and the grand mean; and the between-set SS.
+fn within_errors(
+    rows: &[&(u64, String, String, f64, f64)],
+) -> ([(&'static str, f64, f64); 3], f64) {
+    use std::collections::BTreeMap;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let mut groups: BTreeMap<(u8, String), Vec<f64>> = BTreeMap::new();
+    for r in rows {
+        let (s, a, b) = (r.0.to_string(), r.1.clone(), r.2.clone());
+        for key in [
+            (0, s.clone()),
+            (1, a.clone()),
+            (2, b.clone()),
+            (3, format!("{s}|{a}")),
+            (4, format!("{s}|{b}")),
+            (5, format!("{a}|{b}")),
+        ] {
+            groups.entry(key).or_default().push(r.4);
+        }
+    }
+    let m: BTreeMap<(u8, String), f64> = groups.iter().map(|(k, v)| (k.clone(), mean(v))).collect();
+    let count = |kind: u8| groups.keys().filter(|k| k.0 == kind).count() as f64;
+    let (n, na, nb) = (count(0), count(1), count(2));
+    let g = mean(&rows.iter().map(|r| r.4).collect::<Vec<_>>());
+    let at = |kind: u8, k: String| m[&(kind, k)];
+    let (mut ss_as, mut ss_bs, mut ss_abs) = (0.0, 0.0, 0.0);
+    for r in rows {
+        let (s, a, b) = (r.0.to_string(), r.1.clone(), r.2.clone());
+        let (ys, ya, yb) = (at(0, s.clone()), at(1, a.clone()), at(2, b.clone()));
+        let (ysa, ysb, yab) = (
+            at(3, format!("{s}|{a}")),
+            at(4, format!("{s}|{b}")),
+            at(5, format!("{a}|{b}")),
+        );
+        // Summed over every row, each (set, bundle) term comes once per posture: that is
+        // the factor b of SS_AxS = b sum_is (...)^2 (and a of SS_BxS).
+        ss_as += (ysa - ya - ys + g).powi(2);
+        ss_bs += (ysb - yb - ys + g).powi(2);
+        ss_abs += (r.4 - yab - ysa - ysb + ya + yb + ys - g).powi(2);
+    }
+    let subject_ss = na
+        * nb
+        * m.iter()
+            .filter(|(k, _)| k.0 == 0)
+            .map(|(_, v)| (v - g).powi(2))
+            .sum::<f64>();
+    (
+        [
+            ("bundle", (na - 1.0) * (n - 1.0), ss_as),
+            ("posture", (nb - 1.0) * (n - 1.0), ss_bs),
+            (
+                "bundle:posture",
+                (na - 1.0) * (nb - 1.0) * (n - 1.0),
+                ss_abs,
+            ),
+        ],
+        subject_ss,
+    )
 }
 
 /// The balanced two-way decomposition of (a, b, y) rows: (term, df, SS) of A, B, A:B and
