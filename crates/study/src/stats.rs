@@ -967,7 +967,7 @@ impl Statistics {
                     text,
                     "  {:<17} {:<14} partial eta^2 {:.4}, f {:.3}: {}",
                     match z.design {
-                        Design::Between => "between (df 708)",
+                        Design::Between => "study's design",
                         Design::RepeatedMeasures => "sets as subjects",
                     },
                     z.term.name(),
