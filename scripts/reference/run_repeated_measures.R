@@ -24,7 +24,7 @@ for (file in commandArgs(trailingOnly = TRUE)) {
   s <- summary(aov(mean_force_n ~ bundle * posture + Error(set / (bundle * posture)), data = d))
   for (st in names(s)) {
     t <- s[[st]][[1]]
-    if ("F value" %in% names(t))
+    if ("F value" %in% names(t) && !is.na(t[1, "F value"]))
       cat(load, trimws(rownames(t)[1]), "F", sprintf("%.15g", t[1, "F value"]),
           "p", sprintf("%.6g", t[1, "Pr(>F)"]), "\n")
   }
