@@ -23,7 +23,9 @@
 //!   solved, progress through a callback, and its result files (`montecarlo::summary`);
 //! - [`shard`]: slices of a batch (`--shard K/N`) and the check that parts make one whole;
 //! - [`stats`]: per load, the two-way ANOVA of a Monte Carlo run's bundle means (bundle x
-//!   posture) and every fibre's and bundle's force percentiles over the sets.
+//!   posture), the repeated-measures ANOVA of the same means with the sets as subjects
+//!   (sphericity corrections, effect sizes, Holm-corrected contrasts, the sets each
+//!   conclusion needs), and every fibre's and bundle's force percentiles over the sets.
 //!
 //! Units are the model crate's: mm, N, MPa, N·mm, degrees in files; flexion and flexing
 //! torques positive (see `extensor_model`'s crate docs for the frames).
