@@ -37,6 +37,10 @@ pub enum ModelError {
     /// The equilibrium solver stopped before the residual tolerance was met.
     #[error("{0}")]
     NotConverged(Box<NotConverged>),
+    /// The free finger's joint angles were not found (no convergence, a joint with no
+    /// restoring torque, a joint pushed out of its range): which joint and why.
+    #[error("{0}")]
+    FreePosture(Box<crate::free_posture::FreePostureFailure>),
 }
 
 impl ModelError {
