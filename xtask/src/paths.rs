@@ -11,7 +11,8 @@
 //!   (`extension`, ...). A file `full` in the working directory does not shadow the built-in
 //!   `full`; name it `./full` to read it.
 //! - **Built-in data** (the model files data/models/*.json, their skeleton
-//!   data/skeleton/middle_finger.json and data/postures.json) are carried in the binary:
+//!   data/skeleton/middle_finger.json, data/postures.json and the passive moments
+//!   data/passive/kamper2002.json) are carried in the binary:
 //!   the checkout's files as they were when it was built, embedded with `include_str!`
 //!   (cargo rebuilds the binary when they change). The binary runs anywhere, a built-in model
 //!   is bit for bit the committed file (which `cargo xtask gen-models --check` asserts is
@@ -81,6 +82,13 @@ pub const SKELETON_TEXT: &str = include_str!("../../data/skeleton/middle_finger.
 pub const POSTURES_PATH: &str = "data/postures.json";
 /// The text of [`POSTURES_PATH`] when the binary was built.
 pub const POSTURES_TEXT: &str = include_str!("../../data/postures.json");
+
+/// The built-in passive joint moments (`posture --passive`), by name.
+pub const BUILT_IN_PASSIVE: [BuiltIn; 1] = [BuiltIn {
+    name: "kamper2002",
+    path: "data/passive/kamper2002.json",
+    text: include_str!("../../data/passive/kamper2002.json"),
+}];
 
 /// Whether `name` is a built-in name rather than a path: no `/` and no `.json` ending.
 pub fn is_name(name: &str) -> bool {
@@ -343,5 +351,8 @@ mod tests {
             read_skeleton(&root.join(SKELETON_PATH)).unwrap(),
             skeleton().unwrap()
         );
+        for b in &BUILT_IN_PASSIVE {
+            assert_eq!(std::fs::read_to_string(root.join(b.path)).unwrap(), b.text);
+        }
     }
 }

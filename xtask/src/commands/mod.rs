@@ -9,6 +9,7 @@ pub mod identify;
 pub mod merge;
 pub mod moment_arms;
 pub mod montecarlo;
+pub mod posture;
 pub mod reproduce;
 pub mod robustness;
 pub mod scene;
