@@ -97,6 +97,33 @@ impl Curve {
         }
     }
 
+    /// An antiderivative of the moment, ∫ τ dθ (N·mm·rad), at `theta` (rad).
+    pub fn integral(&self, theta: f64) -> f64 {
+        match *self {
+            Curve::Cubic { c3, c2, c1, c0 } => {
+                let t = theta;
+                1e3 * t * (c0 + t * (c1 / 2.0 + t * (c2 / 3.0 + t * c3 / 4.0)))
+            }
+            Curve::DoubleExponential {
+                a1,
+                k1,
+                theta1,
+                a2,
+                k2,
+                theta2,
+            } => {
+                // ∫ M dd = A1 (−e1/k1 − d) − A2 (e2/k2 − d), d in degrees, M in N·cm;
+                // τ dθ = 10 M (π/180) dd in N·mm·rad.
+                let d = theta.to_degrees();
+                let e1 = (-k1 * (d - theta1)).exp();
+                let e2 = (k2 * (d - theta2)).exp();
+                let m = a1 * (-e1 / k1 - d) - a2 * (e2 / k2 - d);
+                m * 10.0 * std::f64::consts::PI / 180.0
+            }
+            Curve::None => 0.0,
+        }
+    }
+
     /// The largest slope dτ/dθ (N·mm/rad) over [lo, hi] (rad) and where it is (rad): for a
     /// cubic at an end or at its slope's stationary point; the double exponential's slope,
     /// −k1 A1 e^(−k1 (θ − θ1)) − k2 A2 e^(k2 (θ − θ2)), is negative everywhere when A1, k1,
@@ -198,6 +225,19 @@ impl PassiveJoint {
         let end = theta.clamp(lo, hi);
         let (tau, slope) = self.curve.eval(end);
         (tau + slope * (theta - end), slope)
+    }
+
+    /// The tissues' elastic energy (N·mm) at `theta` (rad), −∫ τ dθ from 0 (or from the
+    /// used range's nearer end where 0 lies outside it): the potential whose derivative is
+    /// −[`Self::moment`], the curve's inside the range, its tangent's outside.
+    pub fn energy(&self, theta: f64) -> f64 {
+        let (lo, hi) = self.range;
+        let from = 0f64.clamp(lo, hi);
+        let end = theta.clamp(lo, hi);
+        let inside = self.curve.integral(end) - self.curve.integral(from);
+        let (tau, slope) = self.curve.eval(end);
+        let d = theta - end;
+        -(inside + tau * d + 0.5 * slope * d * d)
     }
 
     /// The stiffness −dτ/dθ (N·mm/rad) at `theta` (rad).
@@ -379,6 +419,11 @@ impl PassiveModel {
     /// The passive moments (N·mm, positive flexes) at MCP, PIP, DIP flexion `angles` (rad).
     pub fn moments(&self, angles: [f64; 3]) -> [f64; 3] {
         std::array::from_fn(|k| self.joints[k].moment(angles[k]).0)
+    }
+
+    /// The tissues' elastic energy (N·mm) at `angles` (rad), summed over the joints.
+    pub fn energy(&self, angles: [f64; 3]) -> f64 {
+        (0..3).map(|k| self.joints[k].energy(angles[k])).sum()
     }
 
     /// The passive stiffnesses −dτ/dθ (N·mm/rad) at `angles` (rad).

@@ -33,12 +33,17 @@
 //! re-equilibrated, by forward differences of [`FreePostureOptions::difference_step_deg`]
 //! (each difference a warm inner solve from the iterate's equilibrium carried to the moved
 //! posture, so that a derivative follows one equilibrium's branch). The step q += K⁻¹ r is
-//! capped at [`FreePostureOptions::max_step_deg`] per joint and halved until |r| falls; each
-//! trial's inner solve is warm-started from the last accepted equilibrium carried to the trial
-//! posture (the nodes move with the bone they lie on). Where K's symmetric part is not
-//! positive definite the step uses its eigenvalues clamped to the floor
-//! [`FreePostureOptions::min_stiffness_nmm_per_rad`], a direction along which the finger's
-//! energy falls.
+//! capped at [`FreePostureOptions::max_step_deg`] per joint; each trial's inner solve is
+//! warm-started from the last accepted equilibrium carried to the trial posture (the nodes
+//! move with the bone they lie on). Where K's symmetric part is not positive definite the
+//! step uses its eigenvalues clamped to the floor [`FreePostureOptions::min_stiffness_nmm_per_rad`].
+//! A step is taken when the finger's energy ([`Evaluation::energy_nmm`], whose gradient is
+//! −r) falls by a ten-thousandth of what r · Δq predicts: the free finger moves downhill, also
+//! through the flexed region where the network's torques destabilise the joints and |r|
+//! grows before it falls (a merit of |r| alone stalled there from 15 of 48 starts of the
+//! full model under the study's loads). Where it does not, the step is damped
+//! (Levenberg-Marquardt: (K + mu I)⁻¹ r, mu growing fourfold), turning it toward r itself, each
+//! joint moved the way its residual torque pushes it.
 //!
 //! # One equilibrium per question
 //!
@@ -58,8 +63,10 @@
 //! under constant muscle forces, the passive moments and a constant fingertip force are all
 //! conservative, so K is a Hessian and symmetric up to the differences' error;
 //! [`Stiffness::asymmetry`] reports how far.) An error, never a guess, names the joint when
-//! it has no restoring torque (|K_kk| below the floor, so its angle is not determined), when
-//! it would leave [`FreePostureOptions::range_deg`], or when the iteration does not converge.
+//! it has no restoring torque at the rest (|K_kk| below the floor, so its angle is not
+//! determined: the residual of a joint nothing acts on is zero at every angle, so the
+//! iteration converges and only the stiffness tells), when it would leave
+//! [`FreePostureOptions::range_deg`], or when the iteration does not converge.
 
 mod carry;
 
@@ -146,6 +153,11 @@ pub struct Evaluation {
     pub offset_nmm: [f64; 3],
     /// Their sum, the residual.
     pub residual_nmm: [f64; 3],
+    /// The free finger's energy (N·mm), whose gradient with respect to the angles (rad) is
+    /// −residual: the network's elastic and contact energy at its equilibrium plus the
+    /// muscles' F |x − origin|, the passive moments' energy, −F·p of the fingertip force and
+    /// −offset·q. The Newton steps are accepted by its decrease.
+    pub energy_nmm: f64,
     /// The network's equilibrium at the posture.
     pub equilibrium: Equilibrium,
 }
@@ -299,6 +311,20 @@ pub struct FreeFinger<'a> {
     inner_solves: usize,
 }
 
+/// Whether the step from `cur` to `next` is taken: the finger's energy falls by at least a
+/// ten-thousandth of the fall its gradient predicts, r · Δq (an Armijo condition on the
+/// energy: the free finger moves downhill, through unstable regions where |r| grows before it
+/// falls); or, near the rest, where the energy's fall (~|r|²/K) is lost in its rounding, |r|
+/// falls by a ten-thousandth and the energy does not rise beyond that rounding.
+fn accepts(cur: &Evaluation, next: &Evaluation, norm: f64) -> bool {
+    let dq = (degrees(&next.posture) - degrees(&cur.posture)).map(f64::to_radians);
+    let predicted = cur.residual().dot(&dq);
+    let fall = cur.energy_nmm - next.energy_nmm;
+    let rounding = 1e-12 * cur.energy_nmm.abs().max(1.0);
+    (predicted > 0.0 && fall >= 1e-4 * predicted && fall > rounding)
+        || (next.residual().norm() <= (1.0 - 1e-4) * norm && fall > -rounding)
+}
+
 fn angles_rad(p: &Posture) -> [f64; 3] {
     [p.mcp.to_radians(), p.pip.to_radians(), p.dip.to_radians()]
 }
@@ -314,6 +340,20 @@ fn with_angles(p: Posture, q: Vector3<f64>) -> Posture {
 
 fn degrees(p: &Posture) -> Vector3<f64> {
     Vector3::new(p.mcp, p.pip, p.dip)
+}
+
+/// The network's energy at its equilibrium `eq` of `scene` (N·mm): elastic and contact
+/// energy plus every muscle's F |x − origin|, whose derivative with respect to a joint angle
+/// is minus the joint's torque (the envelope theorem, see [`crate::moment_arm`]).
+fn network_energy(solver: &SceneSolver, scene: &Scene, eq: &Equilibrium) -> f64 {
+    let sys = solver.system();
+    let free: Vec<Point3<f64>> = sys.node_of_free.iter().map(|&i| eq.positions[i]).collect();
+    let loads: f64 = scene
+        .loads
+        .iter()
+        .map(|l| l.force * (eq.positions[l.node] - Point3::from(l.origin)).norm())
+        .sum();
+    sys.energy(&free, &free) + loads
 }
 
 impl<'a> FreeFinger<'a> {
@@ -404,7 +444,8 @@ impl<'a> FreeFinger<'a> {
             }
             None => solver.solve(&scene, None, &self.opts.solver)?,
         };
-        Ok(self.torques(posture, &scene, eq))
+        let network_energy = network_energy(solver, &scene, &eq);
+        Ok(self.torques(posture, &scene, eq, network_energy))
     }
 
     /// The cold solve at `posture` by the rule of one equilibrium per question, with the
@@ -424,10 +465,17 @@ impl<'a> FreeFinger<'a> {
         let solver = self.solver.get_or_insert_with(|| SceneSolver::new(&scene));
         self.inner_solves += 1;
         let eq = solver.equilibrium(&scene, Some(&fallback), &self.opts.solver)?;
-        Ok((self.torques(posture, &scene, eq.clone()), scene))
+        let network_energy = network_energy(solver, &scene, &eq);
+        Ok((self.torques(posture, &scene, eq, network_energy), scene))
     }
 
-    fn torques(&self, posture: Posture, scene: &Scene, eq: Equilibrium) -> Evaluation {
+    fn torques(
+        &self,
+        posture: Posture,
+        scene: &Scene,
+        eq: Equilibrium,
+        network_energy: f64,
+    ) -> Evaluation {
         let network_nmm: [f64; 3] = std::array::from_fn(|k| {
             eq.readout
                 .joint_torques
@@ -441,6 +489,13 @@ impl<'a> FreeFinger<'a> {
         let residual_nmm = std::array::from_fn(|k| {
             network_nmm[k] + passive_nmm[k] + external_nmm[k] + offset_nmm[k]
         });
+        let angles = angles_rad(&posture);
+        let tip_work = match (self.loads.fingertip_force_n, scene.fingertip.as_ref()) {
+            (Some(f), Some(tip)) => Vector3::from(f).dot(&Vector3::from(tip.point)),
+            _ => 0.0,
+        };
+        let offset_work: f64 = (0..3).map(|k| offset_nmm[k] * angles[k]).sum();
+        let energy_nmm = network_energy + self.passive.energy(angles) - tip_work - offset_work;
         Evaluation {
             posture,
             network_nmm,
@@ -448,6 +503,7 @@ impl<'a> FreeFinger<'a> {
             external_nmm,
             offset_nmm,
             residual_nmm,
+            energy_nmm,
             equilibrium: eq,
         }
     }
@@ -687,7 +743,6 @@ impl<'a> FreeFinger<'a> {
                 let network = self.network_stiffness(&cur, h, false)?;
                 let k = self.assemble_stiffness(&cur, network, h);
                 let total = Matrix3::from_fn(|r, c| k.total[r][c]);
-                self.check_restoring(&total, &network, &cur, iterations)?;
                 let r = cur.residual();
                 let q = degrees(&cur.posture);
                 let norm = r.norm();
@@ -725,7 +780,7 @@ impl<'a> FreeFinger<'a> {
                     if fraction > 1e-6 {
                         let trial = with_angles(cur.posture, q + step * fraction);
                         match self.evaluate(trial, Some(&cur)) {
-                            Ok(e) if e.residual().norm() <= (1.0 - 1e-4 * fraction) * norm => {
+                            Ok(e) if accepts(&cur, &e, norm) => {
                                 accepted = Some(e);
                                 break;
                             }

@@ -77,6 +77,19 @@ fn the_derivative_is_the_analytic_one_and_matches_finite_differences() {
             "{fd} vs {slope}"
         );
     }
+    // The energy is the moment's potential: dU/dθ = −τ, inside and outside the used range.
+    for joint in passive.joints.iter().chain([&knutson]) {
+        for deg in [-40.0, -12.0, 0.0, 25.0, 50.0, 95.0] {
+            let t: f64 = f64::to_radians(deg);
+            let h = 1e-5;
+            let du = (joint.energy(t + h) - joint.energy(t - h)) / (2.0 * h);
+            let tau = joint.moment(t).0;
+            assert!(
+                (du + tau).abs() < 1e-5 * tau.abs().max(1.0),
+                "{deg}: {du} vs {tau}"
+            );
+        }
+    }
     // At θ = θ1 the first term vanishes: M = −A2 (e^(k2 (θ1 − θ2)) − 1) N·cm.
     let at_theta1 = knutson.moment(f64::to_radians(-18.0)).0;
     let expected = -1.6 * ((0.092f64 * (-18.0 - 79.4)).exp() - 1.0) * 10.0;

@@ -55,3 +55,46 @@ fn the_solve_returns_the_posture_its_offset_balances() {
         assert!(rest.iterations >= 1, "it moved from {start:?}");
     }
 }
+
+/// Reliability of the outer iteration: from starts at the corners of a box spanning the
+/// finger's working range (MCP and PIP 0 or 90°, DIP 0 or 60°), through the flexed region
+/// where the network's torques destabilise the joints (the interossei's MCP flexion torque
+/// grows with flexion, the DIP's extension torque with extension), the full model under the
+/// study's loads reaches one rest. (Over a 4 x 4 x 3 grid of starts, 0-90°, 0-90°, 0-60°, on
+/// both models under the EDC alone and under the study's set, all 192 solves converged to
+/// their model's rest within 0.0024°; that takes a minute, this an eighth of it.)
+#[test]
+fn it_converges_from_the_corners_of_the_range_to_one_rest() {
+    let passive = kamper();
+    let model = model("full");
+    let loads = FreeFingerLoads {
+        muscles: study(2.9),
+        ..Default::default()
+    };
+    let opts = FreePostureOptions::default();
+    let mut rests = Vec::new();
+    for mcp in [0.0, 90.0] {
+        for pip in [0.0, 90.0] {
+            for dip in [0.0, 60.0] {
+                let start = Posture::new(mcp, pip, dip);
+                let rest = FreeFinger::new(&model, &loads, &passive, opts)
+                    .unwrap()
+                    .solve(start)
+                    .unwrap_or_else(|e| panic!("from {start:?}: {e}"));
+                assert!(rest.stiffness.stable());
+                rests.push(rest.evaluation.posture);
+            }
+        }
+    }
+    // Each rest lies within tolerance / smallest eigenvalue (1e-3 N·mm / 50 N·mm/rad,
+    // 1.2e-3 deg) of the exact one, so two within 2.4e-3 deg: 0.01 deg allows four times that.
+    for p in &rests {
+        for (a, b) in [
+            (p.mcp, rests[0].mcp),
+            (p.pip, rests[0].pip),
+            (p.dip, rests[0].dip),
+        ] {
+            assert!((a - b).abs() < 0.01, "{p:?} vs {:?}", rests[0]);
+        }
+    }
+}

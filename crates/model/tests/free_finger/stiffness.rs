@@ -55,14 +55,27 @@ fn the_stiffness_matches_finite_differences_of_the_residual() {
             );
         }
     }
+    // The energy's derivative is −r (the envelope theorem for the network, the passive
+    // moments' integral, −F·p and −offset·q): central differences of the same step.
+    for j in 0..3 {
+        let plus = finger.evaluate(moved(&at, j, h), Some(&at)).unwrap();
+        let minus = finger.evaluate(moved(&at, j, -h), Some(&at)).unwrap();
+        let de = (plus.energy_nmm - minus.energy_nmm) / (2.0 * h.to_radians());
+        // Truncation h²/6 Φ''' with Φ''' ~ dK/dq ~ 1e3 N·mm/rad²: ~0.05 N·mm.
+        assert!(
+            (de + at.residual_nmm[j]).abs() < 0.2 + 0.01 * at.residual_nmm[j].abs(),
+            "joint {j}: dE/dq {de}, residual {}",
+            at.residual_nmm[j]
+        );
+    }
     // Symmetric to the differences' error.
     assert!(k.asymmetry < 0.02 * k.eigenvalues[2], "{:?}", k.total);
     // Passive part: −dτ/dθ of each curve, on the diagonal.
     let angles = [q.mcp, q.pip, q.dip].map(f64::to_radians);
-    for i in 0..3 {
+    for (i, &angle) in angles.iter().enumerate() {
         for j in 0..3 {
             let want = if i == j {
-                -passive.joints[i].moment(angles[i]).1
+                -passive.joints[i].moment(angle).1
             } else {
                 0.0
             };
@@ -128,8 +141,8 @@ fn a_force_pushing_the_fingertip_dorsally_extends_every_joint() {
         .filter(|j| j.name != "mcp_abduction")
         .map(|j| j.center)
         .collect();
-    for k in 0..3 {
-        let want = -(tip.x - centers[k].x);
+    for (k, center) in centers.iter().enumerate() {
+        let want = -(tip.x - center.x);
         assert!(
             (at.external_nmm[k] - want).abs() < 1e-9,
             "{} vs {want}",
