@@ -92,6 +92,7 @@ pub mod error;
 pub mod files;
 pub mod geometry;
 pub mod json;
+pub mod lesion;
 pub mod moment_arm;
 pub mod network;
 pub mod readout;

@@ -1,0 +1,30 @@
+//! Lesions of the network: a structure ruptured, lengthened, weakened or stuck to a bone,
+//! as a typed specification (one line, `rupture:terminal_tendon@0.5`, or a lesion file,
+//! `extensor-lesions/1`) and one function that applies a list of them to a model.
+//!
+//! ```
+//! use extensor_model::lesion::{Lesion, apply};
+//! use extensor_model::network::Model;
+//! use extensor_model::skeleton::Posture;
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! # let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/models/full.json");
+//! let model = Model::load(&path)?;
+//! let mallet = Lesion::parse("rupture:terminal_tendon")?;
+//! assert_eq!(mallet.to_string(), "rupture:terminal_tendon@0.5");
+//! let lesioned = apply(&model, &[mallet], Posture::new(10.0, 10.0, 10.0))?;
+//! // The terminal tendon no longer reaches the distal phalanx.
+//! let f = &lesioned.model.file;
+//! assert!(!f.nodes.iter().any(|n| n.name == "terminal_tendon.ins"));
+//! assert!(lesioned.record.detached_muscles.is_empty());
+//! # Ok(()) }
+//! ```
+//!
+//! - [`spec`]: [`Lesion`], its spec form ([`Lesion::parse`], `Display`) and [`LesionFile`];
+//! - [`apply`](mod@apply): [`apply()`], the lesioned model and its [`LesionRecord`].
+
+pub mod apply;
+pub mod spec;
+
+pub use apply::{ADHESION_REACH_MM, Effect, LesionRecord, Lesioned, apply, matched_strings};
+pub use spec::{DEFAULT_RUPTURE_FRACTION, Lesion, LesionFile, LesionSpecError, SPEC_FORMS};
