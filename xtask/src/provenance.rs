@@ -20,6 +20,16 @@ pub fn now() -> Provenance {
     Provenance {
         git_revision: revision(),
         command: std::env::args().collect::<Vec<_>>().join(" "),
+        lesions: Vec::new(),
+    }
+}
+
+/// The provenance of the running command, recording the lesions its models were changed
+/// by.
+pub fn with_lesions(lesions: &crate::commands::scene::LesionSet) -> Provenance {
+    Provenance {
+        lesions: lesions.specs(),
+        ..now()
     }
 }
 

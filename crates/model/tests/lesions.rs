@@ -547,7 +547,7 @@ fn an_adhesion_pins_the_nodes_over_its_bone_where_they_lie() {
     .to_string();
     assert!(
         e.contains("adhere:edc_tendon:distal")
-            && e.contains("no free node of it lies over the distal"),
+            && e.contains("no free node of it lies over the bone `distal`"),
         "{e}"
     );
 }

@@ -82,6 +82,11 @@ pub struct Provenance {
     pub git_revision: String,
     /// The command line.
     pub command: String,
+    /// The lesions the models were changed by, as specs (`rupture:terminal_tendon@0.5`,
+    /// `extensor_model::lesion`), in the order applied; empty (and not written) for the
+    /// intact models.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lesions: Vec<String>,
 }
 
 /// An input file a result was made from.

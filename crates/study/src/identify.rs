@@ -448,6 +448,7 @@ mod tests {
             provenance: Provenance {
                 git_revision: "r".into(),
                 command: "c".into(),
+                lesions: Vec::new(),
             },
             refinement: None,
             rmse: 1e-4,

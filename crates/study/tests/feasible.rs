@@ -128,6 +128,7 @@ fn sets_with_failed_patterns_are_listed_and_left_out_of_the_bands() {
         extensor_study::files::Provenance {
             git_revision: "test".into(),
             command: "test".into(),
+            lesions: Vec::new(),
         },
     );
     assert_eq!((s.sets, s.sets_left_out), (3, 1));
@@ -183,6 +184,7 @@ fn the_summary_round_trips() {
         extensor_study::files::Provenance {
             git_revision: "r".into(),
             command: "c".into(),
+            lesions: Vec::new(),
         },
     );
     let d = temp_dir("roundtrip");

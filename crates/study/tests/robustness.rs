@@ -85,6 +85,7 @@ fn a_small_run_converges_and_its_summary_round_trips() {
         extensor_study::files::Provenance {
             git_revision: "test".into(),
             command: "test".into(),
+            lesions: Vec::new(),
         },
     );
     assert_eq!(s.groups[1].range, RangeName::Wider(2.0));

@@ -78,6 +78,7 @@ fn the_summary_round_trips() {
         extensor_study::files::Provenance {
             git_revision: "r".into(),
             command: "c".into(),
+            lesions: Vec::new(),
         },
     );
     assert!(!summary.largest.is_empty());

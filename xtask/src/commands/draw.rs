@@ -308,15 +308,21 @@ pub fn run(a: DrawArgs) -> CmdResult {
     if !(400..=10_000).contains(&a.width) {
         return Err(format!("--width {}: must be 400 to 10000 px", a.width).into());
     }
+    let lesions = a.network.lesions.read()?;
     let model = load_model(&a.network.model, a.network.params.as_ref())?;
     let posture = resolve_posture(&a.network.posture)?;
     let loads = parse_loads(&model, a.network.load, a.network.muscles.as_deref())?;
+    let (model, record) = lesions.apply(model, Some(posture))?;
+    let loads = lesions.loads(record.as_ref(), loads);
     let scene = assemble(&model, posture, &loads)?;
     let opts = SolverOptions::default();
     let eq = solve(&scene, &opts).map_err(|e| format!("{}: {e}", model.source))?;
 
     let model_name = model.file.name.clone();
-    let loads_line = loads_line(&scene, a.network.params.as_deref());
+    let mut loads_line = loads_line(&scene, a.network.params.as_deref());
+    if !lesions.is_empty() {
+        loads_line.push_str(&format!("; lesions: {}", lesions.specs().join(", ")));
+    }
     let max_tension = eq.readout.tensions.iter().copied().fold(0.0_f64, f64::max);
     let title = vec![
         format!(

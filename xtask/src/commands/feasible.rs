@@ -54,6 +54,9 @@ pub struct FeasibleArgs {
     /// Also the first N parameter sets of the Monte Carlo experiment, for percentile bands.
     #[arg(long)]
     pub sets: Option<usize>,
+    /// Lesions of every model.
+    #[command(flatten)]
+    pub lesions: super::scene::LesionArgs,
 }
 
 /// Runs the command.
@@ -114,7 +117,19 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
         )
         .into());
     }
+    let lesions = a.lesions.read()?;
+    if !lesions.is_empty() && a.sets.is_some() {
+        return Err(
+            "--sets with --lesion/--lesions: the perturbed sets are made from the \
+                    intact models (rebuilt on their bones), so their bands would not be the \
+                    lesioned models'; run the lesioned sets without --sets"
+                .into(),
+        );
+    }
     let mut files = vec![provenance::input_file("experiment", &exp_path)?];
+    if let Some((_, path)) = &lesions.file {
+        files.push(provenance::input_file("lesions", path)?);
+    }
     let base = match &a.params {
         Some(p) => {
             files.push(provenance::input_file("params", p)?);
@@ -131,6 +146,19 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
         let model = path.load()?;
         exp.check_model(&exp_path.display().to_string(), m, &model)?;
         let (g, why) = super::montecarlo::geometry_of(&model);
+        // A lesioned model: the parameters first, then the lesions (pinned at the lesion
+        // file's posture, else the model's reference), and no parameters applied again.
+        let model = if lesions.is_empty() {
+            model
+        } else {
+            let params_name = a
+                .params
+                .as_ref()
+                .map_or("-".into(), |p| p.display().to_string());
+            let with =
+                extensor_study::feasible::restrict(&base, &model).apply(&model, &params_name)?;
+            lesions.apply(with, None)?.0
+        };
         geometry.insert(
             m.clone(),
             ModelGeometry {
@@ -161,9 +189,10 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
         .params
         .as_ref()
         .map_or("-".into(), |p| p.display().to_string());
+    let none = Params::none();
     let inputs = FeasibleInputs {
         models: &models,
-        params: &base,
+        params: if lesions.is_empty() { &base } else { &none },
         params_name: &params_name,
         postures: &postures,
         montecarlo: montecarlo.as_ref(),
@@ -184,7 +213,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
             &stage.path().join("set_points.parquet"),
         )?;
     }
-    let summary = o.summary(&exp, geometry, files, provenance::now());
+    let summary = o.summary(&exp, geometry, files, provenance::with_lesions(&lesions));
     write_result(&stage.path().join("areas.json"), &summary)?;
     stage.commit()?;
     draw(&a.out.join("figures"), &exp, &o.nominal)?;

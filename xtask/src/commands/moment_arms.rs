@@ -46,6 +46,9 @@ pub struct MomentArmArgs {
     /// Output folder.
     #[arg(long, default_value = "results/moment_arms")]
     pub out: PathBuf,
+    /// Lesions of the model.
+    #[command(flatten)]
+    pub lesions: super::scene::LesionArgs,
 }
 
 /// The swept joints and their ranges (deg).
@@ -60,8 +63,11 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
     if !(a.step > 0.0 && a.h > 0.0 && a.force > 0.0) {
         return Err("--step, --h and --force must be > 0".into());
     }
+    let lesions = a.lesions.read()?;
     let model = load_model(&a.model, a.params.as_ref())?;
     let base = resolve_posture(&a.base)?;
+    // Adhesions are pinned in the sweeps' base posture (or the lesion file's).
+    let (model, _) = lesions.apply(model, Some(base))?;
     let muscles: Vec<String> = match &a.muscles {
         Some(list) => list.split(',').map(|s| s.trim().to_string()).collect(),
         None => model.file.muscles.iter().map(|m| m.name.clone()).collect(),
@@ -135,7 +141,7 @@ pub fn run(a: MomentArmArgs) -> CmdResult {
             .iter()
             .map(|r| (r.by_torque_mm - r.by_excursion_mm).abs())
             .fold(0.0, f64::max),
-        provenance: provenance::now(),
+        provenance: provenance::with_lesions(&lesions),
     };
     files::write_result(
         &a.out.join(format!("{}_moment_arms.json", model.file.name)),

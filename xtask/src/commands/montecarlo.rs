@@ -525,6 +525,7 @@ mod tests {
             provenance: Provenance {
                 git_revision: "abc".into(),
                 command: "xtask merge a b".into(),
+                lesions: Vec::new(),
             },
             wall_s: None,
             threads: None,

@@ -418,6 +418,7 @@ impl Paper {
             experiment: Some(feasible_exp.clone()),
             out: out.clone(),
             sets: (exp.feasible_sets > 0).then_some(exp.feasible_sets),
+            lesions: Default::default(),
         };
         let fs_hash = hash_inputs(
             &[
@@ -555,6 +556,7 @@ impl Paper {
                     experiments: Some(val_dir.clone()),
                     out: out.clone(),
                     strict: false,
+                    lesions: Default::default(),
                 })?;
                 let counts: Vec<String> = o
                     .validations
@@ -654,6 +656,7 @@ fn network(model: &str, posture: &str, load: f64, params: &Path) -> NetworkArgs 
         load: Some(load),
         muscles: None,
         params: Some(params.to_path_buf()),
+        lesions: Default::default(),
     }
 }
 
@@ -841,6 +844,7 @@ fn changes_per_standard_error(
                 experiment: Some(feasible_exp.to_path_buf()),
                 out: dir.clone(),
                 sets: None,
+                lesions: Default::default(),
             })?;
             if fs.nominal_failures() > 0 {
                 return Err(format!(

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
+use extensor_model::lesion::{Lesion, LesionFile, LesionRecord, apply};
 use extensor_model::network::{Loads, Model, Params, assemble};
 use extensor_model::skeleton::Posture;
 
@@ -30,6 +31,113 @@ pub struct NetworkArgs {
     /// Parameter overrides (extensor-params/1).
     #[arg(long)]
     pub params: Option<PathBuf>,
+    /// Lesions of the network.
+    #[command(flatten)]
+    pub lesions: LesionArgs,
+}
+
+/// Lesions to apply to the model (shared by every command that builds a network).
+#[derive(Args, Clone, Default)]
+pub struct LesionArgs {
+    /// A lesion, repeatable: rupture:STRUCTURE[@FRACTION], lengthen:STRUCTURE:MM,
+    /// weaken:STRUCTURE:FACTOR or adhere:STRUCTURE:BONE (a structure, or one string by
+    /// name). Applied after the parameter file, after those of --lesions.
+    #[arg(long = "lesion", value_name = "SPEC")]
+    pub lesion: Vec<String>,
+    /// A lesion file (extensor-lesions/1, e.g. experiments/lesions/mallet.json).
+    #[arg(long = "lesions", value_name = "FILE")]
+    pub lesions: Option<PathBuf>,
+}
+
+/// The lesions a command was given, read and parsed.
+#[derive(Clone, Default)]
+pub struct LesionSet {
+    /// Every lesion, those of the file first.
+    pub lesions: Vec<Lesion>,
+    /// The lesion file, if one was given, and its path.
+    pub file: Option<(LesionFile, PathBuf)>,
+}
+
+impl LesionArgs {
+    /// Reads `--lesions` and parses every `--lesion`; errors name the option.
+    pub fn read(&self) -> Result<LesionSet, Box<dyn std::error::Error>> {
+        let mut set = LesionSet::default();
+        if let Some(path) = &self.lesions {
+            let file = LesionFile::read(path).map_err(|e| format!("--lesions: {e}"))?;
+            set.lesions.extend(file.lesions.iter().cloned());
+            set.file = Some((file, path.clone()));
+        }
+        for spec in &self.lesion {
+            set.lesions
+                .push(Lesion::parse(spec).map_err(|e| format!("--lesion {e}"))?);
+        }
+        Ok(set)
+    }
+}
+
+impl LesionSet {
+    /// Whether there are no lesions.
+    pub fn is_empty(&self) -> bool {
+        self.lesions.is_empty()
+    }
+
+    /// The posture adhesions are pinned in: the lesion file's, else `posture` (the
+    /// command's), else the model's reference posture.
+    pub fn pinned_at(&self, model: &Model, posture: Option<Posture>) -> Posture {
+        self.file
+            .as_ref()
+            .and_then(|(f, _)| f.pinned_at)
+            .or(posture)
+            .unwrap_or(model.file.reference_posture)
+    }
+
+    /// The specs, as results record them.
+    pub fn specs(&self) -> Vec<String> {
+        self.lesions.iter().map(ToString::to_string).collect()
+    }
+
+    /// `model` with the lesions applied (unchanged without lesions), and the record of
+    /// what they did; errors name the option.
+    pub fn apply(
+        &self,
+        model: Model,
+        posture: Option<Posture>,
+    ) -> Result<(Model, Option<LesionRecord>), Box<dyn std::error::Error>> {
+        if self.is_empty() {
+            return Ok((model, None));
+        }
+        let at = self.pinned_at(&model, posture);
+        let option = if self.file.is_some() {
+            "--lesions/--lesion"
+        } else {
+            "--lesion"
+        };
+        let lesioned = apply(&model, &self.lesions, at).map_err(|e| format!("{option}: {e}"))?;
+        for m in &lesioned.record.detached_muscles {
+            eprintln!(
+                "note: {option}: muscle {m} is detached (its tendon no longer reaches a bone): \
+                 a force asked of it is left out"
+            );
+        }
+        Ok((lesioned.model, Some(lesioned.record)))
+    }
+
+    /// `loads` without the muscles the lesions detached, with a note for each.
+    pub fn loads(&self, record: Option<&LesionRecord>, loads: Loads) -> Loads {
+        let Some(r) = record else {
+            return loads;
+        };
+        loads
+            .into_iter()
+            .filter(|(m, _)| {
+                let detached = r.detached_muscles.contains(m);
+                if detached {
+                    eprintln!("note: {m}'s force is left out: the lesions detached it");
+                }
+                !detached
+            })
+            .collect()
+    }
 }
 
 /// Arguments of `cargo xtask scene`.
@@ -128,11 +236,19 @@ pub fn load_model_scaled(
 /// Runs the command.
 pub fn run(a: SceneArgs) -> CmdResult {
     let n = &a.network;
+    let lesions = n.lesions.read()?;
     let model = load_model_scaled(&n.model, n.params.as_ref(), a.element_scale)?;
     let posture = resolve_posture(&n.posture)?;
     let loads = parse_loads(&model, n.load, n.muscles.as_deref())?;
+    let (model, record) = lesions.apply(model, Some(posture))?;
+    let loads = lesions.loads(record.as_ref(), loads);
     let scene = assemble(&model, posture, &loads)?;
-    scene.write(&a.out, None)?;
+    // The scene records the lesions its network was made with, as an extra key that
+    // `solve` keeps.
+    let extra = record
+        .map(|r| serde_json::json!({ "lesions": r }))
+        .filter(|_| !lesions.is_empty());
+    scene.write(&a.out, extra.as_ref())?;
     eprintln!(
         "wrote {}: {} nodes ({} free), {} elements, {} contact pairs",
         a.out.display(),

@@ -96,9 +96,12 @@ fn parse_wrt(wrt: Option<&str>) -> Result<Option<Vec<Parameter>>, String> {
 pub fn execute(a: &SensitivityArgs) -> Result<Outcome, Box<dyn std::error::Error>> {
     let start = Instant::now();
     let n = &a.network;
+    let lesions = n.lesions.read()?;
     let model = load_model(&n.model, n.params.as_ref())?;
     let posture = resolve_posture(&n.posture)?;
     let loads = parse_loads(&model, n.load, n.muscles.as_deref())?;
+    let (model, record) = lesions.apply(model, Some(posture))?;
+    let loads = lesions.loads(record.as_ref(), loads);
     let s = sensitivity(&SensitivityInputs {
         model: &model,
         posture,
@@ -120,7 +123,7 @@ pub fn execute(a: &SensitivityArgs) -> Result<Outcome, Box<dyn std::error::Error
         crate::paths::shown(Path::new(&model.source)),
         posture,
         loads,
-        provenance::now(),
+        provenance::with_lesions(&lesions),
     );
     write_result(&dir.join(format!("{stem}.json")), &summary)?;
     let figdir = a.out.join("figures");

@@ -404,6 +404,7 @@ mod tests {
             provenance: Provenance {
                 git_revision: "abc".into(),
                 command: "xtask stats".into(),
+                lesions: Vec::new(),
             },
         };
         files::write_result(&dir.join("anova.json"), &file).unwrap();

@@ -58,6 +58,9 @@ pub struct ValidateArgs {
     /// Exit with status 3 when a quantity that applies to a model is not within its band.
     #[arg(long)]
     pub strict: bool,
+    /// Lesions of every model.
+    #[command(flatten)]
+    pub lesions: super::scene::LesionArgs,
 }
 
 /// What a finished run hands to its caller.
@@ -188,10 +191,14 @@ pub fn execute(a: &ValidateArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         .clone()
         .unwrap_or_else(|| paths::default_file("experiments/validation"));
     let exps = read_experiments(&dir)?;
+    let lesions = a.lesions.read()?;
     if a.model.is_empty() {
         return Err("--model: name at least one model".into());
     }
     let mut inputs = Vec::new();
+    if let Some((_, path)) = &lesions.file {
+        inputs.push(provenance::input_file("lesions", path)?);
+    }
     for (f, _) in &exps {
         inputs.push(provenance::input_file("experiment", f)?);
     }
@@ -212,6 +219,8 @@ pub fn execute(a: &ValidateArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
             (Some(p), Some(file)) => with_params(&model, p, &file.display().to_string())?,
             _ => model,
         };
+        // Adhesions are pinned at the lesion file's posture, else the model's reference.
+        let (model, _) = lesions.apply(model, None)?;
         models.push(model);
     }
     let experiments: Vec<Experiment> = exps.iter().map(|(_, e)| e.clone()).collect();
@@ -250,7 +259,7 @@ pub fn execute(a: &ValidateArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
             excursion_step_deg: options.excursion_step_deg,
         },
         inputs,
-        provenance: provenance::now(),
+        provenance: provenance::with_lesions(&lesions),
     };
     files::write_result(&stage.path().join("summary.json"), &summary)?;
     figures::validation::draw(

@@ -613,7 +613,7 @@ fn adhere(
                     model,
                     spec,
                     format!(
-                        "node {name:?} lies over the {bone} but {distance:.1} mm from its \
+                        "node {name:?} lies over the bone `{bone}` but {distance:.1} mm from its \
                          shaft at MCP {}, PIP {}, DIP {} deg: an adhesion joins tissue to \
                          the bone it lies on (within {ADHESION_REACH_MM} mm)",
                         at.mcp, at.pip, at.dip
@@ -632,7 +632,7 @@ fn adhere(
             model,
             spec,
             format!(
-                "no free node of it lies over the {bone} at MCP {}, PIP {}, DIP {} deg \
+                "no free node of it lies over the bone `{bone}` at MCP {}, PIP {}, DIP {} deg \
                  (its nodes: {})",
                 at.mcp,
                 at.pip,
