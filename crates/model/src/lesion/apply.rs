@@ -626,7 +626,7 @@ fn adhere(
     if pins.is_empty() {
         let over: Vec<String> = free
             .iter()
-            .map(|(n, b)| format!("{n} over the {b}"))
+            .map(|(n, b)| format!("{n} over `{b}`"))
             .collect();
         return Err(lesion_error(
             model,
