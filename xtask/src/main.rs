@@ -30,6 +30,9 @@ enum Command {
     Solve(commands::solve::SolveArgs),
     /// Draw a model at equilibrium (dorsal and lateral views, SVG and PNG).
     Draw(commands::draw::DrawArgs),
+    /// A lesioned model against the intact one under the study's loads: tendon forces,
+    /// torques, moment arms, feasible sets, pictures and report.md.
+    Lesion(commands::lesion::LesionCmdArgs),
     /// Moment arms of each muscle over a range of postures (Parquet, JSON, SVG).
     MomentArms(commands::moment_arms::MomentArmArgs),
     /// Make the synthetic strain target from known parameters.
@@ -85,6 +88,7 @@ fn main() -> ExitCode {
         Command::Scene(a) => commands::scene::run(a),
         Command::Solve(a) => commands::solve::run(a),
         Command::Draw(a) => commands::draw::run(a),
+        Command::Lesion(a) => commands::lesion::run(a),
         Command::MomentArms(a) => commands::moment_arms::run(a),
         Command::SynthStrains(a) => commands::synth::run(a),
         Command::Identify(a) => commands::identify::run(a),

@@ -15,6 +15,8 @@
 //!   from a struct and read back into it, each with a schema version checked on read;
 //! - [`progress`]: the progress callback every stage takes;
 //! - [`identify`]: the identification's result file (identification.json), typed;
+//! - [`lesion`]: a lesion against the intact finger, side by side under the study's loads
+//!   (tendon forces, torques, moment arms, feasible sets) and its report;
 //! - [`golden`]: the numbers CI regresses on (parameters, F values, hull areas), their
 //!   tolerances and the comparison of a rerun with the committed file;
 //! - [`montecarlo`]: the Monte Carlo study set up (the geometry rule chosen) and its sets
@@ -31,6 +33,7 @@ pub mod feasible;
 pub mod files;
 pub mod golden;
 pub mod identify;
+pub mod lesion;
 pub mod montecarlo;
 pub mod progress;
 pub mod robustness;

@@ -26,7 +26,8 @@ use std::process::ExitCode;
 
 use clap::Args;
 use extensor_model::geometry::Shape;
-use extensor_model::network::assemble;
+use extensor_model::network::{Loads, Model, assemble};
+use extensor_model::skeleton::Posture;
 use extensor_model::{Scene, SolverOptions, solve};
 
 use extensor_figures::picture::geometry::{Bounds, P2, View, cylinder_outline, sphere_outline};
@@ -303,31 +304,47 @@ fn loads_line(scene: &Scene, params: Option<&Path>) -> String {
     loads_line
 }
 
-/// Runs the command.
-pub fn run(a: DrawArgs) -> CmdResult {
-    if !(400..=10_000).contains(&a.width) {
-        return Err(format!("--width {}: must be 400 to 10000 px", a.width).into());
-    }
-    let lesions = a.network.lesions.read()?;
-    let model = load_model(&a.network.model, a.network.params.as_ref())?;
-    let posture = resolve_posture(&a.network.posture)?;
-    let loads = parse_loads(&model, a.network.load, a.network.muscles.as_deref())?;
-    let (model, record) = lesions.apply(model, Some(posture))?;
-    let loads = lesions.loads(record.as_ref(), loads);
-    let scene = assemble(&model, posture, &loads)?;
+/// One picture to draw: a model at a posture under loads.
+pub struct Drawn<'a> {
+    /// The model (lesioned or not).
+    pub model: &'a Model,
+    /// What the posture is called in the title.
+    pub posture_name: &'a str,
+    /// The posture.
+    pub posture: Posture,
+    /// The muscle forces (N).
+    pub loads: &'a Loads,
+    /// The parameter file, for the title.
+    pub params: Option<&'a Path>,
+    /// A further part of the title's second line (e.g. the lesions).
+    pub extra: Option<String>,
+    /// Output folder.
+    pub dir: &'a Path,
+    /// File name stem.
+    pub stem: &'a str,
+    /// Width in pixels.
+    pub width: u32,
+}
+
+/// Solves `d`'s equilibrium (a cold solve, on the network its loaded muscles reach) and
+/// writes its dorsal and lateral pictures to DIR/STEM.svg and .png.
+pub fn draw_model(d: &Drawn) -> Result<(), Box<dyn std::error::Error>> {
+    let model = d.model;
+    let posture = d.posture;
+    let scene = assemble(model, posture, d.loads)?;
     let opts = SolverOptions::default();
     let eq = solve(&scene, &opts).map_err(|e| format!("{}: {e}", model.source))?;
 
     let model_name = model.file.name.clone();
-    let mut loads_line = loads_line(&scene, a.network.params.as_deref());
-    if !lesions.is_empty() {
-        loads_line.push_str(&format!("; lesions: {}", lesions.specs().join(", ")));
+    let mut loads_line = loads_line(&scene, d.params);
+    if let Some(extra) = &d.extra {
+        loads_line.push_str(&format!("; {extra}"));
     }
     let max_tension = eq.readout.tensions.iter().copied().fold(0.0_f64, f64::max);
     let title = vec![
         format!(
             "{model_name} at {} (MCP {}°, PIP {}°, DIP {}°, MCP ab/adduction {}°)",
-            a.network.posture, posture.mcp, posture.pip, posture.dip, posture.abd
+            d.posture_name, posture.mcp, posture.pip, posture.dip, posture.abd
         ),
         loads_line,
         format!(
@@ -349,27 +366,18 @@ pub fn run(a: DrawArgs) -> CmdResult {
     let positions: Vec<[f64; 3]> = eq.positions.iter().map(|p| [p.x, p.y, p.z]).collect();
     let pic = build_picture(&scene, &positions, &eq.readout.tensions, title);
     text::fonts()?;
-    let layout = render::Layout::new(&pic, a.width);
-
-    let dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| paths::default_file("results/draw"));
-    let stem = match &a.name {
-        Some(n) => file_tag(n),
-        None => format!("{}_{}", file_tag(&model_name), file_tag(&a.network.posture)),
-    };
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let layout = render::Layout::new(&pic, d.width);
+    std::fs::create_dir_all(d.dir).map_err(|e| format!("{}: {e}", d.dir.display()))?;
     let drawing = render::Drawing {
         pic: &pic,
         lay: &layout,
     };
-    output::render(&dir.join(&stem), layout.size, &drawing)?;
-    let svg_path = dir.join(format!("{stem}.svg"));
-    let png_path = dir.join(format!("{stem}.png"));
+    output::render(&d.dir.join(d.stem), layout.size, &drawing)?;
+    let svg_path = d.dir.join(format!("{}.svg", d.stem));
+    let png_path = d.dir.join(format!("{}.png", d.stem));
     eprintln!(
         "{model_name} at {}: {} iterations, max residual {:.2e} N; wrote {} and {} ({}x{} px)",
-        a.network.posture,
+        d.posture_name,
         eq.minimum.iterations,
         eq.minimum.max_residual,
         svg_path.display(),
@@ -377,6 +385,44 @@ pub fn run(a: DrawArgs) -> CmdResult {
         layout.size.0,
         layout.size.1
     );
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(a: DrawArgs) -> CmdResult {
+    if !(400..=10_000).contains(&a.width) {
+        return Err(format!("--width {}: must be 400 to 10000 px", a.width).into());
+    }
+    let lesions = a.network.lesions.read()?;
+    let model = load_model(&a.network.model, a.network.params.as_ref())?;
+    let posture = resolve_posture(&a.network.posture)?;
+    let loads = parse_loads(&model, a.network.load, a.network.muscles.as_deref())?;
+    let (model, record) = lesions.apply(model, Some(posture))?;
+    let loads = lesions.loads(record.as_ref(), loads);
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| paths::default_file("results/draw"));
+    let stem = match &a.name {
+        Some(n) => file_tag(n),
+        None => format!(
+            "{}_{}",
+            file_tag(&model.file.name),
+            file_tag(&a.network.posture)
+        ),
+    };
+    let extra = (!lesions.is_empty()).then(|| format!("lesions: {}", lesions.specs().join(", ")));
+    draw_model(&Drawn {
+        model: &model,
+        posture_name: &a.network.posture,
+        posture,
+        loads: &loads,
+        params: a.network.params.as_deref(),
+        extra,
+        dir: &dir,
+        stem: &stem,
+        width: a.width,
+    })?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -264,6 +264,38 @@ fn draw(
     exp: &FeasibleExperiment,
     groups: &[Group],
 ) -> Result<(), Box<dyn std::error::Error>> {
+    draw_sets(
+        dir,
+        ["feasible_tendon", "feasible_fingertip"],
+        "full vs trivial model",
+        &FigureAxes {
+            postures: &exp.postures,
+            models: &exp.models,
+            loads_n: &exp.loads_n,
+        },
+        groups,
+    )
+}
+
+/// The rows, columns and loads of a feasible-set figure.
+pub struct FigureAxes<'a> {
+    /// One row per posture.
+    pub postures: &'a [String],
+    /// One column per model (as the groups name them).
+    pub models: &'a [String],
+    /// The loads, shaded light to dark.
+    pub loads_n: &'a [f64],
+}
+
+/// Draws the feasible tendon and fingertip force sets of `groups` to DIR/STEMS[0] and
+/// DIR/STEMS[1] (SVG and PNG); `what` ends the titles.
+pub fn draw_sets(
+    dir: &Path,
+    stems: [&str; 2],
+    what: &str,
+    axes: &FigureAxes,
+    groups: &[Group],
+) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let sets = |tendon: bool| -> Vec<figures::feasible::FeasibleSet> {
         groups
@@ -299,7 +331,7 @@ fn draw(
             .collect()
     };
     let mut orientation = Vec::new();
-    for p in &exp.postures {
+    for p in axes.postures {
         if let Some(axis) = groups
             .iter()
             .find(|g| &g.record.posture == p)
@@ -309,28 +341,28 @@ fn draw(
         }
     }
     figures::feasible::draw(
-        &dir.join("feasible_tendon"),
+        &dir.join(stems[0]),
         &figures::feasible::FeasibleFigure {
-            title: "Feasible tendon force sets: full vs trivial model".into(),
+            title: format!("Feasible tendon force sets: {what}"),
             x_label: "medial tendon force (N)".into(),
             y_label: "terminal tendon force (N)".into(),
             sets: sets(true),
-            postures: exp.postures.clone(),
-            models: exp.models.clone(),
-            loads_n: exp.loads_n.clone(),
+            postures: axes.postures.to_vec(),
+            models: axes.models.to_vec(),
+            loads_n: axes.loads_n.to_vec(),
             orientation: Vec::new(),
         },
     )?;
     figures::feasible::draw(
-        &dir.join("feasible_fingertip"),
+        &dir.join(stems[1]),
         &figures::feasible::FeasibleFigure {
-            title: "Feasible fingertip force sets (sagittal plane): full vs trivial model".into(),
+            title: format!("Feasible fingertip force sets (sagittal plane): {what}"),
             x_label: "fingertip force, distal (N)".into(),
             y_label: "fingertip force, dorsal (N)".into(),
             sets: sets(false),
-            postures: exp.postures.clone(),
-            models: exp.models.clone(),
-            loads_n: exp.loads_n.clone(),
+            postures: axes.postures.to_vec(),
+            models: axes.models.to_vec(),
+            loads_n: axes.loads_n.to_vec(),
             orientation,
         },
     )

@@ -6,6 +6,7 @@ pub mod export;
 pub mod feasible;
 pub mod gen_models;
 pub mod identify;
+pub mod lesion;
 pub mod merge;
 pub mod moment_arms;
 pub mod montecarlo;
