@@ -151,6 +151,44 @@ pub fn solve_patterns(
     opts: &SolverOptions,
     start: Option<&[Point3<f64>]>,
 ) -> Result<PatternSet, ModelError> {
+    solve_patterns_on(
+        model,
+        posture,
+        load,
+        muscles,
+        medial,
+        terminal,
+        opts,
+        start,
+        Network::Reached,
+    )
+}
+
+/// Which network a pattern is solved on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Network {
+    /// The network the pattern's loaded muscles reach ([`Model::restricted_to`]): the
+    /// rule's, exact where every part that no loaded muscle pulls can go slack.
+    Reached,
+    /// The whole model, every muscle not in the pattern at 0 N: for a model in which a
+    /// part that no muscle pulls can be stretched by the posture alone (a band adhered to
+    /// one bone and inserted on another), which [`Model::restricted_to`] would leave out.
+    Whole,
+}
+
+/// [`solve_patterns`] on the network `network` says.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_patterns_on(
+    model: &Model,
+    posture: Posture,
+    load: f64,
+    muscles: &[String],
+    medial: &str,
+    terminal: &str,
+    opts: &SolverOptions,
+    start: Option<&[Point3<f64>]>,
+    network: Network,
+) -> Result<PatternSet, ModelError> {
     let n = muscles.len();
     let loads_of = |bits: u32| -> Loads {
         muscles
@@ -189,7 +227,10 @@ pub fn solve_patterns(
             .filter(|&i| is_on(bits, n, i))
             .map(|i| muscles[i].clone())
             .collect();
-        let reached = model.restricted_to(&on);
+        let reached = match network {
+            Network::Reached => model.restricted_to(&on),
+            Network::Whole => model.clone(),
+        };
         let own;
         let question = if reached.file.strings.len() == model.file.strings.len() {
             set_loads(&mut scene, &loads_of(bits))?;

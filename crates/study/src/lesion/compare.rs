@@ -8,7 +8,7 @@ use extensor_model::lesion::Lesioned;
 use extensor_model::moment_arm::moment_arms;
 use extensor_model::network::Model;
 use extensor_model::skeleton::{Joint, Posture};
-use extensor_montecarlo::feasible::solve_patterns;
+use extensor_montecarlo::feasible::{Network, solve_patterns_on};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -162,7 +162,9 @@ pub struct Comparison {
 /// muscles at 0 or the load (the feasible sets, by the rule: each from its own drape), and
 /// each muscle's moment arms about the MCP, PIP and DIP. A detached muscle pulls nothing
 /// into the lesioned finger, so it is left out of the lesioned side's patterns (a pattern
-/// maps to the one of the muscles that remain). Progress counts (side, posture) groups,
+/// maps to the one of the muscles that remain). With an adhesion the lesioned model is
+/// solved whole, not on the network the pattern's muscles reach (a band stuck to one bone
+/// and inserted on another is stretched by the posture with no muscle pulling it). Progress counts (side, posture) groups,
 /// then moment-arm solves.
 pub fn compare(inputs: &LesionInputs, progress: Progress) -> Result<Comparison, LesionError> {
     let detached = inputs.lesioned.record.detached_muscles.clone();
@@ -188,6 +190,20 @@ pub fn compare(inputs: &LesionInputs, progress: Progress) -> Result<Comparison, 
             total,
         )
     };
+    // An adhesion fixes a band to a bone: a part of the network that no muscle of a
+    // pattern pulls can then be stretched between two bones by the posture alone, and
+    // carries force; `Model::restricted_to` would leave it out, so the lesioned model is
+    // solved whole (every other muscle at 0 N).
+    let adhered = inputs
+        .lesioned
+        .record
+        .effects
+        .iter()
+        .any(|e| matches!(e, extensor_model::lesion::Effect::Pinned { .. }));
+    let network = |side: Side| match side {
+        Side::Lesioned if adhered => Network::Whole,
+        _ => Network::Reached,
+    };
     let sides = [
         (Side::Intact, inputs.intact, inputs.muscles.to_vec()),
         (Side::Lesioned, &inputs.lesioned.model, kept.clone()),
@@ -205,7 +221,7 @@ pub fn compare(inputs: &LesionInputs, progress: Progress) -> Result<Comparison, 
                 None
             } else {
                 Some(
-                    solve_patterns(
+                    solve_patterns_on(
                         model,
                         *posture,
                         inputs.load_n,
@@ -214,6 +230,7 @@ pub fn compare(inputs: &LesionInputs, progress: Progress) -> Result<Comparison, 
                         inputs.terminal,
                         &inputs.options,
                         None,
+                        network(*side),
                     )
                     .map_err(|e| LesionError::Solve(format!("{label}, {name}: {e}")))?,
                 )
@@ -266,8 +283,12 @@ pub fn compare(inputs: &LesionInputs, progress: Progress) -> Result<Comparison, 
                 Side::Lesioned => &inputs.lesioned.model,
             };
             let (name, posture) = &inputs.postures[*p];
+            let net = match network(*side) {
+                Network::Whole => model.clone(),
+                Network::Reached => model.restricted_to(std::slice::from_ref(m)),
+            };
             let r = moment_arms(
-                &model.restricted_to(std::slice::from_ref(m)),
+                &net,
                 *posture,
                 m,
                 inputs.load_n,

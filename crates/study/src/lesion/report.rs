@@ -397,6 +397,11 @@ impl LesionReport {
             "| posture | muscle | joint | intact | lesioned | change | by excursion, intact | lesioned |"
         );
         let _ = writeln!(s, "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |");
+        let adhered = self
+            .lesions
+            .effects
+            .iter()
+            .any(|e| matches!(e, Effect::Pinned { .. }));
         for r in &self.moment_arms {
             let _ = writeln!(
                 s,
@@ -409,6 +414,15 @@ impl LesionReport {
                 change(r.intact_mm, r.lesioned_mm, 2),
                 num(r.intact_excursion_mm, 2),
                 num(r.lesioned_excursion_mm, 2)
+            );
+        }
+        if adhered {
+            let _ = writeln!(
+                s,
+                "\nWith an adhesion the lesioned torque over force is not a moment arm alone: \
+                 the adhered band, stuck to one bone and inserted on another, is stretched by \
+                 the posture and adds its passive torque whatever the muscle pulls; the \
+                 excursion arm is the path's geometry."
             );
         }
         if let Some(f) = &figures.moment_arms {
