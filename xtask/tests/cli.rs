@@ -392,3 +392,63 @@ fn every_model_and_study_posture_scenes_and_solves() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--lesion` changes the network the scene holds and the scene records it (a key that
+/// `solve` keeps); a bad spec or an unknown structure is refused naming the option, and
+/// nothing is written.
+#[test]
+fn a_lesioned_scene_records_its_lesions_and_bad_lesions_are_named() {
+    let dir = temp_dir("lesion");
+    let scene = dir.join("s.json");
+    let out = dir.join("solved.json");
+    let o = write_scene(
+        "full",
+        "extension",
+        &["--load", "2.9", "--lesion", "rupture:terminal_tendon"],
+        &scene,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = read_json(&scene);
+    assert_eq!(v["lesions"]["lesions"][0], "rupture:terminal_tendon@0.5");
+    // The cut (mid-drape, between the conjoined bands and the DIP head) leaves the part on
+    // the insertion, renamed.
+    let strings: Vec<&str> = v["elements"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|e| e["string"].as_str())
+        .collect();
+    assert!(!strings.contains(&"terminal_tendon"));
+    assert!(strings.contains(&"terminal_tendon.distal"));
+    let st = xtask()
+        .arg("solve")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let v = read_json(&out);
+    assert_eq!(v["lesions"]["lesions"][0], "rupture:terminal_tendon@0.5");
+    assert_eq!(v["solution"]["joint_torques"]["dip_flexion"], 0.0);
+    for (spec, says) in [
+        ("rupture:terminal_tendon@1.5", "outside [0, 1]"),
+        ("weaken:hood:0.5", "extensor_hood"),
+        ("lengthen:terminal_tendon:-2", "must be finite and >= 0"),
+    ] {
+        let bad = dir.join("bad.json");
+        let o = write_scene(
+            "full",
+            "extension",
+            &["--load", "2.9", "--lesion", spec],
+            &bad,
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && !bad.exists(), "{spec}");
+        assert!(
+            err.contains("--lesion") && err.contains(says),
+            "{spec}: {err}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
