@@ -13,9 +13,12 @@
 //! let mallet = Lesion::parse("rupture:terminal_tendon")?;
 //! assert_eq!(mallet.to_string(), "rupture:terminal_tendon@0.5");
 //! let lesioned = apply(&model, &[mallet], Posture::new(10.0, 10.0, 10.0))?;
-//! // The terminal tendon no longer reaches the distal phalanx.
+//! // Cut between the conjoined lateral bands and the DIP head: what is left of the
+//! // tendon lies on the DIP and its insertion, and joins nothing the muscles pull.
 //! let f = &lesioned.model.file;
-//! assert!(!f.nodes.iter().any(|n| n.name == "terminal_tendon.ins"));
+//! assert!(!f.strings.iter().any(|s| s.name == "terminal_tendon"));
+//! let left = f.strings.iter().find(|s| s.name == "terminal_tendon.distal").unwrap();
+//! assert_eq!(left.path, ["terminal_tendon.dip", "terminal_tendon.ins"]);
 //! assert!(lesioned.record.detached_muscles.is_empty());
 //! # Ok(()) }
 //! ```
