@@ -154,9 +154,11 @@ pub fn run(a: LesionCmdArgs) -> CmdResult {
         },
         &groups,
     )?;
+    draw_moment_arms(&figdir, &report.moment_arms, &postures)?;
     let mut figures = Figures {
         tendon: Some("figures/feasible_tendon".into()),
         fingertip: Some("figures/feasible_fingertip".into()),
+        moment_arms: Some("figures/moment_arms".into()),
         ..Figures::default()
     };
     let all: Loads = exp.muscles.iter().map(|m| (m.clone(), load_n)).collect();
@@ -200,4 +202,67 @@ pub fn run(a: LesionCmdArgs) -> CmdResult {
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The moment arms of both models against each joint's angle in the postures (lines by
+/// torque over force, crosses by excursion): figures/moment_arms.svg.
+fn draw_moment_arms(
+    dir: &std::path::Path,
+    rows: &[extensor_study::lesion::ArmRow],
+    postures: &[(String, extensor_model::skeleton::Posture)],
+) -> Result<(), Box<dyn std::error::Error>> {
+    use extensor_figures::figures::moment_arms::{MomentArmFigure, MomentArmPoint, draw_svg};
+    use extensor_model::skeleton::Joint;
+    let mut points = Vec::new();
+    let mut muscles: Vec<String> = Vec::new();
+    for r in rows {
+        let Some(posture) = postures.iter().find(|(n, _)| *n == r.posture).map(|p| p.1) else {
+            continue;
+        };
+        let Some(joint) = Joint::FLEXION
+            .into_iter()
+            .find(|j| j.to_string() == r.joint)
+        else {
+            continue;
+        };
+        for (side, arm, excursion) in [
+            ("intact", r.intact_mm, r.intact_excursion_mm),
+            ("lesioned", r.lesioned_mm, r.lesioned_excursion_mm),
+        ] {
+            let (Some(arm), Some(excursion)) = (arm, excursion) else {
+                continue;
+            };
+            let name = format!("{} {side}", r.muscle);
+            if !muscles.contains(&name) {
+                muscles.push(name.clone());
+            }
+            points.push(MomentArmPoint {
+                muscle: name,
+                joint: r.joint.clone(),
+                angle_deg: joint.angle(&posture),
+                by_torque_mm: arm,
+                by_excursion_mm: excursion,
+            });
+        }
+    }
+    let max = |j: Joint| {
+        postures
+            .iter()
+            .map(|(_, p)| j.angle(p))
+            .fold(0.0, f64::max)
+            .max(1.0)
+            + 5.0
+    };
+    draw_svg(
+        &dir.join("moment_arms.svg"),
+        &MomentArmFigure {
+            model: "intact vs lesioned".into(),
+            joints: Joint::FLEXION
+                .into_iter()
+                .map(|j| (j.to_string(), max(j)))
+                .collect(),
+            muscles,
+            points,
+        },
+    )
 }

@@ -169,7 +169,15 @@ impl Comparison {
 }
 
 fn num(v: Option<f64>, digits: usize) -> String {
-    v.map_or("-".into(), |x| format!("{x:.digits$}"))
+    v.map_or("-".into(), |x| unsigned_zero(format!("{x:.digits$}")))
+}
+
+/// `-0.00` (a tiny negative number, or -0) written as `0.00`.
+fn unsigned_zero(text: String) -> String {
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
 }
 
 fn change(a: Option<f64>, b: Option<f64>, digits: usize) -> String {
@@ -382,6 +390,12 @@ impl LesionReport {
         }
         if let Some(f) = &figures.torques {
             let _ = writeln!(s, "\n![joint torques, intact and lesioned]({f}.svg)\n");
+        } else if figures.moment_arms.is_some() {
+            let _ = writeln!(
+                s,
+                "\nEach muscle alone: its torque over its force is its moment arm, drawn below \
+                 (\"Moment arms\").\n"
+            );
         } else {
             s.push('\n');
         }
