@@ -452,3 +452,68 @@ fn a_lesioned_scene_records_its_lesions_and_bad_lesions_are_named() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `cargo xtask lesion` writes its folder whole (the report file records the lesions,
+/// report.md, the lesioned model, the figures); an unknown structure writes nothing.
+#[test]
+fn the_lesion_report_writes_its_folder_or_nothing() {
+    let dir = temp_dir("lesion-report");
+    let exp = dir.join("feasible.json");
+    std::fs::write(
+        &exp,
+        r#"{"schema": "extensor-experiment/1", "name": "one posture", "description": "",
+            "models": ["full"], "postures": ["extension"], "loads_n": [2.9],
+            "muscles": ["EDC", "UI"], "medial": "medial_tendon",
+            "terminal": "terminal_tendon", "montecarlo": "montecarlo.json"}"#,
+    )
+    .unwrap();
+    let lesions = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/lesions/mallet.json");
+    let out = dir.join("mallet");
+    let o = xtask()
+        .args(["lesion", "--model", "full", "--width", "500", "--lesions"])
+        .arg(&lesions)
+        .arg("--experiment")
+        .arg(&exp)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = read_json(&out.join("lesion.json"));
+    assert_eq!(v["schema"], "extensor-lesion-report/1");
+    assert_eq!(v["provenance"]["lesions"][0], "rupture:terminal_tendon@0.5");
+    assert_eq!(v["lesions"]["lesions"][0], "rupture:terminal_tendon@0.5");
+    assert!(
+        v["inputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|i| i["role"] == "lesions")
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("# Lesion report: mallet") && md.contains("Bendre AA"));
+    for f in [
+        "lesioned_model.json",
+        "figures/feasible_tendon.svg",
+        "figures/moment_arms.svg",
+        "figures/intact_extension.png",
+        "figures/lesioned_extension.png",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let bad = dir.join("bad");
+    let o = xtask()
+        .args(["lesion", "--lesion", "rupture:no_such_band", "--experiment"])
+        .arg(&exp)
+        .arg("--out")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && !bad.exists(), "{err}");
+    assert!(
+        err.contains("--lesion") && err.contains("no_such_band"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
