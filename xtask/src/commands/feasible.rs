@@ -118,6 +118,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
         .into());
     }
     let lesions = a.lesions.read()?;
+    lesions.note_adhesions("feasible");
     if !lesions.is_empty() && a.sets.is_some() {
         return Err(
             "--sets with --lesion/--lesions: the perturbed sets are made from the \

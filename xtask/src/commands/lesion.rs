@@ -169,7 +169,13 @@ pub fn run(a: LesionCmdArgs) -> CmdResult {
             ("intact", &intact, &all),
             ("lesioned", &lesioned.model, &kept),
         ] {
-            let restricted = model.restricted_to(&loads.keys().cloned().collect::<Vec<_>>());
+            // An adhered model is drawn whole, as it is solved (see `compare`).
+            let adhered = side == "lesioned" && lesioned.record.pinned_at.is_some();
+            let restricted = if adhered {
+                (*model).clone()
+            } else {
+                model.restricted_to(&loads.keys().cloned().collect::<Vec<_>>())
+            };
             draw_model(&Drawn {
                 model: &restricted,
                 posture_name: pname,

@@ -81,6 +81,24 @@ impl LesionSet {
         self.lesions.is_empty()
     }
 
+    /// Prints a note when there is an adhesion: a command whose patterns are solved on the
+    /// network their muscles reach (`Model::restricted_to`) leaves out an adhered band
+    /// that no muscle of the pattern pulls, though the posture can stretch it between the
+    /// bone it sticks to and the one it inserts on.
+    pub fn note_adhesions(&self, command: &str) {
+        if self
+            .lesions
+            .iter()
+            .any(|l| matches!(l, Lesion::Adhere { .. }))
+        {
+            eprintln!(
+                "note: {command} solves each muscle pattern on the network its muscles reach, \
+                 which leaves out the passive stretch of an adhered band that none of them \
+                 pulls; `cargo xtask lesion` solves an adhered model whole"
+            );
+        }
+    }
+
     /// The posture adhesions are pinned in: the lesion file's, else `posture` (the
     /// command's), else the model's reference posture.
     pub fn pinned_at(&self, model: &Model, posture: Option<Posture>) -> Posture {

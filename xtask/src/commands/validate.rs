@@ -192,6 +192,7 @@ pub fn execute(a: &ValidateArgs) -> Result<Outcome, Box<dyn std::error::Error>> 
         .unwrap_or_else(|| paths::default_file("experiments/validation"));
     let exps = read_experiments(&dir)?;
     let lesions = a.lesions.read()?;
+    lesions.note_adhesions("validate");
     if a.model.is_empty() {
         return Err("--model: name at least one model".into());
     }
