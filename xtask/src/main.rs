@@ -33,6 +33,9 @@ enum Command {
     /// The free finger: the joint angles at which the network's torques balance the joints'
     /// passive moments (and a fingertip force).
     Posture(commands::posture::PostureArgs),
+    /// A lesioned model against the intact one under the study's loads: tendon forces,
+    /// torques, moment arms, feasible sets, pictures and report.md.
+    Lesion(commands::lesion::LesionCmdArgs),
     /// Moment arms of each muscle over a range of postures (Parquet, JSON, SVG).
     MomentArms(commands::moment_arms::MomentArmArgs),
     /// Make the synthetic strain target from known parameters.
@@ -91,6 +94,7 @@ fn main() -> ExitCode {
         Command::Solve(a) => commands::solve::run(a),
         Command::Draw(a) => commands::draw::run(a),
         Command::Posture(a) => commands::posture::run(a),
+        Command::Lesion(a) => commands::lesion::run(a),
         Command::MomentArms(a) => commands::moment_arms::run(a),
         Command::SynthStrains(a) => commands::synth::run(a),
         Command::Identify(a) => commands::identify::run(a),

@@ -93,6 +93,7 @@ pub mod files;
 pub mod free_posture;
 pub mod geometry;
 pub mod json;
+pub mod lesion;
 pub mod moment_arm;
 pub mod network;
 pub mod passive;

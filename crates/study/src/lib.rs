@@ -17,6 +17,8 @@
 //! - [`paths`]: one rule for the paths in files and on the command line, and the built-in
 //!   models, skeleton and postures (carried in the binary);
 //! - [`identify`]: the identification's result file (identification.json), typed;
+//! - [`lesion`]: a lesion against the intact finger, side by side under the study's loads
+//!   (tendon forces, torques, moment arms, feasible sets) and its report;
 //! - [`golden`]: the numbers CI regresses on (parameters, F values, hull areas), their
 //!   tolerances and the comparison of a rerun with the committed file;
 //! - [`montecarlo`]: the Monte Carlo study set up (the geometry rule chosen) and its sets
@@ -36,6 +38,7 @@ pub mod feasible;
 pub mod files;
 pub mod golden;
 pub mod identify;
+pub mod lesion;
 pub mod montecarlo;
 pub mod paths;
 pub mod progress;

@@ -54,6 +54,9 @@ pub struct FeasibleArgs {
     /// Also the first N parameter sets of the Monte Carlo experiment, for percentile bands.
     #[arg(long)]
     pub sets: Option<usize>,
+    /// Lesions of every model.
+    #[command(flatten)]
+    pub lesions: super::scene::LesionArgs,
 }
 
 /// Runs the command.
@@ -114,7 +117,20 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
         )
         .into());
     }
+    let lesions = a.lesions.read()?;
+    lesions.note_adhesions("feasible");
+    if !lesions.is_empty() && a.sets.is_some() {
+        return Err(
+            "--sets with --lesion/--lesions: the perturbed sets are made from the \
+                    intact models (rebuilt on their bones), so their bands would not be the \
+                    lesioned models'; run the lesioned sets without --sets"
+                .into(),
+        );
+    }
     let mut files = vec![provenance::input_file("experiment", &exp_path)?];
+    if let Some((_, path)) = &lesions.file {
+        files.push(provenance::input_file("lesions", path)?);
+    }
     let base = match &a.params {
         Some(p) => {
             files.push(provenance::input_file("params", p)?);
@@ -131,6 +147,19 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
         let model = path.load()?;
         exp.check_model(&exp_path.display().to_string(), m, &model)?;
         let (g, why) = super::montecarlo::geometry_of(&model);
+        // A lesioned model: the parameters first, then the lesions (pinned at the lesion
+        // file's posture, else the model's reference), and no parameters applied again.
+        let model = if lesions.is_empty() {
+            model
+        } else {
+            let params_name = a
+                .params
+                .as_ref()
+                .map_or("-".into(), |p| p.display().to_string());
+            let with =
+                extensor_study::feasible::restrict(&base, &model).apply(&model, &params_name)?;
+            lesions.apply(with, None)?.0
+        };
         geometry.insert(
             m.clone(),
             ModelGeometry {
@@ -161,9 +190,10 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
         .params
         .as_ref()
         .map_or("-".into(), |p| p.display().to_string());
+    let none = Params::none();
     let inputs = FeasibleInputs {
         models: &models,
-        params: &base,
+        params: if lesions.is_empty() { &base } else { &none },
         params_name: &params_name,
         postures: &postures,
         montecarlo: montecarlo.as_ref(),
@@ -184,7 +214,7 @@ pub fn execute(a: &FeasibleArgs) -> Result<FeasibleResult, Box<dyn std::error::E
             &stage.path().join("set_points.parquet"),
         )?;
     }
-    let summary = o.summary(&exp, geometry, files, provenance::now());
+    let summary = o.summary(&exp, geometry, files, provenance::with_lesions(&lesions));
     write_result(&stage.path().join("areas.json"), &summary)?;
     stage.commit()?;
     draw(&a.out.join("figures"), &exp, &o.nominal)?;
@@ -235,6 +265,38 @@ fn draw(
     exp: &FeasibleExperiment,
     groups: &[Group],
 ) -> Result<(), Box<dyn std::error::Error>> {
+    draw_sets(
+        dir,
+        ["feasible_tendon", "feasible_fingertip"],
+        "full vs trivial model",
+        &FigureAxes {
+            postures: &exp.postures,
+            models: &exp.models,
+            loads_n: &exp.loads_n,
+        },
+        groups,
+    )
+}
+
+/// The rows, columns and loads of a feasible-set figure.
+pub struct FigureAxes<'a> {
+    /// One row per posture.
+    pub postures: &'a [String],
+    /// One column per model (as the groups name them).
+    pub models: &'a [String],
+    /// The loads, shaded light to dark.
+    pub loads_n: &'a [f64],
+}
+
+/// Draws the feasible tendon and fingertip force sets of `groups` to DIR/STEMS[0] and
+/// DIR/STEMS[1] (SVG and PNG); `what` ends the titles.
+pub fn draw_sets(
+    dir: &Path,
+    stems: [&str; 2],
+    what: &str,
+    axes: &FigureAxes,
+    groups: &[Group],
+) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let sets = |tendon: bool| -> Vec<figures::feasible::FeasibleSet> {
         groups
@@ -270,7 +332,7 @@ fn draw(
             .collect()
     };
     let mut orientation = Vec::new();
-    for p in &exp.postures {
+    for p in axes.postures {
         if let Some(axis) = groups
             .iter()
             .find(|g| &g.record.posture == p)
@@ -280,28 +342,28 @@ fn draw(
         }
     }
     figures::feasible::draw(
-        &dir.join("feasible_tendon"),
+        &dir.join(stems[0]),
         &figures::feasible::FeasibleFigure {
-            title: "Feasible tendon force sets: full vs trivial model".into(),
+            title: format!("Feasible tendon force sets: {what}"),
             x_label: "medial tendon force (N)".into(),
             y_label: "terminal tendon force (N)".into(),
             sets: sets(true),
-            postures: exp.postures.clone(),
-            models: exp.models.clone(),
-            loads_n: exp.loads_n.clone(),
+            postures: axes.postures.to_vec(),
+            models: axes.models.to_vec(),
+            loads_n: axes.loads_n.to_vec(),
             orientation: Vec::new(),
         },
     )?;
     figures::feasible::draw(
-        &dir.join("feasible_fingertip"),
+        &dir.join(stems[1]),
         &figures::feasible::FeasibleFigure {
-            title: "Feasible fingertip force sets (sagittal plane): full vs trivial model".into(),
+            title: format!("Feasible fingertip force sets (sagittal plane): {what}"),
             x_label: "fingertip force, distal (N)".into(),
             y_label: "fingertip force, dorsal (N)".into(),
             sets: sets(false),
-            postures: exp.postures.clone(),
-            models: exp.models.clone(),
-            loads_n: exp.loads_n.clone(),
+            postures: axes.postures.to_vec(),
+            models: axes.models.to_vec(),
+            loads_n: axes.loads_n.to_vec(),
             orientation,
         },
     )

@@ -260,6 +260,8 @@ pub struct Caption<'a> {
     pub posture: Posture,
     /// The parameter file, if one was applied.
     pub params: Option<&'a Path>,
+    /// A further part of the loads line (e.g. the lesions).
+    pub extra: Option<&'a str>,
     /// The solver's tolerance (N).
     pub tolerance_n: f64,
 }
@@ -279,7 +281,10 @@ pub fn of_equilibrium(scene: &Scene, eq: &Equilibrium, caption: &Caption) -> Pic
             posture.dip,
             posture.abd
         ),
-        loads_line(scene, caption.params),
+        match caption.extra {
+            Some(extra) => format!("{}; {extra}", loads_line(scene, caption.params)),
+            None => loads_line(scene, caption.params),
+        },
         format!(
             "Equilibrium: {}, {} iterations, max residual {:.2e} N (tolerance {:.0e} N); \
              {} nodes ({} fixed), {} elements; largest tension {}",
