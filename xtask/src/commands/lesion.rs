@@ -16,7 +16,7 @@ use extensor_model::lesion::apply;
 use extensor_model::network::Loads;
 use extensor_study::feasible::FeasibleExperiment;
 use extensor_study::files::write_result;
-use extensor_study::lesion::{Figures, LesionInputs, compare};
+use extensor_study::lesion::{Figures, LesionInputs, compare, free_postures};
 
 use super::CmdResult;
 use super::draw::{Drawn, draw_model};
@@ -52,6 +52,12 @@ pub struct LesionCmdArgs {
     /// Width of the pictures (px).
     #[arg(long, default_value_t = 1400)]
     pub width: u32,
+    /// Passive joint moments of the free posture: the built-in kamper2002 or a passive file.
+    #[arg(long, default_value = "kamper2002")]
+    pub passive: String,
+    /// Where the free-posture solves start: a posture name or MCP,PIP,DIP[,ABD] (deg).
+    #[arg(long, default_value = "extension", allow_hyphen_values = true)]
+    pub start: String,
 }
 
 /// Runs the command.
@@ -76,6 +82,8 @@ pub fn run(a: LesionCmdArgs) -> CmdResult {
             .ok_or_else(|| format!("{}: key `loads_n` is empty", exp_path.display()))?,
     };
     let mut files = vec![provenance::input_file("experiment", &exp_path)?];
+    let (passive_model, passive_input) = super::posture::passive(&a.passive)?;
+    files.push(passive_input);
     let model_ref = paths::model(&a.model);
     files.push(model_ref.input("model")?);
     if let Some(p) = &a.params {
@@ -119,7 +127,9 @@ pub fn run(a: LesionCmdArgs) -> CmdResult {
         bar.set_position(done as u64);
     })?;
     bar.finish_and_clear();
-    let report = c.report(
+    let start = resolve_posture(&a.start).map_err(|e| format!("--start: {e}"))?;
+    let free = free_postures(&inputs, &passive_model, start);
+    let mut report = c.report(
         &name,
         &description,
         &source,
@@ -129,6 +139,10 @@ pub fn run(a: LesionCmdArgs) -> CmdResult {
         files,
         provenance::with_lesions(&set),
     );
+    report.free_posture = free.rows;
+    report.free_posture_note = free.note;
+    report.failures.extend(free.failures);
+    report.solves += free.solves;
 
     let dir = a
         .out

@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use clap::Args;
 use extensor_model::free_posture::{FreeFingerLoads, FreePostureOptions, solve_free_posture};
+use extensor_model::lesion::LesionRecord;
 use extensor_model::network::Loads;
 use extensor_model::passive::{Outside, PassiveModel};
 use extensor_model::skeleton::{Joint, Posture};
@@ -15,7 +16,7 @@ use extensor_study::files::{self, InputFile, Provenance, ResultFile};
 use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
-use super::scene::{load_model, parse_loads, resolve_posture};
+use super::scene::{LesionArgs, load_model, parse_loads, resolve_posture};
 use crate::paths;
 use crate::provenance;
 
@@ -56,6 +57,10 @@ pub struct PostureArgs {
     /// Write the result here (JSON, extensor-posture/1).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Lesions of the model (adhesions pinned where the strings lie at --start, unless the
+    /// lesion file says where).
+    #[command(flatten)]
+    pub lesions: LesionArgs,
 }
 
 /// One joint of a free posture.
@@ -164,6 +169,9 @@ pub struct PostureResult {
     pub warnings: Vec<String>,
     /// The files read.
     pub inputs: Vec<InputFile>,
+    /// What the lesions did to the model; absent for the intact model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lesions: Option<LesionRecord>,
     /// How it was made.
     pub provenance: Provenance,
 }
@@ -187,7 +195,7 @@ fn three(text: &str, option: &str, unit: &str) -> Result<[f64; 3], String> {
 }
 
 /// The passive model of `--passive` and the record of its file.
-fn passive(name: &str) -> Result<(PassiveModel, InputFile), Box<dyn std::error::Error>> {
+pub fn passive(name: &str) -> Result<(PassiveModel, InputFile), Box<dyn std::error::Error>> {
     if paths::is_name(name) {
         let b = paths::BUILT_IN_PASSIVE
             .iter()
@@ -216,12 +224,15 @@ fn passive(name: &str) -> Result<(PassiveModel, InputFile), Box<dyn std::error::
 /// Runs the command.
 pub fn run(a: PostureArgs) -> CmdResult {
     let model_ref = paths::model(&a.model);
+    let lesions = a.lesions.read()?;
     let model = load_model(&a.model, a.params.as_ref())?;
     let loads: Loads = parse_loads(&model, a.load, a.muscles.as_deref())?;
+    let start = resolve_posture(&a.start).map_err(|e| format!("--start: {e}"))?;
+    let (model, lesion_record) = lesions.apply(model, Some(start))?;
+    let loads = lesions.loads(lesion_record.as_ref(), loads);
     if loads.values().all(|f| *f == 0.0) {
         return Err("no muscle pulls: give --load N or --muscles NAME=FORCE,... (N)".into());
     }
-    let start = resolve_posture(&a.start).map_err(|e| format!("--start: {e}"))?;
     let fingertip_force_n = a
         .fingertip_force
         .as_deref()
@@ -250,8 +261,12 @@ pub fn run(a: PostureArgs) -> CmdResult {
         inputs.push(paths::postures_input());
     }
     inputs.push(passive_input);
+    if let Some((_, path)) = &lesions.file {
+        inputs.push(provenance::input_file("lesions", path)?);
+    }
     let opts = FreePostureOptions {
         tolerance_nmm: a.tolerance,
+        whole_network: lesion_record.as_ref().is_some_and(|r| r.has_adhesion()),
         ..FreePostureOptions::default()
     };
     let free_loads = FreeFingerLoads {
@@ -414,7 +429,8 @@ pub fn run(a: PostureArgs) -> CmdResult {
             passive: passive.name.clone(),
             warnings,
             inputs,
-            provenance: provenance::now(),
+            lesions: lesion_record,
+            provenance: provenance::with_lesions(&lesions),
         };
         files::write_result(out, &result)?;
         let back: PostureResult = files::read_result(out)?;

@@ -93,7 +93,11 @@ impl<'a> FreeFinger<'a> {
         // Check the loads against the whole model (so an unknown muscle is named), then
         // keep what they reach.
         assemble(model, model.file.reference_posture, &loads.muscles)?;
-        let restricted = model.restricted_to(&loaded);
+        let restricted = if opts.whole_network {
+            model.clone()
+        } else {
+            model.restricted_to(&loaded)
+        };
         let muscles = loads
             .muscles
             .iter()

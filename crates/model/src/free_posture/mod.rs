@@ -124,6 +124,12 @@ pub struct FreePostureOptions {
     pub range_deg: [(f64, f64); 3],
     /// The inner (network) solves.
     pub solver: SolverOptions,
+    /// Solve on the whole model, not on the network the loaded muscles reach
+    /// ([`crate::network::Model::restricted_to`], the rule of every other question). An
+    /// adhesion needs it: a band stuck to one bone and inserted on another is stretched by
+    /// the posture alone, though no loaded muscle pulls it (see
+    /// [`crate::lesion::LesionRecord::has_adhesion`]).
+    pub whole_network: bool,
 }
 
 impl Default for FreePostureOptions {
@@ -137,6 +143,7 @@ impl Default for FreePostureOptions {
             max_cold_rounds: 3,
             range_deg: [(-30.0, 100.0), (-20.0, 110.0), (-30.0, 90.0)],
             solver: SolverOptions::default(),
+            whole_network: false,
         }
     }
 }

@@ -40,6 +40,16 @@ pub struct LesionRecord {
     pub detached_muscles: Vec<String>,
 }
 
+impl LesionRecord {
+    /// Whether a lesion pinned nodes to a bone (an adhesion): the lesioned model must then
+    /// be solved whole, since the posture alone can stretch a band no loaded muscle pulls.
+    pub fn has_adhesion(&self) -> bool {
+        self.effects
+            .iter()
+            .any(|e| matches!(e, Effect::Pinned { .. }))
+    }
+}
+
 /// One change a lesion made to the network.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "effect", rename_all = "snake_case", deny_unknown_fields)]

@@ -1,8 +1,9 @@
 //! What the free-finger tests share: the shipped models and passive file, the study's loads,
-//! and the hand-made lesions.
+//! and the ruptures.
 
 use std::path::{Path, PathBuf};
 
+use extensor_model::lesion::{self, Lesion};
 use extensor_model::network::{Loads, Model};
 use extensor_model::passive::PassiveModel;
 
@@ -32,37 +33,14 @@ pub fn study(n: f64) -> Loads {
         .collect()
 }
 
-/// `model` with every string of the given structures removed, and the nodes and muscles no
-/// string uses any more: a rupture of the whole structure, made by hand. The lesion module
-/// (`lesion::apply`) replaces this helper once it is merged; the other strings keep their
-/// layout (element counts and rest lengths), so they are the intact model's.
+/// `model` with every string of `structures` ruptured at its middle, through the lesion
+/// module (`rupture:S`), at the model's reference posture; what no longer holds is pruned.
 pub fn without(model: &Model, structures: &[&str]) -> Model {
-    let mut out = model.clone();
-    let keep: Vec<bool> = out
-        .file
-        .strings
+    let lesions: Vec<Lesion> = structures
         .iter()
-        .map(|s| !structures.contains(&s.structure.as_str()))
+        .map(|s| Lesion::parse(&format!("rupture:{s}")).expect("a rupture spec"))
         .collect();
-    assert!(keep.iter().any(|k| !k), "no string of {structures:?}");
-    let mut k = 0;
-    out.file.strings.retain(|_| {
-        k += 1;
-        keep[k - 1]
-    });
-    let mut k = 0;
-    out.layout.strings.retain(|_| {
-        k += 1;
-        keep[k - 1]
-    });
-    let used: std::collections::HashSet<String> = out
-        .file
-        .strings
-        .iter()
-        .flat_map(|s| s.path.iter().cloned())
-        .collect();
-    out.file.nodes.retain(|n| used.contains(&n.name));
-    out.file.muscles.retain(|m| used.contains(&m.node));
-    out.validate().expect("the lesioned model is valid");
-    out
+    lesion::apply(model, &lesions, model.file.reference_posture)
+        .expect("the lesions apply")
+        .model
 }

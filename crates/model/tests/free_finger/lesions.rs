@@ -1,5 +1,5 @@
-//! The free finger after the two classic lesions of the extensor mechanism, made by hand
-//! (common::without) until the lesion module replaces the helper, under the EDC alone and
+//! The free finger after the two classic lesions of the extensor mechanism, made with the
+//! lesion module (`common::without`: `rupture:S` of each structure), under the EDC alone and
 //! under the study's set (EDC, UI, RI, LU), all at 2.9 N, from the study's extension.
 //!
 //! - Mallet finger: the terminal tendon ruptured. With it goes everything of the network

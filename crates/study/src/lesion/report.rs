@@ -9,11 +9,6 @@ use super::compare::{ArmRow, Comparison, PatternRow, Readings};
 use crate::feasible::Record;
 use crate::files::{InputFile, Provenance, ResultFile};
 
-/// What the report says where the free posture (the deformity) will stand.
-pub const FREE_POSTURE_NOTE: &str = "not computed: the free-finger solve (the joint angles \
-at which the network's torques balance the joints' passive moments) is not part of this \
-build, so the report gives no deformity in degrees; `free_posture` is empty";
-
 /// The feasible sets of one posture, intact and lesioned.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -26,11 +21,13 @@ pub struct FeasibleRow {
     pub lesioned: Record,
 }
 
-/// The free posture of one joint, intact and lesioned: the deformity (filled in by the
-/// free-finger solve; empty until then, see [`FREE_POSTURE_NOTE`]).
+/// The free posture of one joint under one load case, intact and lesioned: the deformity
+/// ([`super::free::free_postures`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FreePostureRow {
+    /// The muscles pulling, at the study's load (`EDC`, `EDC+UI+RI+LU`).
+    pub muscles: String,
     /// Joint.
     pub joint: String,
     /// The intact finger's free angle (deg, flexion positive).
@@ -69,10 +66,10 @@ pub struct LesionReport {
     pub moment_arms: Vec<ArmRow>,
     /// The feasible sets.
     pub feasible: Vec<FeasibleRow>,
-    /// The free posture under the study's load, per joint: empty in this build
-    /// ([`FREE_POSTURE_NOTE`]).
+    /// The free posture under the study's load, per load case and joint (empty when
+    /// [`Comparison::report`]'s caller did not solve it).
     pub free_posture: Vec<FreePostureRow>,
-    /// What `free_posture` holds, or why it is empty.
+    /// How `free_posture` was solved (passive model, start, tolerance), or `not solved`.
     pub free_posture_note: String,
     /// Solves that failed.
     pub failures: Vec<String>,
@@ -157,7 +154,7 @@ impl Comparison {
                 })
                 .collect(),
             free_posture: Vec::new(),
-            free_posture_note: FREE_POSTURE_NOTE.into(),
+            free_posture_note: "not solved".into(),
             failures: self.failures.clone(),
             solves: self.solves,
             solver_tolerance_n: inputs.options.tolerance,
@@ -311,20 +308,29 @@ impl LesionReport {
 
     fn free_posture_section(&self, s: &mut String) {
         let _ = writeln!(s, "## Free posture (the deformity)\n");
+        let _ = writeln!(s, "Free posture: {}.\n", self.free_posture_note);
         if self.free_posture.is_empty() {
-            let _ = writeln!(s, "{}.\n", self.free_posture_note);
             return;
         }
         let _ = writeln!(
             s,
-            "| joint | intact (deg) | lesioned (deg) | deformity (deg) |"
+            "The deformity is the lesioned rest minus the intact one: positive is more flexed \
+             (an extension lag), negative more extended.\n"
         );
-        let _ = writeln!(s, "| --- | ---: | ---: | ---: |");
+        let _ = writeln!(
+            s,
+            "| muscles | joint | intact (deg) | lesioned (deg) | deformity (deg) |"
+        );
+        let _ = writeln!(s, "| --- | --- | ---: | ---: | ---: |");
         for r in &self.free_posture {
             let _ = writeln!(
                 s,
-                "| {} | {:.1} | {:.1} | {:+.1} |",
-                r.joint, r.intact_deg, r.lesioned_deg, r.deformity_deg
+                "| {} | {} | {} | {} | {} |",
+                r.muscles,
+                r.joint,
+                unsigned_zero(format!("{:.1}", r.intact_deg)),
+                unsigned_zero(format!("{:.1}", r.lesioned_deg)),
+                unsigned_zero(format!("{:+.1}", r.deformity_deg)).replace("+0.0", "0.0")
             );
         }
         s.push('\n');
