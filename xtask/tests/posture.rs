@@ -156,3 +156,71 @@ fn bad_options_and_an_unheld_joint_are_named_and_nothing_is_written() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A lesion on the command line: the rest is the library's solve of the lesioned model
+/// (`lesion::apply`, then the free finger), and the result records the lesion, its effects
+/// and its file.
+#[test]
+fn a_lesioned_rest_is_the_library_solve_of_the_lesioned_model_and_records_it() {
+    let dir = temp_dir("lesion");
+    let out = dir.join("mallet.json");
+    let lesions = repo().join("experiments/lesions/mallet.json");
+    let o = xtask(&[
+        "posture",
+        "--model",
+        "full",
+        "--muscles",
+        "EDC=2.9",
+        "--lesions",
+        lesions.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(
+        v["provenance"]["lesions"][0], "rupture:terminal_tendon@0.5",
+        "{v}"
+    );
+    assert!(
+        v["lesions"]["effects"]
+            .as_array()
+            .is_some_and(|e| !e.is_empty())
+    );
+    assert!(
+        v["inputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|i| i["role"] == "lesions")
+    );
+    let model = Model::load(&repo().join("data/models/full.json")).unwrap();
+    let spec = extensor_model::lesion::Lesion::parse("rupture:terminal_tendon").unwrap();
+    let start = Posture::new(10.0, 10.0, 10.0);
+    let lesioned = extensor_model::lesion::apply(&model, &[spec], start).unwrap();
+    let passive = PassiveModel::read(&repo().join("data/passive/kamper2002.json")).unwrap();
+    let loads = FreeFingerLoads {
+        muscles: [("EDC".to_string(), 2.9)].into_iter().collect(),
+        fingertip_force_n: None,
+        offset_nmm: [0.0; 3],
+    };
+    let rest = solve_free_posture(
+        &lesioned.model,
+        &loads,
+        &passive,
+        start,
+        &FreePostureOptions::default(),
+    )
+    .unwrap();
+    let dip = v["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|j| j["joint"] == "dip_flexion")
+        .unwrap();
+    assert_eq!(dip["angle_deg"].as_f64(), Some(rest.evaluation.posture.dip));
+    // Nothing of the network reaches P3.
+    assert_eq!(dip["network_nmm"].as_f64().map(f64::abs), Some(0.0));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,13 +1,15 @@
 //! The lesion report on a mallet finger at the study's extension: the comparison puts the
 //! lesions in its result file, which reads back as written, and shows what a terminal
-//! tendon rupture must show (nothing reaches P3; the DIP is extended by nothing).
+//! tendon rupture must show (nothing reaches P3; the DIP is extended by nothing, and rests
+//! flexed beyond the intact finger's rest: the extension lag).
 
 use extensor_model::SolverOptions;
 use extensor_model::lesion::{Lesion, apply};
 use extensor_model::network::Model;
+use extensor_model::passive::PassiveModel;
 use extensor_model::skeleton::Posture;
 use extensor_study::files::{Provenance, read_result, write_result};
-use extensor_study::lesion::{Figures, LesionInputs, LesionReport, compare};
+use extensor_study::lesion::{Figures, LesionInputs, LesionReport, compare, free_postures};
 
 #[test]
 fn a_mallet_report_records_its_lesions_and_reads_back() {
@@ -46,7 +48,24 @@ fn a_mallet_report_records_its_lesions_and_reads_back() {
         command: "test".into(),
         lesions: lesions.iter().map(ToString::to_string).collect(),
     };
-    let report = c.report(
+    // The deformity: with nothing of the network left on P3, the DIP rests at the passive
+    // curve's own zero (the model crate's mallet test derives it), flexed beyond the intact
+    // rest, which the terminal tendon's extension torque holds more extended; no other
+    // joint's rest is asked for here.
+    let passive_path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/passive/kamper2002.json"
+    );
+    let passive = PassiveModel::read(passive_path.as_ref()).unwrap();
+    let free = free_postures(&inputs, &passive, Posture::new(10.0, 10.0, 10.0));
+    assert!(free.failures.is_empty(), "{:?}", free.failures);
+    assert_eq!(free.rows.len(), 6, "2 load cases x 3 joints");
+    let zero = passive.joints[2].relaxed_angle().unwrap().to_degrees();
+    for r in free.rows.iter().filter(|r| r.joint == "dip_flexion") {
+        assert!(r.deformity_deg > 1.0, "{}: a DIP lag, {r:?}", r.muscles);
+        assert!((r.lesioned_deg - zero).abs() < 0.05, "{r:?} vs {zero}");
+    }
+    let mut report = c.report(
         "mallet",
         "",
         "",
@@ -56,6 +75,8 @@ fn a_mallet_report_records_its_lesions_and_reads_back() {
         Vec::new(),
         provenance,
     );
+    report.free_posture = free.rows;
+    report.free_posture_note = free.note;
     assert_eq!(report.lesions.lesions, lesions);
     assert_eq!(report.provenance.lesions, ["rupture:terminal_tendon@0.5"]);
     let dir = std::env::temp_dir().join(format!("extensor-lesion-{}", std::process::id()));
@@ -68,4 +89,5 @@ fn a_mallet_report_records_its_lesions_and_reads_back() {
     std::fs::remove_dir_all(&dir).unwrap();
     let md = report.markdown(&Figures::default());
     assert!(md.contains("`rupture:terminal_tendon@0.5`") && md.contains("## Free posture"));
+    assert!(md.contains("| EDC | dip_flexion |"), "{md}");
 }
