@@ -37,7 +37,7 @@ fn cases(inputs: &LesionInputs) -> Vec<(String, Loads)> {
 }
 
 /// Solves the free posture of the intact and the lesioned model from `start` under each
-/// load case ([`cases`]: the first study muscle alone, then all of them), with the joints'
+/// load case (the first study muscle alone, then all of them), with the joints'
 /// passive moments `passive`. A muscle the lesions detached pulls nothing on the lesioned
 /// side; an adhered model is solved whole (see [`FreePostureOptions::whole_network`]). A
 /// case that does not solve on either side is listed in `failures`, not guessed.
