@@ -288,8 +288,8 @@ pub struct FigureAxes<'a> {
     pub loads_n: &'a [f64],
 }
 
-/// Draws the feasible tendon and fingertip force sets of `groups` to DIR/STEMS[0] and
-/// DIR/STEMS[1] (SVG and PNG); `what` ends the titles.
+/// Draws the feasible tendon and fingertip force sets of `groups` to `DIR/STEMS[0]` and
+/// `DIR/STEMS[1]` (SVG and PNG); `what` ends the titles.
 pub fn draw_sets(
     dir: &Path,
     stems: [&str; 2],

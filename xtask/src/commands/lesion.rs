@@ -55,7 +55,7 @@ pub struct LesionCmdArgs {
     /// Passive joint moments of the free posture: the built-in kamper2002 or a passive file.
     #[arg(long, default_value = "kamper2002")]
     pub passive: String,
-    /// Where the free-posture solves start: a posture name or MCP,PIP,DIP[,ABD] (deg).
+    /// Where the free-posture solves start: a posture name or `MCP,PIP,DIP[,ABD]` (deg).
     #[arg(long, default_value = "extension", allow_hyphen_values = true)]
     pub start: String,
 }

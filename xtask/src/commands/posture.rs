@@ -44,7 +44,7 @@ pub struct PostureArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub torque_offset: Option<String>,
     /// Where the solve starts: a posture name (extension, mid-flexion, flexion) or
-    /// MCP,PIP,DIP[,ABD] in degrees (the ab/adduction stays as given).
+    /// `MCP,PIP,DIP[,ABD]` in degrees (the ab/adduction stays as given).
     #[arg(long, default_value = "extension", allow_hyphen_values = true)]
     pub start: String,
     /// Passive joint moments: the built-in kamper2002 (data/passive/kamper2002.json) or a

@@ -39,8 +39,8 @@ pub struct NetworkArgs {
 /// Lesions to apply to the model (shared by every command that builds a network).
 #[derive(Args, Clone, Default)]
 pub struct LesionArgs {
-    /// A lesion, repeatable: rupture:STRUCTURE[@FRACTION], lengthen:STRUCTURE:MM,
-    /// weaken:STRUCTURE:FACTOR or adhere:STRUCTURE:BONE (a structure, or one string by
+    /// A lesion, repeatable: `rupture:STRUCTURE[@FRACTION]`, `lengthen:STRUCTURE:MM`,
+    /// `weaken:STRUCTURE:FACTOR` or `adhere:STRUCTURE:BONE` (a structure, or one string by
     /// name). Applied after the parameter file, after those of --lesions.
     #[arg(long = "lesion", value_name = "SPEC")]
     pub lesion: Vec<String>,
