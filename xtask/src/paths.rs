@@ -34,58 +34,11 @@ use extensor_model::skeleton::{PostureFile, SkeletonSpec};
 use crate::provenance;
 use crate::provenance::InputFile;
 
-/// A model carried in the binary.
-pub struct BuiltIn {
-    /// Its name on the command line and in experiment files, e.g. `full`.
-    pub name: &'static str,
-    /// The repository file it is, e.g. `data/models/full.json`.
-    pub path: &'static str,
-    /// That file's text when the binary was built.
-    pub text: &'static str,
-}
-
-/// The built-in models: data/models/*.json of the build.
-pub const BUILT_IN_MODELS: [BuiltIn; 5] = [
-    BuiltIn {
-        name: "full",
-        path: "data/models/full.json",
-        text: include_str!("../../data/models/full.json"),
-    },
-    BuiltIn {
-        name: "trivial",
-        path: "data/models/trivial.json",
-        text: include_str!("../../data/models/trivial.json"),
-    },
-    BuiltIn {
-        name: "full_p1",
-        path: "data/models/full_p1.json",
-        text: include_str!("../../data/models/full_p1.json"),
-    },
-    BuiltIn {
-        name: "trivial_p1",
-        path: "data/models/trivial_p1.json",
-        text: include_str!("../../data/models/trivial_p1.json"),
-    },
-    BuiltIn {
-        name: "demo",
-        path: "data/models/demo.json",
-        text: include_str!("../../data/models/demo.json"),
-    },
-];
-
-/// The repository path of the skeleton every built-in model names.
-pub const SKELETON_PATH: &str = "data/skeleton/middle_finger.json";
-/// The text of [`SKELETON_PATH`] when the binary was built.
-pub const SKELETON_TEXT: &str = include_str!("../../data/skeleton/middle_finger.json");
-/// The repository path of the named postures.
-pub const POSTURES_PATH: &str = "data/postures.json";
-/// The text of [`POSTURES_PATH`] when the binary was built.
-pub const POSTURES_TEXT: &str = include_str!("../../data/postures.json");
-
-/// Whether `name` is a built-in name rather than a path: no `/` and no `.json` ending.
-pub fn is_name(name: &str) -> bool {
-    !name.contains('/') && !name.ends_with(".json")
-}
+// The built-in data (the models, their skeleton, the named postures) are the study crate's,
+// so that every program built on it (this runner, the Python package) carries the same bytes.
+pub use extensor_study::builtin::{
+    BUILT_IN_MODELS, BuiltIn, POSTURES_PATH, POSTURES_TEXT, SKELETON_PATH, SKELETON_TEXT, is_name,
+};
 
 /// A model: built in, or a model file.
 #[derive(Debug, Clone)]
@@ -98,17 +51,11 @@ pub enum ModelRef {
     Unknown(String),
 }
 
-impl std::fmt::Debug for BuiltIn {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "BuiltIn({})", self.name)
-    }
-}
-
 impl ModelRef {
     /// Loads and validates the model.
     pub fn load(&self) -> Result<Model, Box<dyn std::error::Error>> {
         match self {
-            ModelRef::BuiltIn(b) => Ok(Model::from_text(b.text, skeleton()?, b.path)?),
+            ModelRef::BuiltIn(b) => Ok(b.load()?),
             ModelRef::File(p) => Ok(Model::load(p)?),
             ModelRef::Unknown(name) => Err(unknown(name).into()),
         }
@@ -152,12 +99,7 @@ impl ModelRef {
 
 /// The error of an unknown model name.
 fn unknown(name: &str) -> String {
-    let names: Vec<&str> = BUILT_IN_MODELS.iter().map(|b| b.name).collect();
-    format!(
-        "model {name:?}: no built-in model has that name (they are {}); name a model file \
-         by a path with a `/` or ending in `.json` (./{name}, {name}.json)",
-        names.join(", ")
-    )
+    extensor_study::builtin::unknown_model(name)
 }
 
 /// A model named on the command line: a name ([`is_name`]) is a built-in model (an
@@ -189,12 +131,12 @@ pub fn model_in(file: &Path, key: &str, name_or_path: &str) -> Result<ModelRef, 
 
 /// The skeleton of the built-in models.
 pub fn skeleton() -> Result<SkeletonSpec, extensor_model::ModelError> {
-    extensor_model::network::parse_skeleton(SKELETON_TEXT, SKELETON_PATH)
+    extensor_study::builtin::skeleton()
 }
 
 /// The named postures (built in).
 pub fn postures() -> Result<PostureFile, extensor_model::ModelError> {
-    PostureFile::parse(POSTURES_TEXT, POSTURES_PATH)
+    extensor_study::builtin::postures()
 }
 
 /// The named postures' file as a result records it (role `postures`).

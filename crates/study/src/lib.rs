@@ -2,6 +2,8 @@
 //! through a callback, no printing (the runner, `cargo xtask`, draws the bars, writes the
 //! files and the report).
 //!
+//! - [`builtin`]: the built-in models, their skeleton and the named postures, carried in the
+//!   binary;
 //! - [`validation`]: the model against published cadaver experiments, one experiment file
 //!   per paper (`experiments/validation/*.json`), each measured quantity with the cadaver's
 //!   mean, spread and acceptance band, and the model's value beside it;
@@ -27,6 +29,7 @@
 
 #![warn(missing_docs)]
 
+pub mod builtin;
 pub mod feasible;
 pub mod files;
 pub mod golden;

@@ -102,14 +102,28 @@ impl Params {
     /// Reads a parameter file.
     pub fn read(path: &Path) -> Result<Params, ModelError> {
         let p: Params = read_json(path)?;
-        if p.schema != Self::SCHEMA {
+        p.check_schema(&path.display().to_string())?;
+        Ok(p)
+    }
+
+    /// Parses a parameter file's text (`extensor-params/1`); `source` names it in errors, as
+    /// [`Params::read`] names the file.
+    pub fn parse(text: &str, source: &str) -> Result<Params, ModelError> {
+        let p: Params = crate::json::parse_json_typed(text, source)?;
+        p.check_schema(source)?;
+        Ok(p)
+    }
+
+    /// An error naming `source` unless the schema is [`Params::SCHEMA`].
+    fn check_schema(&self, source: &str) -> Result<(), ModelError> {
+        if self.schema != Self::SCHEMA {
             return Err(ModelError::invalid(
-                path.display().to_string(),
+                source,
                 "schema",
-                format!("is {:?}; expected {:?}", p.schema, Self::SCHEMA),
+                format!("is {:?}; expected {:?}", self.schema, Self::SCHEMA),
             ));
         }
-        Ok(p)
+        Ok(())
     }
 
     /// The model with these overrides applied (and validated again). `file` names the
