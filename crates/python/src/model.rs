@@ -1,0 +1,198 @@
+//! `extensor.Model` and `extensor.Scene`: a model loaded by name or path, laid at a posture
+//! under muscle forces into a scene, which solves into a [`crate::solution::Solution`].
+
+use std::sync::Arc;
+
+use extensor_model::network::{Model as RustModel, assemble};
+use extensor_model::{Method, Scene as RustScene, SolverOptions, solve};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::{model_error, value_error};
+use crate::inputs;
+use crate::solution::Solution;
+
+/// A model of the extensor mechanism: nodes on the bones, strings through them, muscles.
+#[pyclass(frozen, module = "extensor")]
+pub struct Model {
+    pub(crate) model: RustModel,
+}
+
+#[pymethods]
+impl Model {
+    /// Loads a model: a built-in name (`full`, `trivial`, `full_p1`, `trivial_p1`, `demo`,
+    /// carried in the package) or the path of a model file (extensor-model/1; relative to the
+    /// working directory; its skeleton from the file's own folder).
+    #[staticmethod]
+    fn load(py: Python<'_>, name: &str) -> PyResult<Model> {
+        Ok(Model {
+            model: inputs::load_model(py, name)?,
+        })
+    }
+
+    /// The model's name (its file's `name`).
+    #[getter]
+    fn name(&self) -> String {
+        self.model.file.name.clone()
+    }
+
+    /// Where the model came from: the repository path of a built-in model, else its file.
+    #[getter]
+    fn source(&self) -> String {
+        self.model.source.clone()
+    }
+
+    /// The muscles, in the file's order.
+    #[getter]
+    fn muscles(&self) -> Vec<String> {
+        self.model
+            .file
+            .muscles
+            .iter()
+            .map(|m| m.name.clone())
+            .collect()
+    }
+
+    /// The structures of its strings, each once, in the file's order.
+    #[getter]
+    fn structures(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for s in &self.model.file.strings {
+            if !out.contains(&s.structure) {
+                out.push(s.structure.clone());
+            }
+        }
+        out
+    }
+
+    /// The model with parameter overrides applied: the path of an extensor-params/1 file or
+    /// a dict of its content (Young's moduli in MPa, cross-sections in mm², rest lengths and
+    /// bone dimensions in mm).
+    fn with_params(&self, py: Python<'_>, params: &Bound<'_, PyAny>) -> PyResult<Model> {
+        Ok(Model {
+            model: inputs::with_params(py, &self.model, Some(params))?,
+        })
+    }
+
+    /// The model at `posture` (a name, `"MCP,PIP,DIP[,ABD]"` or 3 or 4 angles in degrees,
+    /// flexion positive) under `muscles` (muscle name -> force in N; the others pull with
+    /// 0 N), with `params` (a parameter file's path or its content as a dict) applied first:
+    /// the scene `cargo xtask scene` writes for the same arguments.
+    #[pyo3(signature = (posture, muscles=None, params=None))]
+    fn scene(
+        &self,
+        py: Python<'_>,
+        posture: &Bound<'_, PyAny>,
+        muscles: Option<&Bound<'_, PyAny>>,
+        params: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Scene> {
+        let model = inputs::with_params(py, &self.model, params)?;
+        let posture = inputs::posture(posture)?;
+        let loads = inputs::loads(muscles)?;
+        let scene = assemble(&model, posture, &loads).map_err(|e| model_error(py, e))?;
+        Ok(Scene {
+            scene: Arc::new(scene),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Model({:?}, {} nodes, {} strings, muscles {})",
+            self.model.file.name,
+            self.model.file.nodes.len(),
+            self.model.file.strings.len(),
+            self.muscles().join(", ")
+        )
+    }
+}
+
+/// One network flattened to global coordinates (the extensor-scene/1 format): nodes,
+/// elements, obstacles, contact pairs, muscle loads, joints and the fingertip.
+#[pyclass(frozen, module = "extensor")]
+pub struct Scene {
+    pub(crate) scene: Arc<RustScene>,
+}
+
+#[pymethods]
+impl Scene {
+    /// Parses and checks an extensor-scene/1 document (a `solution` in it is kept but not
+    /// used: `solve` starts from the nodes' positions).
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Scene> {
+        let scene = RustScene::from_json(text).map_err(|e| model_error(py, e))?;
+        Ok(Scene {
+            scene: Arc::new(scene),
+        })
+    }
+
+    /// The scene as extensor-scene/1 JSON: the bytes `cargo xtask scene` writes.
+    fn to_json(&self) -> String {
+        self.scene.to_json(None)
+    }
+
+    /// The node names, in node order.
+    #[getter]
+    fn node_names(&self) -> Vec<String> {
+        self.scene.nodes.iter().map(|n| n.name.clone()).collect()
+    }
+
+    /// The nodes' positions (mm, global frame; the starting guess of a solve), N x 3.
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let flat: Vec<f64> = self.scene.nodes.iter().flat_map(|n| n.position).collect();
+        PyArray1::from_vec(py, flat).reshape([self.scene.nodes.len(), 3])
+    }
+
+    /// Whether each node is fixed to a bone, in node order.
+    #[getter]
+    fn fixed(&self) -> Vec<bool> {
+        self.scene.nodes.iter().map(|n| n.fixed).collect()
+    }
+
+    /// The muscle forces (N) by muscle name.
+    #[getter]
+    fn muscles(&self) -> std::collections::BTreeMap<String, f64> {
+        self.scene
+            .loads
+            .iter()
+            .map(|l| (l.muscle.clone(), l.force))
+            .collect()
+    }
+
+    /// Solves the equilibrium from the scene's own positions (for a scene of a model, its
+    /// drape: the rule of one equilibrium per question), with the damped Newton method
+    /// (`method="newton"`, the default) or L-BFGS (`"lbfgs"`, a slow cross-check), to a
+    /// largest residual force of 1e-6 N, as `cargo xtask solve` does. The GIL is released
+    /// while it solves. Raises NotConverged when the tolerance is not met.
+    #[pyo3(signature = (method="newton"))]
+    fn solve(&self, py: Python<'_>, method: &str) -> PyResult<Solution> {
+        let opts = match method {
+            "newton" => SolverOptions::default(),
+            "lbfgs" => SolverOptions {
+                method: Method::Lbfgs,
+                max_iterations: 100_000,
+                ..SolverOptions::default()
+            },
+            other => {
+                return Err(value_error(format!(
+                    "method {other:?}: expected \"newton\" or \"lbfgs\""
+                )));
+            }
+        };
+        let scene = Arc::clone(&self.scene);
+        let result = py.detach(|| solve(&scene, &opts));
+        let eq = result.map_err(|e| model_error(py, e))?;
+        Ok(Solution { scene, eq })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scene({} nodes ({} free), {} elements, {} contact pairs, loads {:?})",
+            self.scene.nodes.len(),
+            self.scene.nodes.iter().filter(|n| !n.fixed).count(),
+            self.scene.elements.len(),
+            self.scene.contacts.len(),
+            self.muscles()
+        )
+    }
+}
