@@ -23,6 +23,13 @@ import pandas as pd
 
 __version__: str
 
+BUILT_IN_MODELS: list[str]
+"""The models the package carries: full, trivial, full_p1, trivial_p1, demo."""
+
+POSTURES: dict[str, tuple[float, float, float, float]]
+"""The named postures (MCP, PIP, DIP flexion and MCP ab/adduction, degrees): extension,
+mid-flexion, flexion (data/postures.json)."""
+
 Posture = Union[str, Sequence[float]]
 """A posture: a built-in name (`extension` (10, 10, 10), `mid-flexion` (45, 45, 10),
 `flexion` (90, 90, 80)), the text "MCP,PIP,DIP" or "MCP,PIP,DIP,ABD", or 3 or 4 angles in

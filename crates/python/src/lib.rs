@@ -23,6 +23,19 @@ use pyo3::prelude::*;
 fn extensor(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("NotConverged", m.py().get_type::<errors::NotConverged>())?;
+    let models: Vec<&str> = extensor_study::builtin::BUILT_IN_MODELS
+        .iter()
+        .map(|b| b.name)
+        .collect();
+    m.add("BUILT_IN_MODELS", models)?;
+    let postures =
+        extensor_study::builtin::postures().map_err(|e| errors::model_error(m.py(), e))?;
+    let named: std::collections::BTreeMap<String, (f64, f64, f64, f64)> = postures
+        .postures
+        .iter()
+        .map(|(name, p)| (name.clone(), (p.mcp, p.pip, p.dip, p.abd)))
+        .collect();
+    m.add("POSTURES", named)?;
     m.add_class::<model::Model>()?;
     m.add_class::<model::Scene>()?;
     m.add_class::<solution::Solution>()?;

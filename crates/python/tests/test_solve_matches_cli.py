@@ -82,3 +82,17 @@ def test_the_readouts_balance():
         pulls += load["force"] * d / np.linalg.norm(d)
     free = sum(not f for f in scene.fixed)
     assert np.allclose(attach + contact, pulls, atol=free * solution.max_residual_n + 1e-9)
+
+
+def test_the_built_in_data_are_the_checkouts(root):
+    """The package carries data/models/*.json and data/postures.json as committed."""
+    for name in extensor.BUILT_IN_MODELS:
+        model = extensor.Model.load(name)
+        assert model.source == f"data/models/{name}.json"
+        assert model.name == json.loads((root / model.source).read_text())["name"]
+    postures = json.loads((root / "data/postures.json").read_text())["postures"]
+    for name, p in postures.items():
+        assert extensor.POSTURES[name] == (p["mcp"], p["pip"], p["dip"], p.get("abd", 0.0))
+        by_name = extensor.Model.load("demo").scene(name).to_json()
+        by_angles = extensor.Model.load("demo").scene(list(extensor.POSTURES[name])).to_json()
+        assert by_name == by_angles
