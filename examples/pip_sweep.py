@@ -7,6 +7,16 @@ distal phalanx) and of the medial tendon, the central slip (on the middle phalan
 
 Every posture is solved cold from its own drape (the rule of one equilibrium per question),
 so the curve does not depend on the order of the sweep.
+
+What the full model shows (MCP and DIP at 0): the terminal tendon's force falls with PIP
+flexion, from 7.3 N to none at 90 deg (the lateral bands slacken, as in Elson's test, where
+the DIP cannot be extended with the PIP flexed to 90 deg), as the cadavers' terminal slip
+force falls with IP flexion (Lee et al. 2008, J Biomech Eng 130:051014). The central slip's
+rises, from 0.5 to 8.6 N, where the cadavers' falls too: the network's only bony attachments
+are the slips' insertions, so the two slips share nearly the whole input (8.7 N) and one
+falls only as the other rises; Lee et al. put the loss into the hood's connections to the
+proximal phalanx, which the study's model leaves out (experiments/validation/lee2008_slip_
+forces.json; try --model full_p1).
 """
 
 import argparse
