@@ -17,7 +17,7 @@ SETS = 2
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory, root=None):
+def runs(tmp_path_factory):
     from conftest import ROOT, xtask
 
     out = tmp_path_factory.mktemp("mc")
