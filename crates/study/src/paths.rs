@@ -30,7 +30,6 @@
 use std::path::{Component, Path, PathBuf};
 
 use extensor_model::network::Model;
-use extensor_model::skeleton::{PostureFile, SkeletonSpec};
 
 use thiserror::Error;
 
@@ -60,65 +59,13 @@ pub fn input_file(role: &str, path: &Path) -> Result<InputFile, FileError> {
     Ok(InputFile::of_bytes(role, &shown(path), &bytes))
 }
 
-/// A model carried in the binary.
-pub struct BuiltIn {
-    /// Its name on the command line and in experiment files, e.g. `full`.
-    pub name: &'static str,
-    /// The repository file it is, e.g. `data/models/full.json`.
-    pub path: &'static str,
-    /// That file's text when the binary was built.
-    pub text: &'static str,
-}
-
-/// The built-in models: data/models/*.json of the build.
-pub const BUILT_IN_MODELS: [BuiltIn; 5] = [
-    BuiltIn {
-        name: "full",
-        path: "data/models/full.json",
-        text: include_str!("../../../data/models/full.json"),
-    },
-    BuiltIn {
-        name: "trivial",
-        path: "data/models/trivial.json",
-        text: include_str!("../../../data/models/trivial.json"),
-    },
-    BuiltIn {
-        name: "full_p1",
-        path: "data/models/full_p1.json",
-        text: include_str!("../../../data/models/full_p1.json"),
-    },
-    BuiltIn {
-        name: "trivial_p1",
-        path: "data/models/trivial_p1.json",
-        text: include_str!("../../../data/models/trivial_p1.json"),
-    },
-    BuiltIn {
-        name: "demo",
-        path: "data/models/demo.json",
-        text: include_str!("../../../data/models/demo.json"),
-    },
-];
-
-/// The repository path of the skeleton every built-in model names.
-pub const SKELETON_PATH: &str = "data/skeleton/middle_finger.json";
-/// The text of [`SKELETON_PATH`] when the binary was built.
-pub const SKELETON_TEXT: &str = include_str!("../../../data/skeleton/middle_finger.json");
-/// The repository path of the named postures.
-pub const POSTURES_PATH: &str = "data/postures.json";
-/// The text of [`POSTURES_PATH`] when the binary was built.
-pub const POSTURES_TEXT: &str = include_str!("../../../data/postures.json");
-
-/// The built-in passive joint moments (`posture --passive`), by name.
-pub const BUILT_IN_PASSIVE: [BuiltIn; 1] = [BuiltIn {
-    name: "kamper2002",
-    path: "data/passive/kamper2002.json",
-    text: include_str!("../../../data/passive/kamper2002.json"),
-}];
-
-/// Whether `name` is a built-in name rather than a path: no `/` and no `.json` ending.
-pub fn is_name(name: &str) -> bool {
-    !name.contains('/') && !name.ends_with(".json")
-}
+// The built-in data (the models, their skeleton, the named postures, the passive moments)
+// are [`crate::builtin`]'s, so that every program built on this crate (the runner, the
+// Python package) carries the same bytes.
+pub use crate::builtin::{
+    BUILT_IN_MODELS, BUILT_IN_PASSIVE, BuiltIn, POSTURES_PATH, POSTURES_TEXT, SKELETON_PATH,
+    SKELETON_TEXT, is_name, postures, skeleton,
+};
 
 /// A model: built in, or a model file.
 #[derive(Debug, Clone)]
@@ -131,17 +78,11 @@ pub enum ModelRef {
     Unknown(String),
 }
 
-impl std::fmt::Debug for BuiltIn {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "BuiltIn({})", self.name)
-    }
-}
-
 impl ModelRef {
     /// Loads and validates the model.
     pub fn load(&self) -> Result<Model, PathError> {
         match self {
-            ModelRef::BuiltIn(b) => Ok(Model::from_text(b.text, skeleton()?, b.path)?),
+            ModelRef::BuiltIn(b) => Ok(b.load()?),
             ModelRef::File(p) => Ok(Model::load(p)?),
             ModelRef::Unknown(name) => Err(PathError::Unknown(unknown(name))),
         }
@@ -182,12 +123,7 @@ impl ModelRef {
 
 /// The error of an unknown model name.
 fn unknown(name: &str) -> String {
-    let names: Vec<&str> = BUILT_IN_MODELS.iter().map(|b| b.name).collect();
-    format!(
-        "model {name:?}: no built-in model has that name (they are {}); name a model file \
-         by a path with a `/` or ending in `.json` (./{name}, {name}.json)",
-        names.join(", ")
-    )
+    crate::builtin::unknown_model(name)
 }
 
 /// A model named on the command line: a name ([`is_name`]) is a built-in model (an
@@ -215,16 +151,6 @@ pub fn model_in(file: &Path, key: &str, name_or_path: &str) -> Result<ModelRef, 
         )),
         built_in => Ok(built_in),
     }
-}
-
-/// The skeleton of the built-in models.
-pub fn skeleton() -> Result<SkeletonSpec, extensor_model::ModelError> {
-    extensor_model::network::parse_skeleton(SKELETON_TEXT, SKELETON_PATH)
-}
-
-/// The named postures (built in).
-pub fn postures() -> Result<PostureFile, extensor_model::ModelError> {
-    PostureFile::parse(POSTURES_TEXT, POSTURES_PATH)
 }
 
 /// The named postures' file as a result records it (role `postures`).
@@ -321,7 +247,6 @@ pub fn shown(path: &Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use extensor_model::network::read_skeleton;
 
     #[test]
     fn a_name_without_slash_or_json_is_built_in() {
@@ -350,25 +275,5 @@ mod tests {
             beside(Path::new("paper.json"), "identify.json"),
             Path::new("identify.json")
         );
-    }
-
-    #[test]
-    fn built_in_data_are_the_checkout_files() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-        for b in &BUILT_IN_MODELS {
-            assert_eq!(std::fs::read_to_string(root.join(b.path)).unwrap(), b.text);
-            let built_in = model(b.name).load().unwrap();
-            let file = Model::load(&root.join(b.path)).unwrap();
-            assert_eq!(built_in.file, file.file, "{}", b.name);
-            assert_eq!(built_in.skeleton, file.skeleton, "{}", b.name);
-            assert_eq!(built_in.layout, file.layout, "{}", b.name);
-        }
-        assert_eq!(
-            read_skeleton(&root.join(SKELETON_PATH)).unwrap(),
-            skeleton().unwrap()
-        );
-        for b in &BUILT_IN_PASSIVE {
-            assert_eq!(std::fs::read_to_string(root.join(b.path)).unwrap(), b.text);
-        }
     }
 }
