@@ -244,6 +244,20 @@ def anova(data: pd.DataFrame, response: str, factors: tuple[str, str]) -> pd.Dat
     residual), df, sum_sq and mean_sq (the response's units squared), f, p (NaN for the
     residual)."""
 
+def repeated_measures_anova(
+    data: pd.DataFrame, response: str, within: list[str], subject: str
+) -> pd.DataFrame:
+    """The repeated-measures ANOVA of the numeric column `response` with one or two
+    within-subject factors `within` and the subjects in column `subject` (every subject
+    observed once in every cell), as `cargo xtask anova --within ... --subject ...` and R's
+    summary(aov(y ~ A * B + Error(subject / (A * B)))): one row per within term (A, B, A:B)
+    with df, sum_sq and mean_sq (the response's units squared), its own error term
+    (error_df, error_sum_sq, error_mean_sq: the term x subject interaction), f, p,
+    mauchly_w and mauchly_p (NaN for a term with one df), gg_epsilon and hf_epsilon (the
+    Greenhouse-Geisser and Huynh-Feldt epsilons), p_gg and p_hf (the corrected p),
+    partial_eta_sq and generalized_eta_sq. Raises ValueError naming the subject that lacks a
+    cell."""
+
 class Feasible:
     """The feasible force sets of `feasible`."""
 

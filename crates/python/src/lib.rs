@@ -45,6 +45,7 @@ fn extensor(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::monte_carlo, m)?)?;
     m.add_function(wrap_pyfunction!(study::statistics, m)?)?;
     m.add_function(wrap_pyfunction!(study::anova, m)?)?;
+    m.add_function(wrap_pyfunction!(study::repeated_measures_anova, m)?)?;
     m.add_function(wrap_pyfunction!(study::feasible, m)?)?;
     m.add_function(wrap_pyfunction!(study::sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(study::validate, m)?)?;

@@ -391,6 +391,80 @@ pub fn anova<'py>(
         .build()
 }
 
+/// The repeated-measures ANOVA (one or two within-subject factors, a balanced design: every
+/// subject measured once in every cell) of column `response` of `data`, subjects in column
+/// `subject`, as `cargo xtask anova --within ... --subject ...`: one row per within term
+/// with df, sum_sq, mean_sq (the response's units squared), its own error term (error_df,
+/// error_sum_sq, error_mean_sq: the term x subject interaction), f and p, Mauchly's W and
+/// its p (NaN for a term with one df), the Greenhouse-Geisser and Huynh-Feldt epsilons and
+/// their corrected p, and the partial and generalised eta squared. R's
+/// `summary(aov(y ~ A * B + Error(subject / (A * B))))` with `mauchly.test`.
+#[pyfunction]
+pub fn repeated_measures_anova<'py>(
+    py: Python<'py>,
+    data: &Bound<'py, PyAny>,
+    response: &str,
+    within: Vec<String>,
+    subject: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let what = "repeated_measures_anova: data";
+    let y = frame::f64s(data, what, response)?;
+    let subjects = frame::strings(data, what, subject)?;
+    let columns: Vec<Vec<String>> = within
+        .iter()
+        .map(|f| frame::strings(data, what, f))
+        .collect::<PyResult<_>>()?;
+    let refs: Vec<Vec<&str>> = columns
+        .iter()
+        .map(|c| c.iter().map(String::as_str).collect())
+        .collect();
+    let factors: Vec<(&str, &[&str])> = within
+        .iter()
+        .zip(&refs)
+        .map(|(name, c)| (name.as_str(), c.as_slice()))
+        .collect();
+    let s_ref: Vec<&str> = subjects.iter().map(String::as_str).collect();
+    let table = extensor_stats::repeated_measures_anova(&y, &s_ref, &factors)
+        .map_err(|e| value_error(format!("repeated_measures_anova: {e}")))?;
+    let t = &table.terms;
+    let mauchly = |f: fn(&extensor_stats::Mauchly) -> f64| -> Vec<Option<f64>> {
+        t.iter()
+            .map(|x| x.sphericity.mauchly.as_ref().map(f))
+            .collect()
+    };
+    Frame::new(py)
+        .str("term", t.iter().map(|x| x.term.clone()).collect())?
+        .f64("df", t.iter().map(|x| x.df).collect())?
+        .f64("sum_sq", t.iter().map(|x| x.sum_sq).collect())?
+        .f64("mean_sq", t.iter().map(|x| x.mean_sq).collect())?
+        .f64("error_df", t.iter().map(|x| x.error_df).collect())?
+        .f64("error_sum_sq", t.iter().map(|x| x.error_sum_sq).collect())?
+        .f64("error_mean_sq", t.iter().map(|x| x.error_mean_sq).collect())?
+        .f64("f", t.iter().map(|x| x.f).collect())?
+        .f64("p", t.iter().map(|x| x.p).collect())?
+        .opt_f64("mauchly_w", mauchly(|m| m.w))?
+        .opt_f64("mauchly_p", mauchly(|m| m.p))?
+        .f64(
+            "gg_epsilon",
+            t.iter().map(|x| x.sphericity.gg_epsilon).collect(),
+        )?
+        .f64(
+            "hf_epsilon",
+            t.iter().map(|x| x.sphericity.hf_epsilon).collect(),
+        )?
+        .f64("p_gg", t.iter().map(|x| x.sphericity.gg_p).collect())?
+        .f64("p_hf", t.iter().map(|x| x.sphericity.hf_p).collect())?
+        .f64(
+            "partial_eta_sq",
+            t.iter().map(|x| x.partial_eta_sq).collect(),
+        )?
+        .f64(
+            "generalized_eta_sq",
+            t.iter().map(|x| x.generalized_eta_sq).collect(),
+        )?
+        .build()
+}
+
 /// The result of `feasible`: the points of every pattern and one record per model, posture
 /// and load.
 #[pyclass(frozen, module = "extensor")]
