@@ -94,12 +94,17 @@ class Model:
         posture: Posture,
         muscles: Optional[Mapping[str, float]] = None,
         params: Params = None,
+        lesions: Optional[Sequence[str]] = None,
     ) -> Scene:
         """The model at `posture` under `muscles` (muscle name -> force in N; the others pull
-        with 0 N), `params` applied first: the scene `cargo xtask scene` writes for the same
-        arguments (the same bytes). Raises ValueError for a posture outside a finger's range
-        (MCP -45..110, PIP -20..120, DIP -30..100, ABD -30..30 deg), a muscle the model has
-        not, a force that is negative or not finite."""
+        with 0 N), `params` applied first, then `lesions` (specs as `--lesion` takes them:
+        "rupture:STRUCTURE[@FRACTION]", "lengthen:STRUCTURE:MM", "weaken:STRUCTURE:FACTOR",
+        "adhere:STRUCTURE:BONE"; an adhesion is pinned where the strings lie at `posture`, a
+        muscle the lesions detach pulls nothing): the scene `cargo xtask scene` writes for the
+        same arguments (the same bytes, its lesions recorded under "lesions"). Raises
+        ValueError for a posture outside a finger's range (MCP -45..110, PIP -20..120, DIP
+        -30..100, ABD -30..30 deg), a muscle the model has not, a force that is negative or
+        not finite, a bad lesion spec or an unknown structure."""
 
 class Scene:
     """One network flattened to global coordinates (extensor-scene/1): nodes, elements,

@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use extensor_model::lesion::{self, Lesion};
 use extensor_model::network::{Model as RustModel, assemble};
 use extensor_model::{Method, Scene as RustScene, SolverOptions, solve};
 use numpy::{PyArray1, PyArrayMethods};
@@ -76,22 +77,42 @@ impl Model {
 
     /// The model at `posture` (a name, `"MCP,PIP,DIP[,ABD]"` or 3 or 4 angles in degrees,
     /// flexion positive) under `muscles` (muscle name -> force in N; the others pull with
-    /// 0 N), with `params` (a parameter file's path or its content as a dict) applied first:
-    /// the scene `cargo xtask scene` writes for the same arguments.
-    #[pyo3(signature = (posture, muscles=None, params=None))]
+    /// 0 N), with `params` (a parameter file's path or its content as a dict) applied first,
+    /// then `lesions` (specs as `--lesion` takes them: `rupture:STRUCTURE[@FRACTION]`,
+    /// `lengthen:STRUCTURE:MM`, `weaken:STRUCTURE:FACTOR`, `adhere:STRUCTURE:BONE`, an
+    /// adhesion pinned where the strings lie at `posture`; a muscle they detach pulls
+    /// nothing): the scene `cargo xtask scene` writes for the same arguments, its lesions
+    /// recorded in its JSON.
+    #[pyo3(signature = (posture, muscles=None, params=None, lesions=None))]
     fn scene(
         &self,
         py: Python<'_>,
         posture: &Bound<'_, PyAny>,
         muscles: Option<&Bound<'_, PyAny>>,
         params: Option<&Bound<'_, PyAny>>,
+        lesions: Option<Vec<String>>,
     ) -> PyResult<Scene> {
         let model = inputs::with_params(py, &self.model, params)?;
         let posture = inputs::posture(posture)?;
-        let loads = inputs::loads(muscles)?;
+        let mut loads = inputs::loads(muscles)?;
+        let specs = lesions.unwrap_or_default();
+        let (model, extra) = if specs.is_empty() {
+            (model, None)
+        } else {
+            let parsed: Vec<Lesion> = specs
+                .iter()
+                .map(|s| Lesion::parse(s).map_err(|e| value_error(format!("lesions: {e}"))))
+                .collect::<PyResult<_>>()?;
+            let lesioned = lesion::apply(&model, &parsed, posture)
+                .map_err(|e| value_error(format!("lesions: {e}")))?;
+            loads.retain(|m, _| !lesioned.record.detached_muscles.contains(m));
+            let extra = serde_json::json!({ "lesions": lesioned.record });
+            (lesioned.model, Some(Arc::new(extra)))
+        };
         let scene = assemble(&model, posture, &loads).map_err(|e| model_error(py, e))?;
         Ok(Scene {
             scene: Arc::new(scene),
+            extra,
         })
     }
 
@@ -111,6 +132,8 @@ impl Model {
 #[pyclass(frozen, module = "extensor")]
 pub struct Scene {
     pub(crate) scene: Arc<RustScene>,
+    /// Keys written beside the scene's own (the lesions its network was made with).
+    pub(crate) extra: Option<Arc<serde_json::Value>>,
 }
 
 #[pymethods]
@@ -120,14 +143,20 @@ impl Scene {
     #[staticmethod]
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Scene> {
         let scene = RustScene::from_json(text).map_err(|e| model_error(py, e))?;
+        // A scene's record of its lesions travels with it, as `cargo xtask solve` keeps it.
+        let extra = serde_json::from_str::<serde_json::Value>(text)
+            .ok()
+            .and_then(|v| v.get("lesions").cloned())
+            .map(|l| Arc::new(serde_json::json!({ "lesions": l })));
         Ok(Scene {
             scene: Arc::new(scene),
+            extra,
         })
     }
 
     /// The scene as extensor-scene/1 JSON: the bytes `cargo xtask scene` writes.
     fn to_json(&self) -> String {
-        self.scene.to_json(None)
+        self.scene.to_json(self.extra.as_deref())
     }
 
     /// The node names, in node order.
@@ -182,7 +211,11 @@ impl Scene {
         let scene = Arc::clone(&self.scene);
         let result = py.detach(|| solve(&scene, &opts));
         let eq = result.map_err(|e| model_error(py, e))?;
-        Ok(Solution { scene, eq })
+        Ok(Solution {
+            scene,
+            eq,
+            extra: self.extra.clone(),
+        })
     }
 
     fn __repr__(&self) -> String {

@@ -16,6 +16,8 @@ use crate::frame::Frame;
 pub struct Solution {
     pub(crate) scene: Arc<RustScene>,
     pub(crate) eq: Equilibrium,
+    /// Keys written beside the scene's own (its lesions).
+    pub(crate) extra: Option<Arc<serde_json::Value>>,
 }
 
 /// A vector's three components and its magnitude.
@@ -223,7 +225,7 @@ impl Solution {
     fn to_json(&self) -> String {
         let mut scene = (*self.scene).clone();
         scene.solution = Some(self.eq.to_scene_solution(&self.scene));
-        scene.to_json(None)
+        scene.to_json(self.extra.as_deref())
     }
 
     fn __repr__(&self) -> String {

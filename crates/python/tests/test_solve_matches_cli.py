@@ -96,3 +96,36 @@ def test_the_built_in_data_are_the_checkouts(root):
         by_name = extensor.Model.load("demo").scene(name).to_json()
         by_angles = extensor.Model.load("demo").scene(list(extensor.POSTURES[name])).to_json()
         assert by_name == by_angles
+
+
+def test_a_lesioned_scene_and_its_solution_are_the_clis(tmp_path, root):
+    """`lesions=[...]` is `--lesion`: the same network, the same record of what the lesions
+    did under the scene's "lesions" key, the same bytes after a solve."""
+    from conftest import xtask
+
+    model = extensor.Model.load("full")
+    scene = model.scene("extension", muscles={"EDC": 2.9}, lesions=["rupture:terminal_tendon"])
+    cli_scene = tmp_path / "mallet_scene.json"
+    xtask("scene", "--model", "full", "--posture", "extension", "--muscles", "EDC=2.9",
+          "--lesion", "rupture:terminal_tendon", "--out", cli_scene)
+    assert cli_scene.read_text() == scene.to_json()
+    record = json.loads(scene.to_json())["lesions"]
+    assert record["lesions"] == ["rupture:terminal_tendon@0.5"]
+    solution = scene.solve()
+    solved = tmp_path / "mallet_solved.json"
+    xtask("solve", cli_scene, "--out", solved)
+    assert solved.read_text() == solution.to_json()
+    # Nothing of the network reaches P3: the DIP has no torque.
+    assert abs(solution.joint_torques["dip_flexion"]) < 1e-4
+    again = extensor.Scene.from_json(scene.to_json())
+    assert again.to_json() == scene.to_json()
+
+
+def test_a_bad_lesion_is_a_value_error():
+    import pytest
+
+    model = extensor.Model.load("full")
+    with pytest.raises(ValueError, match="lesions: .*fraction"):
+        model.scene("extension", muscles={"EDC": 2.9}, lesions=["rupture:terminal_tendon@1.5"])
+    with pytest.raises(ValueError, match="no_such_structure"):
+        model.scene("extension", muscles={"EDC": 2.9}, lesions=["rupture:no_such_structure"])
