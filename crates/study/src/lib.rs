@@ -15,6 +15,7 @@
 //!   in the Monte Carlo's ranges and in wider ones;
 //! - [`files`]: experiment files read with unknown keys rejected, result files written
 //!   from a struct and read back into it, each with a schema version checked on read;
+//! - [`posture`]: the free finger's result file (`extensor-posture/1`);
 //! - [`progress`]: the progress callback every stage takes;
 //! - [`paths`]: one rule for the paths in files and on the command line, and the built-in
 //!   models, skeleton and postures (carried in the binary);
@@ -26,6 +27,7 @@
 //! - [`montecarlo`]: the Monte Carlo study set up (the geometry rule chosen) and its sets
 //!   solved, progress through a callback, and its result files (`montecarlo::summary`);
 //! - [`shard`]: slices of a batch (`--shard K/N`) and the check that parts make one whole;
+//! - [`anova_table`]: the result files of an ANOVA on a user's table;
 //! - [`stats`]: per load, the two-way ANOVA of a Monte Carlo run's bundle means (bundle x
 //!   posture), the repeated-measures ANOVA of the same means with the sets as subjects
 //!   (sphericity corrections, effect sizes, Holm-corrected contrasts, the sets each
@@ -36,6 +38,7 @@
 
 #![warn(missing_docs)]
 
+pub mod anova_table;
 pub mod builtin;
 pub mod feasible;
 pub mod files;
@@ -44,6 +47,7 @@ pub mod identify;
 pub mod lesion;
 pub mod montecarlo;
 pub mod paths;
+pub mod posture;
 pub mod progress;
 pub mod robustness;
 pub mod sensitivity;

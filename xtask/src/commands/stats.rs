@@ -184,7 +184,7 @@ pub fn execute(out: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
             response: RESPONSE.into(),
             subject: SUBJECT.into(),
             factors: Term::FACTORS.map(String::from).to_vec(),
-            definitions: super::anova::RM_DEFINITIONS.into(),
+            definitions: extensor_study::anova_table::RM_DEFINITIONS.into(),
             sizing_alpha: SIZING_ALPHA,
             sizing_power: SIZING_POWER,
             contrast_level: CONTRAST_LEVEL,
@@ -281,7 +281,7 @@ fn draw_fiber_forces(
 
 #[cfg(test)]
 mod tests {
-    use super::super::anova::{AnovaTableFile, AnovaTableRow};
+    use extensor_study::anova_table::{AnovaTableFile, AnovaTableRow};
     use super::*;
 
     #[test]
