@@ -281,8 +281,8 @@ fn draw_fiber_forces(
 
 #[cfg(test)]
 mod tests {
-    use extensor_study::anova_table::{AnovaTableFile, AnovaTableRow};
     use super::*;
+    use extensor_study::anova_table::{AnovaTableFile, AnovaTableRow};
 
     #[test]
     fn the_anova_files_round_trip() {
