@@ -3,7 +3,7 @@
 
 use nalgebra::Point3;
 
-use crate::skeleton::{Body, Posture, SkeletonPose, SkeletonSpec};
+use crate::skeleton::{Posture, SkeletonPose, SkeletonSpec};
 
 /// Every point of `positions` (global, mm, found at posture `from`) moved rigidly with the
 /// bone whose axis segment it is nearest at `from`, to where that bone puts it at `to`. A
@@ -22,22 +22,7 @@ pub(crate) fn carry_to_posture(
     positions
         .iter()
         .map(|p| {
-            let mut best: Option<(f64, Body, Point3<f64>)> = None;
-            for body in Body::BONES {
-                let d = skeleton.dims(body).expect("a bone");
-                let q = pf.pose(body).inverse_transform_point(p);
-                let (lo, hi) = if body == Body::Metacarpal {
-                    (-d.length, 0.0)
-                } else {
-                    (0.0, d.length)
-                };
-                let axial = q.x.clamp(lo, hi);
-                let dist = ((q.x - axial).powi(2) + q.y * q.y + q.z * q.z).sqrt();
-                if best.as_ref().is_none_or(|b| dist < b.0) {
-                    best = Some((dist, body, q));
-                }
-            }
-            let (_, body, q) = best.expect("four bones");
+            let (body, q, _) = pf.nearest_axis(p);
             pt.pose(body) * q
         })
         .collect()

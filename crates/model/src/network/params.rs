@@ -325,34 +325,17 @@ pub fn carry_positions(
     let pt = SkeletonPose::new(to, posture);
     positions
         .iter()
-        .map(|p| {
-            let mut best: Option<(f64, Body, nalgebra::Point3<f64>)> = None;
-            for body in Body::BONES {
-                let d = from.dims(body).expect("a bone");
-                let q = pf.pose(body).inverse_transform_point(p);
-                let (lo, hi) = if body == Body::Metacarpal {
-                    (-d.length, 0.0)
-                } else {
-                    (0.0, d.length)
-                };
-                let axial = q.x.clamp(lo, hi);
-                let dist = ((q.x - axial).powi(2) + q.y * q.y + q.z * q.z).sqrt();
-                if best.as_ref().is_none_or(|b| dist < b.0) {
-                    best = Some((dist, body, q));
-                }
+        .map(|p| match pf.nearest_axis(p) {
+            (body, q, dist) if dist <= reach => {
+                let moved = morph_point(
+                    [q.x, q.y, q.z],
+                    body,
+                    from.dims(body).expect("a bone"),
+                    to.dims(body).expect("a bone"),
+                );
+                pt.pose(body) * nalgebra::Point3::from(moved)
             }
-            match best {
-                Some((dist, body, q)) if dist <= reach => {
-                    let moved = morph_point(
-                        [q.x, q.y, q.z],
-                        body,
-                        from.dims(body).expect("a bone"),
-                        to.dims(body).expect("a bone"),
-                    );
-                    pt.pose(body) * nalgebra::Point3::from(moved)
-                }
-                _ => *p,
-            }
+            _ => *p,
         })
         .collect()
 }

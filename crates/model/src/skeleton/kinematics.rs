@@ -82,7 +82,26 @@ impl SkeletonPose {
     /// metacarpal's axis runs from `-length` to its head at 0, a phalanx's from its base at 0
     /// to `length`.
     pub fn nearest_bone(&self, p: &Point3<f64>) -> (Body, Point3<f64>, f64) {
-        let mut best: Option<(f64, Body, Point3<f64>, f64)> = None;
+        let (body, q, _) = self.nearest_axis(p);
+        let len = self.dims[Body::BONES.iter().position(|&b| b == body).expect("a bone")];
+        let (lo, hi) = if body == Body::Metacarpal {
+            (-len, 0.0)
+        } else {
+            (0.0, len)
+        };
+        let v = q - Point3::new(q.x.clamp(lo, hi), 0.0, 0.0);
+        let angle = if lo < q.x && q.x < hi {
+            v.z.atan2(v.y).abs()
+        } else {
+            v.z.abs().atan2(v.x.hypot(v.y.max(0.0)))
+        };
+        (body, q, angle.to_degrees())
+    }
+
+    /// The bone whose axis segment is nearest to `p` (mm, global), `p` in that bone's local
+    /// frame, and its distance from that segment (mm); the axes as in [`Self::nearest_bone`].
+    pub fn nearest_axis(&self, p: &Point3<f64>) -> (Body, Point3<f64>, f64) {
+        let mut best: Option<(f64, Body, Point3<f64>)> = None;
         for (i, body) in Body::BONES.into_iter().enumerate() {
             let q = self.pose(body).inverse_transform_point(p);
             let len = self.dims[i];
@@ -91,19 +110,13 @@ impl SkeletonPose {
             } else {
                 (0.0, len)
             };
-            let foot = q.x.clamp(lo, hi);
-            let v = q - Point3::new(foot, 0.0, 0.0);
-            let angle = if lo < q.x && q.x < hi {
-                v.z.atan2(v.y).abs()
-            } else {
-                v.z.abs().atan2(v.x.hypot(v.y.max(0.0)))
-            };
-            if best.as_ref().is_none_or(|b| v.norm() < b.0) {
-                best = Some((v.norm(), body, q, angle.to_degrees()));
+            let dist = (q - Point3::new(q.x.clamp(lo, hi), 0.0, 0.0)).norm();
+            if best.as_ref().is_none_or(|b| dist < b.0) {
+                best = Some((dist, body, q));
             }
         }
-        let (_, body, q, angle) = best.expect("four bones");
-        (body, q, angle)
+        let (dist, body, q) = best.expect("four bones");
+        (body, q, dist)
     }
 
     /// The four joints at this posture, in the order MCP flexion, MCP ab/adduction, PIP, DIP.
