@@ -562,16 +562,7 @@ fn prune(model: &mut Model, record: &mut LesionRecord) {
 /// Keeps the strings (and their layouts) for which `keep` holds.
 fn retain_strings(model: &mut Model, keep: impl Fn(&ModelString) -> bool) {
     let flags: Vec<bool> = model.file.strings.iter().map(&keep).collect();
-    let mut k = 0;
-    model.file.strings.retain(|_| {
-        k += 1;
-        flags[k - 1]
-    });
-    let mut k = 0;
-    model.layout.strings.retain(|_| {
-        k += 1;
-        flags[k - 1]
-    });
+    model.retain_strings(&flags);
 }
 
 /// Pins the named nodes of the strings `targets` that lie over `bone` (see [`apply`]).

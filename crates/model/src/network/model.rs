@@ -387,16 +387,7 @@ impl Model {
             .map(|i| live.contains(&find(&mut parent, i)))
             .collect();
         let mut out = self.clone();
-        let mut k = 0;
-        out.file.strings.retain(|_| {
-            k += 1;
-            keep[k - 1]
-        });
-        let mut k = 0;
-        out.layout.strings.retain(|_| {
-            k += 1;
-            keep[k - 1]
-        });
+        out.retain_strings(&keep);
         let used: HashSet<&str> = out
             .file
             .strings
@@ -407,6 +398,20 @@ impl Model {
         out.file.nodes.retain(|n| used.contains(&n.name));
         out.file.muscles.retain(|m| used.contains(&m.node));
         out
+    }
+
+    /// Keeps the strings `keep` flags (one flag per string, in order) and their layouts.
+    pub(crate) fn retain_strings(&mut self, keep: &[bool]) {
+        let mut k = 0;
+        self.file.strings.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
+        let mut k = 0;
+        self.layout.strings.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
     }
 
     /// Whether some string of the model belongs to the structure `name`.
